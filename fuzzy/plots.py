@@ -1,0 +1,76 @@
+"""Figures of the controller: membership functions and the control surface."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .engine import evaluate
+from .membership import gbell
+from .params import INPUT_RANGE_CM, INPUTS, OUTPUT_RANGE_CM_S, VARIABLES, terms_of, validate_theta
+
+_TITLES = {"d_f": "front distance d_f", "d_l": "left distance d_l", "d_r": "right distance d_r",
+           "m_r": "right wheel m_r", "m_l": "left wheel m_l"}
+
+
+def plot_membership(theta, compare=None, *, labels=("before", "after"), points: int = 400):
+    """Membership functions of all five variables (the paper's Figs 2, 3, 6, 7).
+
+    Parameters
+    ----------
+    theta : array_like (30,)
+        The controller to draw (solid lines).
+    compare : array_like (30,), optional
+        A second controller overlaid dashed, e.g. the tuned one over the
+        untuned: ``plot_membership(PAPER_INITIAL, PAPER_TUNED)``.
+    labels : (str, str)
+        Legend names of ``theta`` and ``compare``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.figure import Figure
+
+    thetas = [validate_theta(theta)[0]] + ([validate_theta(compare)[0]] if compare is not None else [])
+    fig = Figure(figsize=(12, 6.5), layout="constrained")
+    axes = fig.subplots(2, 3).ravel()
+    colours = ("tab:blue", "tab:orange")
+    for ax, (i, var) in zip(axes, enumerate(VARIABLES)):
+        lo, hi = INPUT_RANGE_CM if var in INPUTS else OUTPUT_RANGE_CM_S
+        x = np.linspace(lo, hi, points)
+        for j, th in enumerate(thetas):
+            for t, term in enumerate(terms_of(var)):
+                a, b, c = th[6 * i + 3 * t : 6 * i + 3 * t + 3]
+                label = f"{term} ({labels[j]})" if compare is not None else term
+                ax.plot(x, gbell(x, a, b, c), color=colours[t], ls="-" if j == 0 else "--", label=label)
+        ax.set_title(_TITLES[var])
+        ax.set_xlabel("cm" if var in INPUTS else "cm/s")
+        ax.set_ylim(-0.02, 1.05)
+        ax.set_ylabel("membership")
+        ax.legend(fontsize=7, loc="center")
+    axes[-1].axis("off")
+    return fig
+
+
+def plot_control_surface(theta, *, d_r_cm: float = 150.0, points: int = 60, **evaluate_kwargs):
+    """Control surface m_r - m_l (cm/s; positive turns left) over d_f x d_l at fixed d_r.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.figure import Figure
+
+    grid = np.linspace(*INPUT_RANGE_CM, points)
+    d_f, d_l = np.meshgrid(grid, grid, indexing="ij")
+    x = np.stack([d_f.ravel(), d_l.ravel(), np.full(d_f.size, float(d_r_cm))], axis=-1)
+    speeds = evaluate(theta, x, **evaluate_kwargs)
+    turn = (speeds[:, 0] - speeds[:, 1]).reshape(d_f.shape)
+    fig = Figure(figsize=(6, 5), layout="constrained")
+    ax = fig.subplots()
+    mesh = ax.pcolormesh(d_l, d_f, turn, cmap="coolwarm", shading="auto")
+    fig.colorbar(mesh, ax=ax, label="m_r - m_l (cm/s), > 0 turns left")
+    ax.set_xlabel("left distance d_l (cm)")
+    ax.set_ylabel("front distance d_f (cm)")
+    ax.set_title(f"control surface at d_r = {d_r_cm:g} cm")
+    return fig
