@@ -71,7 +71,7 @@ def _flip_segments(mf, peak, cut, d, shape, out, n_out):
         return n_out
     c, y0, inv_h = shape[2], shape[3], shape[4]
     if mf[0] < cut:  # rising side, False ... True: the last False
-        k = int(min(max((c - d - y0) * inv_h, 0.0), float(peak)))
+        k = int(min(max((c - d - y0) * inv_h, 0.0), float(peak - 1)))
         while mf[k + 1] < cut:
             k += 1
         while mf[k] >= cut:

@@ -64,8 +64,8 @@ PAPER_INITIAL = _from_rows(
 )
 
 #: Tables 4 and 5 as published.  Table 4's first block is printed "d_r" but is
-#: d_f.  ``m_l.low.c = 5.96`` lies outside the paper's own bound [6.7, 16.7];
-#: it is kept as published.
+#: d_f.  Two output centres lie below the paper's own bound [6.7, 16.7]:
+#: ``m_r.low.c = 6.515`` and ``m_l.low.c = 5.96``; both are kept as published.
 PAPER_TUNED = _from_rows(
     {
         "d_f": ((55.11, 2.14, 25), (59.6, 1.88, 149.4)),
