@@ -5,20 +5,25 @@ controllers over a batch of inputs at this speed (skfuzzy.control manages a
 few hundred evaluations a second).  The plain NumPy path in
 :mod:`fuzzy.engine` is the readable reference; tests hold this file to it.
 
-Memberships and rule strengths are computed a column of inputs at a time so
-that LLVM vectorizes them (with the polynomial exp/log of
-:mod:`fuzzy._vecmath`).
+Memberships, rule strengths and the weighted average are computed a column
+of inputs at a time so that LLVM vectorizes them (with the polynomial exp/log
+of :mod:`fuzzy._vecmath`).
 
-Centroid without touching every universe point: the aggregated set
-``max(min(w_lo, L), min(w_hi, H))`` of two sampled unimodal terms L and H is,
-between a handful of breakpoints, one of four pieces (the constant w_lo or
-w_hi, or the curve L or H).  The breakpoints are where L or H crosses w_lo or
-w_hi (from each bell's inverse, settled on the samples) and where L and H cross each other
-(fixed per candidate, found at compile time).  Each piece's trapezoid area and
-moment come from prefix sums, kept as double-double so that differences stay
-accurate.  The segments holding a point where a term crosses its own cut are
-then integrated exactly with that point inserted, which is what
-``skfuzzy.control`` does.  Cost: O(log K) per output instead of O(K).
+Centroid without walking the universe.  With l = min(w_lo, L) and
+h = min(w_hi, H) for the two sampled output terms L and H,
+``max(l, h) = l + h - min(l, h)`` and ``min(l, h) = min(min(w_lo, w_hi), M)``
+with ``M = min(L, H)``, fixed per candidate.  L, H and M are unimodal, so
+each of the three clipped curves is the curve outside one index interval and
+the constant inside it, and its trapezoid area and moment come from prefix
+sums (kept as double-double, so differences stay accurate).  The interval
+``{F >= w}`` of a bell comes from the bell's own inverse, settled on the
+samples; M's is the intersection of L's and H's.  Then the segments where a
+term meets its own clip level are integrated with that point inserted, which
+is what ``skfuzzy.control`` does.  Cost per output: independent of the
+universe's resolution.
+
+numba's on-disk cache tracks this file only: after editing
+:mod:`fuzzy._vecmath`, delete ``fuzzy/__pycache__/*.nb[ic]``.
 """
 
 from __future__ import annotations
@@ -27,6 +32,24 @@ import numpy as np
 from numba import njit
 
 from ._vecmath import pow_pos
+
+# Prefix-sum pieces: [weights, weights * L, weights * H, weights * min(L, H)].
+PIECE_CONST, PIECE_LO, PIECE_HI, PIECE_MIN = 0, 1, 2, 3
+
+
+@njit(cache=True, error_model="numpy")
+def clipped_columns(x, lo, hi, out):
+    """out[q, v, n] = clip(x[q, n, v], lo, hi), one pass; returns the flat index
+    of the first non-finite input, or -1."""
+    Q, N = x.shape[0], x.shape[1]
+    for q in range(Q):
+        for n in range(N):
+            for v in range(3):
+                value = x[q, n, v]
+                if not np.isfinite(value):
+                    return (q * N + n) * 3 + v
+                out[q, v, n] = lo if value < lo else (hi if value > hi else value)
+    return -1
 
 
 @njit(cache=True, error_model="numpy")
@@ -40,7 +63,7 @@ def two_sum_prefix(values):
         c = 0.0
         for k in range(flat.shape[1]):
             v = flat[i, k]
-            t = s + v  # Knuth's TwoSum
+            t = s + v  # Knuth's TwoSum: s + v = t + err exactly
             bp = t - s
             err = (s - (t - bp)) + (v - bp)
             s = t
@@ -52,41 +75,14 @@ def two_sum_prefix(values):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _range_sum(hi, lo, piece, kind, s, e):
-    return (hi[piece, kind, e] - hi[piece, kind, s]) + (lo[piece, kind, e] - lo[piece, kind, s])
+def _range_sum(prefix, piece, kind, s, e):
+    """Sum of piece ``piece``, area (kind 0) or moment (kind 1), over grid points [s, e).
 
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _flip_segments(mf, peak, cut, d, shape, out, n_out):
-    """Append segments k where (mf[k] >= cut) != (mf[k + 1] >= cut), for unimodal mf.
-
-    ``d`` is the bell's own inverse at ``cut``, ``a (1 / cut - 1) ** (1 / (2 b))``
-    (see :func:`_cut_distances`); ``shape`` = (a, 1 / (2 b), c, universe start,
-    1 / spacing).  ``c -+ d`` gives each segment to within rounding, and a
-    step or two along the samples settles it, so the answer depends only on
-    the samples (as skfuzzy's does).
+    ``prefix`` (K + 1, 4, 2, 2): index-major, so one lookup touches one cache
+    line; the last axis is the double-double (hi, lo).
     """
-    last = mf.shape[0] - 1
-    if mf[peak] < cut:
-        return n_out
-    c, y0, inv_h = shape[2], shape[3], shape[4]
-    if mf[0] < cut:  # rising side, False ... True: the last False
-        k = int(min(max((c - d - y0) * inv_h, 0.0), float(peak - 1)))
-        while mf[k + 1] < cut:
-            k += 1
-        while mf[k] >= cut:
-            k -= 1
-        out[n_out] = k
-        n_out += 1
-    if mf[last] < cut:  # falling side, True ... False: the last True
-        k = int(min(max((c + d - y0) * inv_h, float(peak)), float(last - 1)))
-        while mf[k + 1] >= cut:
-            k += 1
-        while mf[k] < cut:
-            k -= 1
-        out[n_out] = k
-        n_out += 1
-    return n_out
+    return (prefix[e, piece, kind, 0] - prefix[s, piece, kind, 0]) + (
+        prefix[e, piece, kind, 1] - prefix[s, piece, kind, 1])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -94,7 +90,7 @@ def _cut_distances(lo_shape, hi_shape, w_lo, w_hi, dist):
     """dist[j, n]: half width at which L, H, L, H reach w_lo, w_hi, w_hi, w_lo.
 
     The bell's inverse ``a (1 / w - 1) ** (1 / (2 b))`` over a column of cuts
-    (N,) at a time, so the pows vectorize.
+    (N,) at a time, so that the pows vectorize.
     """
     for j in range(4):
         shape = lo_shape if j % 2 == 0 else hi_shape
@@ -106,6 +102,49 @@ def _cut_distances(lo_shape, hi_shape, w_lo, w_hi, dist):
             cut = cuts[n]
             ratio = 1.0 / cut - 1.0 if cut < 1.0 else 0.0
             row[n] = a * pow_pos(ratio, inv_2b)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _level_interval(mf, peak, cut, d, shape):
+    """Index interval [start, end) where the unimodal samples ``mf >= cut``.
+
+    ``d`` is the bell's inverse at ``cut`` (see :func:`_cut_distances`) and
+    ``shape`` = (a, 1 / (2 b), c, universe start, 1 / spacing): ``c -+ d``
+    gives each end to within rounding, and a step or two along the samples
+    settles it, so the answer depends only on the samples (as skfuzzy's
+    does).  Empty intervals come back as (0, 0).
+    """
+    last = mf.shape[0] - 1
+    if mf[peak] < cut:
+        return 0, 0
+    c, y0, inv_h = shape[2], shape[3], shape[4]
+    start = 0
+    if mf[0] < cut:  # rising side, False ... True: the first True
+        k = int(min(max((c - d - y0) * inv_h, 0.0), float(peak - 1)))
+        while mf[k + 1] < cut:
+            k += 1
+        while mf[k] >= cut:
+            k -= 1
+        start = k + 1
+    end = last + 1
+    if mf[last] < cut:  # falling side, True ... False: one past the last True
+        k = int(min(max((c + d - y0) * inv_h, float(peak)), float(last - 1)))
+        while mf[k + 1] >= cut:
+            k += 1
+        while mf[k] < cut:
+            k -= 1
+        end = k + 1
+    return start, end
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _clipped(prefix, piece, cut, start, end, total):
+    """Trapezoid area and moment of min(cut, F) when F >= cut exactly on [start, end)."""
+    area = cut * _range_sum(prefix, PIECE_CONST, 0, start, end) + (
+        _range_sum(prefix, piece, 0, 0, total) - _range_sum(prefix, piece, 0, start, end))
+    moment = cut * _range_sum(prefix, PIECE_CONST, 1, start, end) + (
+        _range_sum(prefix, piece, 1, 0, total) - _range_sum(prefix, piece, 1, start, end))
+    return area, moment
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -125,76 +164,51 @@ def _trapezoid(x1, x2, y1, y2):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _grid_area_moment(lo_mf, hi_mf, w_lo, w_hi, flips, n_flips, cross, n_cross, csum_hi, csum_lo, bounds):
-    """Trapezoid area and moment of the aggregated set through the grid points.
-
-    ``flips[:n_flips]`` are the segments where L or H crosses w_lo or w_hi.
-    """
-    K = lo_mf.shape[0]
-    n = n_flips
-    for i in range(n):
-        bounds[i] = flips[i] + 1  # segment k ends a piece at boundary k + 1
- # segment k ends the piece at boundary k + 1
-    for i in range(n_cross):
-        bounds[n] = cross[i]
-        n += 1
-    bounds[n] = 0
-    bounds[n + 1] = K
-    n += 2
-    for i in range(1, n):  # insertion sort: n is a dozen at most
-        v = bounds[i]
-        j = i - 1
-        while j >= 0 and bounds[j] > v:
-            bounds[j + 1] = bounds[j]
-            j -= 1
-        bounds[j + 1] = v
-    area = 0.0
-    moment = 0.0
-    for i in range(1, n):
-        s, e = bounds[i - 1], bounds[i]
-        if e <= s:
-            continue
-        # Decide the piece by the same predicates (>=) whose flips bound the
-        # interval, so that it holds on the whole interval, ties included.
-        lo_clipped = lo_mf[s] >= w_lo
-        hi_clipped = hi_mf[s] >= w_hi
-        if lo_clipped and hi_clipped:
-            take_lo = w_lo >= w_hi
-        elif lo_clipped:
-            take_lo = not hi_mf[s] >= w_lo
-        elif hi_clipped:
-            take_lo = lo_mf[s] >= w_hi
-        else:
-            take_lo = lo_mf[s] >= hi_mf[s]
-        if take_lo:
-            level, curve = (w_lo, -1) if lo_clipped else (0.0, 0)
-        else:
-            level, curve = (w_hi, -1) if hi_clipped else (0.0, 1)
-        if curve < 0:
-            area += level * _range_sum(csum_hi, csum_lo, 0, 0, s, e)
-            moment += level * _range_sum(csum_hi, csum_lo, 0, 1, s, e)
-        else:
-            area += _range_sum(csum_hi, csum_lo, 1 + curve, 0, s, e)
-            moment += _range_sum(csum_hi, csum_lo, 1 + curve, 1, s, e)
-    return area, moment
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _centroid_sums(
-    lo_mf, hi_mf, lo_peak, hi_peak, lo_shape, hi_shape, w_lo, w_hi, universe, cross, n_cross, csum_hi, csum_lo,
-    dist, flips, bounds,
-):
-    """Area and moment of the aggregated set with the cut crossings inserted.
+def _centroid_sums(lo_mf, hi_mf, lo_peak, hi_peak, lo_shape, hi_shape, w_lo, w_hi, dist, universe, prefix, flips):
+    """Area and moment of max(min(w_lo, L), min(w_hi, H)) with the cut crossings inserted.
 
     ``dist`` (4,): the cut distances of :func:`_cut_distances` for this input.
     """
-    n_lo = _flip_segments(lo_mf, lo_peak, w_lo, dist[0], lo_shape, flips, 0)  # each term against its own cut
-    n = _flip_segments(hi_mf, hi_peak, w_hi, dist[1], hi_shape, flips, n_lo)
-    n_own = n
-    n = _flip_segments(lo_mf, lo_peak, w_hi, dist[2], lo_shape, flips, n)  # ... and against the other's
-    n = _flip_segments(hi_mf, hi_peak, w_lo, dist[3], hi_shape, flips, n)
-    area, moment = _grid_area_moment(lo_mf, hi_mf, w_lo, w_hi, flips, n, cross, n_cross, csum_hi, csum_lo, bounds)
-    n = n_own
+    K = lo_mf.shape[0]
+    lo_s, lo_e = _level_interval(lo_mf, lo_peak, w_lo, dist[0], lo_shape)
+    hi_s, hi_e = _level_interval(hi_mf, hi_peak, w_hi, dist[1], hi_shape)
+    if w_lo <= w_hi:  # {M >= w} = {L >= w} and {H >= w}, w = min(w_lo, w_hi)
+        w_min = w_lo
+        other_s, other_e = _level_interval(hi_mf, hi_peak, w_lo, dist[3], hi_shape)
+        min_s, min_e = max(lo_s, other_s), min(lo_e, other_e)
+        if lo_s >= lo_e or other_s >= other_e:
+            min_s, min_e = 0, 0
+    else:
+        w_min = w_hi
+        other_s, other_e = _level_interval(lo_mf, lo_peak, w_hi, dist[2], lo_shape)
+        min_s, min_e = max(hi_s, other_s), min(hi_e, other_e)
+        if hi_s >= hi_e or other_s >= other_e:
+            min_s, min_e = 0, 0
+    if min_s >= min_e:
+        min_s, min_e = 0, 0
+    a_lo, m_lo = _clipped(prefix, PIECE_LO, w_lo, lo_s, lo_e, K)
+    a_hi, m_hi = _clipped(prefix, PIECE_HI, w_hi, hi_s, hi_e, K)
+    a_min, m_min = _clipped(prefix, PIECE_MIN, w_min, min_s, min_e, K)
+    area = (a_lo + a_hi) - a_min
+    moment = (m_lo + m_hi) - m_min
+
+    # Segments where a term meets its own cut: skfuzzy inserts that point.
+    n = 0
+    if lo_s < lo_e:
+        if lo_s > 0:
+            flips[n] = lo_s - 1
+            n += 1
+        if lo_e < K:
+            flips[n] = lo_e - 1
+            n += 1
+    n_lo = n
+    if hi_s < hi_e:
+        if hi_s > 0:
+            flips[n] = hi_s - 1
+            n += 1
+        if hi_e < K:
+            flips[n] = hi_e - 1
+            n += 1
     for i in range(n):
         k = flips[i]
         seen = False
@@ -239,8 +253,9 @@ def _memberships(x, q, in_params, p, fast_pow, mu):
             row = mu[v, t]
             col = x[q, v]
             if fast_pow:
+                inv_a = 1.0 / a  # one division per column instead of one per input
                 for n in range(N):
-                    z = (col[n] - c) / a
+                    z = (col[n] - c) * inv_a
                     row[n] = 1.0 / (1.0 + pow_pos(z * z, b))
             else:
                 for n in range(N):
@@ -265,10 +280,11 @@ def _strengths(mu, antecedents, product, w):
                 row[n] = s if s < m2[n] else m2[n]
 
 
-@njit(cache=True, error_model="numpy")
+# FMA contraction (no reassociation): halves the polynomial work of exp/log.
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def infer(
     x, in_params, fast_pow, antecedents, consequents, centres, product, centroid,
-    out_mf, out_peak, out_shape, cross, n_cross, csum_hi, csum_lo, universe, goal_rule, goal_cmd, mid, out,
+    out_mf, out_peak, out_shape, prefix, universe, goal_rule, goal_cmd, mid, out,
 ):
     """Evaluate M controllers on their inputs.
 
@@ -283,9 +299,9 @@ def infer(
     out_mf : (P, 2, 2, K) sampled output terms (centroid only).
     out_peak : (P, 2, 2) index of each sampled term's maximum.
     out_shape : (P, 2, 2, 5) per sampled term: a, 1 / (2 b), c, universe[0], 1 / spacing.
-    cross, n_cross : (P, 2, C), (P, 2) boundaries where (L >= H) flips.
-    csum_hi, csum_lo : (P, 2, 3, 2, K + 1) double-double prefix sums of
-        [weights, weights * L, weights * H] x [area, moment].
+    prefix : (P, 2, K + 1, 4, 2, 2) prefix sums along the universe of the pieces
+        [weights, weights * L, weights * H, weights * min(L, H)] x [area, moment],
+        as double-double (hi, lo).
     universe : (K,) output universe.
     goal_rule : int, rule whose consequent is replaced by ``goal_cmd`` (-1: none).
     goal_cmd : (G, N, 2) crisp consequent of ``goal_rule``; G is 1 or M.
@@ -296,12 +312,13 @@ def infer(
     R = antecedents.shape[0]
     mu = np.empty((3, 2, N))
     w = np.empty((R, N))
+    num = np.empty(N)
+    den = np.empty(N)
     w_lo = np.empty(N)
     w_hi = np.empty(N)
     dist = np.empty((4, N))
     dist_n = np.empty(4)
-    flips = np.empty(8, dtype=np.int64)
-    bounds = np.empty(10 + cross.shape[2], dtype=np.int64)
+    flips = np.empty(4, dtype=np.int64)
     for m in range(M):
         p = m if in_params.shape[0] > 1 else 0
         q = m if x.shape[0] > 1 else 0
@@ -311,45 +328,53 @@ def infer(
             _strengths(mu, antecedents, product, w)
         for o in range(2):
             if not centroid:
+                # Equation 8 with two centres per output: num = c_lo W_lo + c_hi W_hi,
+                # den = the sum of all strengths (shared by both outputs).
+                if o == 0:
+                    den[:] = 0.0
+                    for r in range(R):
+                        row = w[r]
+                        for n in range(N):
+                            den[n] += row[n]
+                w_lo[:] = 0.0
+                w_hi[:] = 0.0
+                num[:] = 0.0
+                for r in range(R):
+                    row = w[r]
+                    if r == goal_rule:
+                        for n in range(N):
+                            num[n] += row[n] * goal_cmd[g, n, o]
+                    else:
+                        acc = w_hi if consequents[r, o] else w_lo
+                        for n in range(N):
+                            acc[n] += row[n]
                 c_lo = centres[p, o, 0]
                 c_hi = centres[p, o, 1]
                 for n in range(N):
-                    num = 0.0
-                    den = 0.0
-                    for r in range(R):
-                        if r == goal_rule:
-                            c = goal_cmd[g, n, o]
-                        else:
-                            c = c_hi if consequents[r, o] else c_lo
-                        num += w[r, n] * c
-                        den += w[r, n]
-                    out[m, n, o] = num / den if den > 0.0 else mid
+                    total = num[n] + c_lo * w_lo[n] + c_hi * w_hi[n]
+                    out[m, n, o] = total / den[n] if den[n] > 0.0 else mid
                 continue
             lo_mf = out_mf[p, o, 0]
             hi_mf = out_mf[p, o, 1]
             lo_shape = out_shape[p, o, 0]
             hi_shape = out_shape[p, o, 1]
-            cross_po = cross[p, o]
-            csum_hi_po = csum_hi[p, o]
-            csum_lo_po = csum_lo[p, o]
-            for n in range(N):
-                lo_cut = 0.0
-                hi_cut = 0.0
-                for r in range(R):
-                    if r != goal_rule:
-                        if consequents[r, o]:
-                            hi_cut = max(hi_cut, w[r, n])
-                        else:
-                            lo_cut = max(lo_cut, w[r, n])
-                w_lo[n] = lo_cut
-                w_hi[n] = hi_cut
+            prefix_po = prefix[p, o]
+            w_lo[:] = 0.0
+            w_hi[:] = 0.0
+            for r in range(R):
+                if r == goal_rule:
+                    continue
+                row = w[r]
+                cut = w_hi if consequents[r, o] else w_lo
+                for n in range(N):
+                    cut[n] = max(cut[n], row[n])
             _cut_distances(lo_shape, hi_shape, w_lo, w_hi, dist)
             for n in range(N):
                 for j in range(4):
                     dist_n[j] = dist[j, n]
                 area, moment = _centroid_sums(
                     lo_mf, hi_mf, out_peak[p, o, 0], out_peak[p, o, 1], lo_shape, hi_shape, w_lo[n], w_hi[n],
-                    universe, cross_po, n_cross[p, o], csum_hi_po, csum_lo_po, dist_n, flips, bounds,
+                    dist_n, universe, prefix_po, flips,
                 )
                 y_obs = moment / area if area > 0.0 else mid
                 if goal_rule < 0:
@@ -357,8 +382,8 @@ def infer(
                     continue
                 w_goal = w[goal_rule, n]
                 w_obs = max(w_lo[n], w_hi[n]) if area > 0.0 else 0.0
-                den = w_goal + w_obs
-                out[m, n, o] = (w_goal * goal_cmd[g, n, o] + w_obs * y_obs) / den if den > 0.0 else mid
+                total = w_goal + w_obs
+                out[m, n, o] = (w_goal * goal_cmd[g, n, o] + w_obs * y_obs) / total if total > 0.0 else mid
 
 
 @njit(cache=True, error_model="numpy")
@@ -387,3 +412,50 @@ def infer_one(d_f, d_l, d_r, theta, antecedents, consequents, product, mid):
     if den > 0.0:
         return num_r / den, num_l / den
     return mid, mid
+
+
+@njit(cache=True, error_model="numpy")
+def infer_one_centroid(d_f, d_l, d_r, theta, rule_table, product, out_mf, out_shape, prefix, universe, mid):
+    """Centroid wheel speeds (m_r, m_l) of one controller for one clipped input (latency path).
+
+    ``rule_table`` (R, 5): antecedents then consequents; ``out_shape``
+    (1, 2, 2, 6): the kernel's shape table with each term's peak index last.
+    Fewer arrays to unbox is most of this path's cost.
+    """
+    antecedents = rule_table[:, :3]
+    consequents = rule_table[:, 3:]
+    R = antecedents.shape[0]
+    mu = np.empty((3, 2))
+    for v in range(3):
+        xv = d_f if v == 0 else (d_l if v == 1 else d_r)
+        for t in range(2):
+            i = 6 * v + 3 * t
+            mu[v, t] = 1.0 / (1.0 + abs((xv - theta[i + 2]) / theta[i]) ** (2.0 * theta[i + 1]))
+    w = np.empty(R)
+    for r in range(R):
+        s = mu[0, antecedents[r, 0]]
+        for v in range(1, 3):
+            e = mu[v, antecedents[r, v]]
+            s = s * e if product else min(s, e)
+        w[r] = s
+    dist = np.empty(4)
+    flips = np.empty(4, dtype=np.int64)
+    result = np.empty(2)
+    for o in range(2):
+        w_lo = 0.0
+        w_hi = 0.0
+        for r in range(R):
+            if consequents[r, o]:
+                w_hi = max(w_hi, w[r])
+            else:
+                w_lo = max(w_lo, w[r])
+        for j in range(4):
+            shape = out_shape[0, o, j % 2]
+            cut = w_lo if j == 0 or j == 3 else w_hi
+            dist[j] = shape[0] * (1.0 / cut - 1.0) ** shape[1] if cut < 1.0 else 0.0
+        area, moment = _centroid_sums(
+            out_mf[0, o, 0], out_mf[0, o, 1], int(out_shape[0, o, 0, 5]), int(out_shape[0, o, 1, 5]), out_shape[0, o, 0],
+            out_shape[0, o, 1], w_lo, w_hi, dist, universe, prefix[0, o], flips,
+        )
+        result[o] = moment / area if area > 0.0 else mid
+    return result[0], result[1]

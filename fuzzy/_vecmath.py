@@ -62,17 +62,16 @@ def log_pos(y):
     ef = ef + 1.0 if big else ef
     s = (m - 1.0) / (m + 1.0)  # |s| <= 0.1716
     s2 = s * s
-    p = 1.0 / 23.0
-    p = p * s2 + 1.0 / 21.0
-    p = p * s2 + 1.0 / 19.0
-    p = p * s2 + 1.0 / 17.0
-    p = p * s2 + 1.0 / 15.0
-    p = p * s2 + 1.0 / 13.0
-    p = p * s2 + 1.0 / 11.0
-    p = p * s2 + 1.0 / 9.0
-    p = p * s2 + 1.0 / 7.0
-    p = p * s2 + 1.0 / 5.0
-    p = p * s2 + 1.0 / 3.0
+    # sum_{k=0..10} s2**k / (2k + 3), by Estrin's scheme (short dependency chains)
+    s4 = s2 * s2
+    s8 = s4 * s4
+    q0 = 1.0 / 3.0 + s2 * (1.0 / 5.0)
+    q1 = 1.0 / 7.0 + s2 * (1.0 / 9.0)
+    q2 = 1.0 / 11.0 + s2 * (1.0 / 13.0)
+    q3 = 1.0 / 15.0 + s2 * (1.0 / 17.0)
+    q4 = 1.0 / 19.0 + s2 * (1.0 / 21.0)
+    q5 = 1.0 / 23.0
+    p = (q0 + s4 * q1) + s8 * ((q2 + s4 * q3) + s8 * (q4 + s4 * q5))
     log_m = 2.0 * s + 2.0 * s * s2 * p
     return ef * _LN2_HI + (log_m + ef * _LN2_LO)
 
@@ -92,20 +91,18 @@ def exp_clamped(x):
     k_bits = _f64_bits(t) - _ROUND_MAGIC_BITS
     k = t - _ROUND_MAGIC
     r = (x - k * _LN2_HI) - k * _LN2_LO  # |r| <= 0.347
-    p = 1.0 / 6227020800.0  # Taylor series to r**13
-    p = p * r + 1.0 / 479001600.0
-    p = p * r + 1.0 / 39916800.0
-    p = p * r + 1.0 / 3628800.0
-    p = p * r + 1.0 / 362880.0
-    p = p * r + 1.0 / 40320.0
-    p = p * r + 1.0 / 5040.0
-    p = p * r + 1.0 / 720.0
-    p = p * r + 1.0 / 120.0
-    p = p * r + 1.0 / 24.0
-    p = p * r + 1.0 / 6.0
-    p = p * r + 0.5
-    p = p * r + 1.0
-    p = p * r + 1.0
+    # Taylor series to r**13 by Estrin's scheme (short dependency chains)
+    r2 = r * r
+    r4 = r2 * r2
+    r8 = r4 * r4
+    q0 = 1.0 + r
+    q1 = 1.0 / 2.0 + r * (1.0 / 6.0)
+    q2 = 1.0 / 24.0 + r * (1.0 / 120.0)
+    q3 = 1.0 / 720.0 + r * (1.0 / 5040.0)
+    q4 = 1.0 / 40320.0 + r * (1.0 / 362880.0)
+    q5 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0)
+    q6 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0)
+    p = ((q0 + r2 * q1) + r4 * (q2 + r2 * q3)) + r8 * ((q4 + r2 * q5) + r4 * q6)
     y = p * _bits_f64((k_bits + 1023) << 52)
     y = _INF if x_in > 709.0 else y
     return 0.0 if x_in < -708.0 else y

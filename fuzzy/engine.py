@@ -61,18 +61,28 @@ def _check_choice(name, value, options):
         raise ValueError(f"{name} must be one of {list(options)}, got {value!r}")
 
 
-def validate_inputs(x, n_candidates: int) -> np.ndarray:
-    """Check inputs and return them clipped to 20..150 cm as a (Q, N, 3) array."""
+def validate_inputs(x, n_candidates: int, *, clip: bool = True) -> np.ndarray:
+    """Check inputs and return them as a (Q, N, 3) array, clipped to 20..150 cm.
+
+    With ``clip=False`` only the shape is checked (the numba path checks
+    finiteness and clips in the same pass as it lays the inputs out).
+    """
     arr = np.asarray(x, dtype=np.float64)
     if arr.ndim not in (2, 3) or arr.shape[-1] != 3:
         raise ValueError(f"x must have shape (N, 3) or (P, N, 3) with columns d_f, d_l, d_r; got {arr.shape}")
-    if not np.isfinite(arr).all():
-        idx = tuple(np.argwhere(~np.isfinite(arr))[0])
-        raise ValueError(f"x has a non-finite input at index {idx}: {arr[idx]}")
     arr = arr.reshape((1,) + arr.shape) if arr.ndim == 2 else arr
     if arr.shape[0] not in (1, n_candidates) and n_candidates != 1:
         raise ValueError(f"x has {arr.shape[0]} candidate rows but theta has {n_candidates}")
+    if not clip:
+        return arr
+    if not np.isfinite(arr).all():
+        _raise_non_finite(arr, int(np.flatnonzero(~np.isfinite(arr))[0]))
     return np.clip(arr, *INPUT_RANGE_CM)
+
+
+def _raise_non_finite(x: np.ndarray, flat_index: int):
+    idx = np.unravel_index(flat_index, x.shape)
+    raise ValueError(f"x has a non-finite input at index {tuple(int(i) for i in idx)}: {x[idx]}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,17 +109,21 @@ class FuzzyController:
     output_shape: np.ndarray
     area_w: np.ndarray
     moment_w: np.ndarray
-    crossings: np.ndarray
-    n_crossings: np.ndarray
-    prefix_hi: np.ndarray
-    prefix_lo: np.ndarray
+    prefix: np.ndarray
     fast_pow: bool
     single: bool
 
     def __post_init__(self):
         # Arguments of the lean single-input kernel, bound once.
-        one = (self.theta[0], self.rules.antecedents, self.rules.consequents, self.and_op == "product", OUTPUT_MID_CM_S)
+        product = self.and_op == "product"
+        one = (self.theta[0], self.rules.antecedents, self.rules.consequents, product, OUTPUT_MID_CM_S)
         object.__setattr__(self, "_one_args", one)
+        centroid = (
+            self.theta[0], np.hstack([self.rules.antecedents, self.rules.consequents]), product, self.output_mf,
+            np.concatenate([self.output_shape, self.output_peak[..., None]], axis=-1), self.prefix,
+            self.universe, OUTPUT_MID_CM_S,
+        )
+        object.__setattr__(self, "_one_centroid_args", centroid)
 
     @property
     def n_candidates(self) -> int:
@@ -131,7 +145,8 @@ class FuzzyController:
             Columns m_r, m_l in cm/s.
         """
         arr = np.asarray(x)
-        out = self.infer(validate_inputs(arr, self.n_candidates), backend=backend)
+        _check_choice("backend", backend, BACKENDS)
+        out = self.infer(validate_inputs(arr, self.n_candidates, clip=backend == "numpy"), backend=backend)
         return out[0] if self.single and arr.ndim == 2 else out
 
     def evaluate_one(self, d_f: float, d_l: float, d_r: float) -> tuple[float, float]:
@@ -149,11 +164,13 @@ class FuzzyController:
         d_r = lo if d_r < lo else (hi if d_r > hi else float(d_r))
         if self.defuzz == "weighted_average":
             return _kernels.infer_one(d_f, d_l, d_r, *self._one_args)
-        out = self.infer(np.array([[[d_f, d_l, d_r]]]))
-        return float(out[0, 0, 0]), float(out[0, 0, 1])
+        return _kernels.infer_one_centroid(d_f, d_l, d_r, *self._one_centroid_args)
 
     def infer(self, x, *, backend="numba", goal_rule=-1, goal_cmd=None) -> np.ndarray:
-        """Inference on validated, clipped inputs ``x`` (Q, N, 3) -> (M, N, 2).
+        """Inference on inputs ``x`` (Q, N, 3) of a checked shape -> (M, N, 2).
+
+        The NumPy path expects them clipped (``validate_inputs``); the numba
+        path checks and clips them itself.
 
         ``goal_rule`` >= 0 replaces that rule's consequent by the crisp command
         ``goal_cmd`` (G, N, 2), G in {1, M}: in weighted-average mode it takes
@@ -168,11 +185,15 @@ class FuzzyController:
         if backend == "numpy":
             return _infer_numpy(self, x, goal_rule, goal_cmd, m)
         out = np.empty((m, x.shape[1], 2))
+        columns = np.empty((x.shape[0], 3, x.shape[1]))
+        bad = _kernels.clipped_columns(x, INPUT_RANGE_CM[0], INPUT_RANGE_CM[1], columns)
+        if bad >= 0:
+            _raise_non_finite(x, bad)
         _kernels.infer(
-            np.ascontiguousarray(x.transpose(0, 2, 1)), self.input_params, self.fast_pow,
+            columns, self.input_params, self.fast_pow,
             self.rules.antecedents, self.rules.consequents, self.output_centres,
             self.and_op == "product", self.defuzz == "centroid", self.output_mf, self.output_peak,
-            self.output_shape, self.crossings, self.n_crossings, self.prefix_hi, self.prefix_lo, self.universe,
+            self.output_shape, self.prefix, self.universe,
             int(goal_rule), np.ascontiguousarray(goal_cmd, dtype=np.float64), OUTPUT_MID_CM_S, out,
         )
         return out
@@ -199,7 +220,6 @@ def compile_controller(
         output_mf = np.zeros(centres.shape + (0,))
     area_w, moment_w = trapezoid_weights(universe)
     peak = output_mf.argmax(axis=-1) if output_mf.shape[-1] else np.zeros(centres.shape, np.int64)
-    crossings, n_crossings = _term_crossings(output_mf)
     spacing = (universe[-1] - universe[0]) / (universe.size - 1)
     out_abc = params[:, 3:]  # (P, 2, 2, 3)
     output_shape = np.stack(
@@ -207,21 +227,22 @@ def compile_controller(
          np.full(centres.shape, universe[0]), np.full(centres.shape, 1.0 / spacing)], axis=-1,
     )
     if output_mf.shape[-1]:
-        # [weights, weights * L, weights * H] x [area, moment] along the universe
+        # [weights, weights * L, weights * H, weights * min(L, H)] x [area, moment]
         weights = np.stack([area_w, moment_w])  # (2, K)
+        curves = np.concatenate([output_mf, output_mf.min(axis=2, keepdims=True)], axis=2)  # (P, 2, 3, K)
         summands = np.concatenate(
-            [np.broadcast_to(weights, output_mf.shape[:2] + (1, 2, universe.size)), output_mf[:, :, :, None] * weights],
+            [np.broadcast_to(weights, output_mf.shape[:2] + (1, 2, universe.size)), curves[:, :, :, None] * weights],
             axis=2,
         )
-        prefix_hi, prefix_lo = _kernels.two_sum_prefix(np.ascontiguousarray(summands))
+        hi, lo = _kernels.two_sum_prefix(np.ascontiguousarray(summands))  # (P, 2, 4, 2, K + 1)
+        prefix = np.ascontiguousarray(np.stack([hi, lo], axis=-1).transpose(0, 1, 4, 2, 3, 5))
     else:
-        prefix_hi = prefix_lo = np.zeros(centres.shape[:2] + (3, 2, 1))
+        prefix = np.zeros(centres.shape[:2] + (1, 4, 2, 2))
     arrays = dict(
         theta=batch, input_params=np.ascontiguousarray(params[:, :3]), output_centres=centres,
         universe=universe, output_mf=np.ascontiguousarray(output_mf), output_peak=peak.astype(np.int64),
         output_shape=output_shape,
-        area_w=area_w, moment_w=moment_w, crossings=crossings, n_crossings=n_crossings,
-        prefix_hi=prefix_hi, prefix_lo=prefix_lo,
+        area_w=area_w, moment_w=moment_w, prefix=prefix,
     )
     for arr in arrays.values():
         arr.setflags(write=False)
@@ -229,23 +250,6 @@ def compile_controller(
         rules=parse_rules(rules), defuzz=defuzz, and_op=and_op, resolution=int(resolution), single=single,
         fast_pow=bool((params[:, :3, :, 1] >= 0.5).all()), **arrays,
     )
-
-
-def _term_crossings(output_mf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Grid boundaries k + 1 where (L[k] >= H[k]) != (L[k+1] >= H[k+1]).
-
-    Returns (P, 2, C) int64 boundaries (padded) and their (P, 2) counts.
-    """
-    if output_mf.shape[-1] == 0:
-        return np.zeros(output_mf.shape[:2] + (1,), np.int64), np.zeros(output_mf.shape[:2], np.int64)
-    above = output_mf[:, :, 0] >= output_mf[:, :, 1]  # (P, 2, K)
-    flips = above[..., :-1] != above[..., 1:]
-    counts = flips.sum(-1)
-    crossings = np.zeros(counts.shape + (max(1, int(counts.max())),), np.int64)
-    for idx in np.ndindex(counts.shape):
-        where = np.flatnonzero(flips[idx]) + 1
-        crossings[idx][: where.size] = where
-    return crossings, counts.astype(np.int64)
 
 
 def evaluate(

@@ -55,7 +55,8 @@ class SkfuzzyTwin:
             outputs = tuple(variables[3 + o][OUTPUT_TERMS[t]] for o, t in enumerate(cons))
             skrules.append(ctrl.Rule(d_f & d_l & d_r, outputs, and_func=and_func))
         self.system = ctrl.ControlSystem(skrules)
-        self.simulation = ctrl.ControlSystemSimulation(self.system)
+        # no result cache: every compute() really computes (benchmarks rely on it)
+        self.simulation = ctrl.ControlSystemSimulation(self.system, cache=False)
 
     def compute_one(self, d_f: float, d_l: float, d_r: float) -> tuple[float, float]:
         """One ``compute()``: wheel speeds (m_r, m_l) in cm/s for one input in cm."""
@@ -75,7 +76,7 @@ class SkfuzzyTwin:
             return np.array([self.compute_one(*row) for row in x])
         from skfuzzy import control as ctrl
 
-        sim = ctrl.ControlSystemSimulation(self.system)  # a fresh one: skfuzzy resets on a change of mode
+        sim = ctrl.ControlSystemSimulation(self.system, cache=False)  # fresh: skfuzzy resets on a change of mode
         sim.input["d_f"], sim.input["d_l"], sim.input["d_r"] = x[:, 0].copy(), x[:, 1].copy(), x[:, 2].copy()
         sim.compute()
         return np.stack([np.asarray(sim.output["m_r"], float), np.asarray(sim.output["m_l"], float)], axis=-1)
