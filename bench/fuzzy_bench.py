@@ -24,14 +24,18 @@ import numpy as np  # noqa: E402
 from fuzzy import LOWER, PAPER_TUNED, UPPER, compile_controller, skfuzzy_twin  # noqa: E402
 
 
-def median_rate(fn, n_evals: int, repeats: int) -> float:
+def median_rate(fn, n_evals: int, repeats: int, min_sample_s: float = 0.2) -> float:
+    """Median evaluations per second; each sample repeats ``fn`` for >= min_sample_s."""
+    start = time.perf_counter()
     fn()  # warm-up (numba compilation is cached on disk after the first run)
-    times = []
+    calls = max(1, int(min_sample_s / max(time.perf_counter() - start, 1e-9)))
+    rates = []
     for _ in range(repeats):
         start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return n_evals / float(np.median(times))
+        for _ in range(calls):
+            fn()
+        rates.append(calls * n_evals / (time.perf_counter() - start))
+    return float(np.median(rates))
 
 
 def main() -> None:
@@ -44,15 +48,15 @@ def main() -> None:
           f"python {platform.python_version()}, numpy {np.__version__}; median of {args.repeats} repeats\n")
     rows = []
     twin = skfuzzy_twin(PAPER_TUNED)
-    x_sk = rng.uniform(20, 150, (200, 3))
+    x_sk = rng.uniform(20, 150, (20, 3))
     sk_one = median_rate(lambda: twin(x_sk, one_at_a_time=True), len(x_sk), args.repeats)
-    rows.append(("skfuzzy.control, one compute() per input", "centroid", "1 x 200", sk_one))
-    x_sk_arr = rng.uniform(20, 150, (2000, 3))
-    rows.append(("skfuzzy.control, array inputs", "centroid", "1 x 2000",
+    rows.append(("skfuzzy.control, one compute() per input", "centroid", "1 x 20", sk_one))
+    x_sk_arr = rng.uniform(20, 150, (200, 3))
+    rows.append(("skfuzzy.control, array inputs", "centroid", "1 x 200",
                  median_rate(lambda: twin(x_sk_arr), len(x_sk_arr), args.repeats)))
     for defuzz in ("weighted_average", "centroid"):
         ctrl = compile_controller(PAPER_TUNED, defuzz=defuzz)
-        inputs = [tuple(v) for v in rng.uniform(20, 150, (20_000, 3))]
+        inputs = [tuple(v) for v in rng.uniform(20, 150, (2_000, 3))]
 
         def one_at_a_time():
             for d_f, d_l, d_r in inputs:

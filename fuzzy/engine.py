@@ -93,7 +93,11 @@ class FuzzyController:
     ``theta`` (P, 30); ``input_params`` (P, 3, 2, 3) as [input, term, (a, b, c)];
     ``output_centres`` (P, 2, 2) as [output, term]; ``universe`` (K,);
     ``output_mf`` (P, 2, 2, K) sampled output terms (K = 0 unless centroid);
-    ``output_peak`` (P, 2, 2) argmax of each sampled term.
+    ``output_peak`` (P, 2, 2) argmax of each sampled term; ``output_shape``
+    (P, 2, 2, 5) per term a, 1 / (2 b), c, universe start, 1 / spacing (the
+    bell's inverse); ``prefix`` (P, 2, K + 1, 4, 2, 2) the centroid's prefix
+    sums (see :mod:`fuzzy._kernels`); ``area_w``, ``moment_w`` (K,) trapezoid
+    weights of the universe.
     """
 
     theta: np.ndarray
