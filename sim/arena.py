@@ -1,0 +1,260 @@
+"""Arenas: the YAML format of DESIGN section 4, loaded and checked.
+
+Units: cm, s, degrees in files; radians inside.  An arena is a rectangle
+[0, width] x [0, height] enclosed by walls, a start pose, a goal disc, static
+obstacles (circles, rotated boxes, thick walls) and moving circles that
+follow waypoints (``pingpong``: back and forth; ``loop``: around and back to
+the first point).
+
+Every fault fails at load with one line naming the file, the entry and the
+fault.  ``load_env`` checks the geometry; whether the goal can be reached by
+a robot of the given radius is checked by ``sim.planner.optimal_path``,
+which ``load_env`` calls when ``check_reachable`` is on (the default).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+import yaml
+
+
+class ArenaError(ValueError):
+    """A bad arena file or mapping; the message names the source, entry and fault."""
+
+
+@dataclass(frozen=True)
+class Circle:
+    x: float
+    y: float
+    r: float
+
+
+@dataclass(frozen=True)
+class Box:
+    """A rectangle: centre (x, y), size w x h, rotated by ``angle`` rad about its centre."""
+
+    x: float
+    y: float
+    w: float
+    h: float
+    angle: float = 0.0
+
+
+@dataclass(frozen=True)
+class MovingCircle:
+    """A circle moving at constant ``speed`` (cm/s) along its waypoints, from the first."""
+
+    r: float
+    waypoints: tuple[tuple[float, float], ...]  # cm
+    speed: float  # cm/s
+    mode: str  # "pingpong" or "loop"
+
+    def path(self) -> np.ndarray:
+        """The closed polyline the obstacle travels once per period, (M, 2)."""
+        pts = np.asarray(self.waypoints, dtype=np.float64)
+        if self.mode == "loop":
+            return np.vstack([pts, pts[:1]])
+        return np.vstack([pts, pts[-2::-1]])
+
+    def position(self, t_s) -> np.ndarray:
+        """Centre at time(s) ``t_s`` (scalar or (T,)), shape (..., 2) cm."""
+        pts = self.path()
+        seg = np.diff(pts, axis=0)
+        lengths = np.hypot(seg[:, 0], seg[:, 1])
+        cum = np.concatenate([[0.0], np.cumsum(lengths)])
+        period = cum[-1]
+        t = np.asarray(t_s, dtype=np.float64)
+        s = np.mod(t * self.speed, period) if period > 0 else np.zeros_like(t)
+        x = np.interp(s, cum, pts[:, 0])
+        y = np.interp(s, cum, pts[:, 1])
+        return np.stack([x, y], axis=-1)
+
+
+@dataclass(frozen=True)
+class Arena:
+    """A loaded arena (cm, s, rad)."""
+
+    name: str
+    width: float
+    height: float
+    start: tuple[float, float, float]  # x, y, heading (rad)
+    goal: tuple[float, float, float]  # x, y, radius
+    circles: tuple[Circle, ...] = ()
+    boxes: tuple[Box, ...] = ()  # walls are stored as boxes
+    moving: tuple[MovingCircle, ...] = ()
+    max_time_s: float = 60.0
+    source: str = "<mapping>"
+    figure: str = ""  # the paper figure it reproduces, if any
+    notes: str = ""
+
+    def circle_array(self) -> np.ndarray:
+        """Static circles as (Nc, 3): x, y, r."""
+        return np.array([[c.x, c.y, c.r] for c in self.circles], dtype=np.float64).reshape(-1, 3)
+
+    def box_array(self) -> np.ndarray:
+        """Static boxes (walls included) as (Nb, 5): x, y, half width, half height, angle (rad)."""
+        return np.array([[b.x, b.y, b.w / 2, b.h / 2, b.angle] for b in self.boxes], dtype=np.float64).reshape(-1, 5)
+
+
+_TOP_KEYS = {"name", "arena", "start", "goal", "obstacles", "moving", "max_time_s", "figure", "notes"}
+_OBSTACLE_KEYS = {
+    "circle": {"type", "x", "y", "r"},
+    "box": {"type", "x", "y", "w", "h", "angle_deg"},
+    "wall": {"type", "from", "to", "thickness"},
+}
+_OPTIONAL = {"angle_deg", "thickness"}
+_MOVING_KEYS = {"type", "r", "waypoints", "speed", "mode"}
+
+
+def _number(where: str, value, *, positive=False, nonnegative=False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ArenaError(f"{where}: expected a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ArenaError(f"{where}: must be finite, got {value}")
+    if positive and value <= 0:
+        raise ArenaError(f"{where}: must be > 0, got {value:g}")
+    if nonnegative and value < 0:
+        raise ArenaError(f"{where}: must be >= 0, got {value:g}")
+    return value
+
+
+def _point(where: str, value) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise ArenaError(f"{where}: expected a point [x, y], got {value!r}")
+    return _number(f"{where}[0]", value[0]), _number(f"{where}[1]", value[1])
+
+
+def _mapping(where: str, value, keys: set[str], required: set[str]) -> Mapping:
+    if not isinstance(value, Mapping):
+        raise ArenaError(f"{where}: expected a mapping, got {value!r}")
+    unknown = set(value) - keys
+    if unknown:
+        raise ArenaError(f"{where}: unknown key(s) {sorted(unknown)}; allowed: {sorted(keys)}")
+    missing = required - set(value)
+    if missing:
+        raise ArenaError(f"{where}: missing field(s) {sorted(missing)}")
+    return value
+
+
+def wall_box(start, end, thickness: float) -> Box:
+    """A thick wall from ``start`` to ``end`` as a box (square ends)."""
+    (x0, y0), (x1, y1) = start, end
+    length = math.hypot(x1 - x0, y1 - y0)
+    return Box((x0 + x1) / 2, (y0 + y1) / 2, length, thickness, math.atan2(y1 - y0, x1 - x0))
+
+
+def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
+    """Build an :class:`Arena` from a mapping in the file format; geometry checked."""
+    src = source
+    top = _mapping(src, data, _TOP_KEYS, {"name", "arena", "start", "goal"})
+    name = str(top["name"])
+    size = _mapping(f"{src}: arena", top["arena"], {"width", "height"}, {"width", "height"})
+    width = _number(f"{src}: arena.width", size["width"], positive=True)
+    height = _number(f"{src}: arena.height", size["height"], positive=True)
+    st = _mapping(f"{src}: start", top["start"], {"x", "y", "heading_deg"}, {"x", "y"})
+    start = (_number(f"{src}: start.x", st["x"]), _number(f"{src}: start.y", st["y"]),
+             math.radians(_number(f"{src}: start.heading_deg", st.get("heading_deg", 0.0))))
+    gl = _mapping(f"{src}: goal", top["goal"], {"x", "y", "radius"}, {"x", "y"})
+    goal = (_number(f"{src}: goal.x", gl["x"]), _number(f"{src}: goal.y", gl["y"]),
+            _number(f"{src}: goal.radius", gl.get("radius", 5.0), positive=True))
+    circles, boxes, moving = [], [], []
+    obstacles = top.get("obstacles") or []
+    if not isinstance(obstacles, list):
+        raise ArenaError(f"{src}: obstacles: expected a list, got {obstacles!r}")
+    for i, ob in enumerate(obstacles):
+        where = f"{src}: obstacles[{i}]"
+        if not isinstance(ob, Mapping) or ob.get("type") not in _OBSTACLE_KEYS:
+            raise ArenaError(f"{where}: 'type' must be one of {sorted(_OBSTACLE_KEYS)}, got {ob!r}")
+        keys = _OBSTACLE_KEYS[ob["type"]]
+        _mapping(where, ob, keys, keys - _OPTIONAL)
+        if ob["type"] == "circle":
+            circles.append(Circle(_number(f"{where}.x", ob["x"]), _number(f"{where}.y", ob["y"]),
+                                  _number(f"{where}.r", ob["r"], positive=True)))
+        elif ob["type"] == "box":
+            boxes.append(Box(_number(f"{where}.x", ob["x"]), _number(f"{where}.y", ob["y"]),
+                             _number(f"{where}.w", ob["w"], positive=True), _number(f"{where}.h", ob["h"], positive=True),
+                             math.radians(_number(f"{where}.angle_deg", ob.get("angle_deg", 0.0)))))
+        else:
+            a, b = _point(f"{where}.from", ob["from"]), _point(f"{where}.to", ob["to"])
+            thickness = _number(f"{where}.thickness", ob.get("thickness", 2.0), positive=True)
+            if a == b:
+                raise ArenaError(f"{where}: a wall needs two different end points")
+            boxes.append(wall_box(a, b, thickness))
+    movers = top.get("moving") or []
+    if not isinstance(movers, list):
+        raise ArenaError(f"{src}: moving: expected a list, got {movers!r}")
+    for i, mv in enumerate(movers):
+        where = f"{src}: moving[{i}]"
+        _mapping(where, mv, _MOVING_KEYS, _MOVING_KEYS - {"mode", "type"})
+        if mv.get("type", "circle") != "circle":
+            raise ArenaError(f"{where}: only moving circles are supported, got type {mv.get('type')!r}")
+        mode = mv.get("mode", "pingpong")
+        if mode not in ("pingpong", "loop"):
+            raise ArenaError(f"{where}.mode: must be 'pingpong' or 'loop', got {mode!r}")
+        pts = mv["waypoints"]
+        if not isinstance(pts, list) or len(pts) < 2:
+            raise ArenaError(f"{where}.waypoints: need at least two points")
+        waypoints = tuple(_point(f"{where}.waypoints[{k}]", p) for k, p in enumerate(pts))
+        moving.append(MovingCircle(_number(f"{where}.r", mv["r"], positive=True), waypoints,
+                                   _number(f"{where}.speed", mv["speed"], nonnegative=True), mode))
+    arena = Arena(
+        name=name, width=width, height=height, start=start, goal=goal, circles=tuple(circles), boxes=tuple(boxes),
+        moving=tuple(moving), max_time_s=_number(f"{src}: max_time_s", top.get("max_time_s", 60.0), positive=True),
+        source=src, figure=str(top.get("figure", "")), notes=str(top.get("notes", "")),
+    )
+    return arena
+
+
+def load_env(source, *, robot_radius_cm: float | None = None, check_reachable: bool = True) -> Arena:
+    """Load an arena from a YAML file path or a mapping, and check it.
+
+    Checks: the format (unknown keys, missing fields, sizes > 0), start and
+    goal inside the arena and clear of every static obstacle for a robot of
+    ``robot_radius_cm`` (default: the Khepera III's), and, with
+    ``check_reachable``, that a collision-free path to the goal exists.
+
+    Raises
+    ------
+    ArenaError
+        One line: file, entry, fault.
+    """
+    from .geometry import point_clearance
+    from .robot import KHEPERA3
+
+    radius = KHEPERA3.radius_cm if robot_radius_cm is None else float(robot_radius_cm)
+    if isinstance(source, Mapping):
+        arena = parse_arena(source)
+    else:
+        path = os.fspath(source)
+        try:
+            with open(path, encoding="utf-8") as fh:
+                data = yaml.safe_load(fh)
+        except OSError as exc:
+            raise ArenaError(f"{path}: cannot read: {exc.strerror}") from None
+        except yaml.YAMLError as exc:
+            raise ArenaError(f"{path}: not valid YAML: {str(exc).splitlines()[0]}") from None
+        if not isinstance(data, Mapping):
+            raise ArenaError(f"{path}: expected a mapping at the top level")
+        arena = parse_arena(data, path)
+    for label, (x, y) in (("start", arena.start[:2]), ("goal", arena.goal[:2])):
+        if not (0 < x < arena.width and 0 < y < arena.height):
+            raise ArenaError(f"{arena.source}: {label} ({x:g}, {y:g}) is outside the arena "
+                             f"[0, {arena.width:g}] x [0, {arena.height:g}]")
+    clearance, which = point_clearance(arena, *arena.start[:2])
+    if clearance < radius:
+        raise ArenaError(f"{arena.source}: start ({arena.start[0]:g}, {arena.start[1]:g}) is inside or within the robot's "
+                         f"radius ({radius:g} cm) of {which}")
+    clearance, which = point_clearance(arena, *arena.goal[:2])
+    if clearance < 0:
+        raise ArenaError(f"{arena.source}: goal ({arena.goal[0]:g}, {arena.goal[1]:g}) is inside {which}")
+    if check_reachable:
+        from .planner import optimal_path
+
+        optimal_path(arena, robot_radius_cm=radius)  # raises ArenaError when unreachable
+    return arena

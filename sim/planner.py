@@ -1,0 +1,115 @@
+"""The shortest collision-free path on the static map (shapely + networkx).
+
+Obstacles are inflated by the robot's radius with *circumscribed* polygons
+(every chord of an inflated arc lies outside the true arc), so a path along
+the polygon never cuts a true obstacle; the walls move in by the radius.  The
+shortest path in the plane among polygons runs through their vertices: a
+visibility graph over start, goal and the free space's vertices, searched by
+Dijkstra.  Polygon paths are a little longer than the true shortest path
+(about 0.3 % along an arc with 32-gons).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import networkx as nx
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Point, box as shapely_box
+from shapely.ops import nearest_points, unary_union
+
+from .arena import Arena, ArenaError
+from .robot import KHEPERA3
+
+QUAD_SEGS = 8  # segments per quarter circle in the inflated shapes
+_EPS = 1e-7  # cm: free space grown by this much for the visibility tests (floating-point slack)
+
+
+@dataclass(frozen=True)
+class Path:
+    """Shortest path: ``length_cm`` and its ``points`` (K, 2) cm, start to goal."""
+
+    length_cm: float
+    points: np.ndarray
+
+
+def inflated_obstacles(arena: Arena, radius_cm: float):
+    """Static obstacles grown by ``radius_cm`` (circumscribed), as one shapely geometry."""
+    grow = 1.0 / math.cos(math.pi / (4 * QUAD_SEGS))
+    shapes = [Point(c.x, c.y).buffer((c.r + radius_cm) * grow, quad_segs=QUAD_SEGS) for c in arena.circles]
+    for b in arena.boxes:
+        rect = shapely_box(-b.w / 2, -b.h / 2, b.w / 2, b.h / 2)
+        rect = shapely.affinity.rotate(rect, b.angle, origin=(0, 0), use_radians=True)
+        rect = shapely.affinity.translate(rect, b.x, b.y)
+        shapes.append(rect.buffer(radius_cm * grow, quad_segs=QUAD_SEGS))
+    return unary_union(shapes) if shapes else shapely.Polygon()
+
+
+def free_space(arena: Arena, radius_cm: float):
+    """Where the robot's centre may be: the walls moved in by the radius, minus inflated obstacles."""
+    inner = shapely_box(radius_cm, radius_cm, arena.width - radius_cm, arena.height - radius_cm)
+    return inner.difference(inflated_obstacles(arena, radius_cm))
+
+
+def _vertices(geom) -> np.ndarray:
+    polys = list(geom.geoms) if hasattr(geom, "geoms") else [geom]
+    pts = []
+    for poly in polys:
+        if poly.is_empty or poly.geom_type != "Polygon":
+            continue
+        for ring in [poly.exterior, *poly.interiors]:
+            pts.append(np.asarray(ring.coords)[:-1])
+    return np.vstack(pts) if pts else np.zeros((0, 2))
+
+
+def optimal_path(arena: Arena, *, robot_radius_cm: float | None = None) -> Path:
+    """Shortest collision-free path from the start to the goal for a robot of this radius.
+
+    The target is the goal's centre, or, where that is closer to an obstacle
+    than the radius (a goal on the platform's edge), the nearest free point
+    within the goal's radius.
+
+    Raises
+    ------
+    ArenaError
+        When no collision-free path reaches the goal.
+    """
+    radius = KHEPERA3.radius_cm if robot_radius_cm is None else float(robot_radius_cm)
+    return _optimal_path_cached(arena, radius)
+
+
+@lru_cache(maxsize=256)
+def _optimal_path_cached(arena: Arena, radius: float) -> Path:
+    free = free_space(arena, radius)
+    start = Point(arena.start[:2])
+    goal = Point(arena.goal[:2])
+    slack = free.buffer(_EPS)
+    if not slack.covers(start):
+        raise ArenaError(f"{arena.source}: start is not in free space for a robot of radius {radius:g} cm")
+    if not slack.covers(goal):
+        nearest = nearest_points(free, goal)[0]
+        if nearest.distance(goal) > arena.goal[2]:
+            raise ArenaError(f"{arena.source}: goal not reachable by a robot of radius {radius:g} cm "
+                             f"(the nearest free point is {nearest.distance(goal):.1f} cm from it)")
+        goal = nearest
+    nodes = np.vstack([[start.x, start.y], [goal.x, goal.y], _vertices(free)])
+    i, j = np.triu_indices(len(nodes), k=1)
+    segments = shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1))
+    shapely.prepare(slack)
+    visible = shapely.covers(slack, segments)
+    graph = nx.Graph()
+    lengths = np.hypot(*(nodes[i] - nodes[j]).T)
+    graph.add_weighted_edges_from(zip(i[visible].tolist(), j[visible].tolist(), lengths[visible].tolist()))
+    try:
+        length, route = nx.single_source_dijkstra(graph, 0, 1)
+    except (nx.NetworkXNoPath, nx.NodeNotFound):
+        raise ArenaError(f"{arena.source}: goal not reachable by a robot of radius {radius:g} cm "
+                         f"(no collision-free path)") from None
+    return Path(float(length), nodes[route])
+
+
+def path_line(path: Path) -> LineString:
+    return LineString(path.points)

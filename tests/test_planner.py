@@ -1,0 +1,71 @@
+"""optimal_path on known answers, and its path never touches an obstacle."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sim import KHEPERA3, ArenaError, optimal_path, parse_arena
+from sim.geometry import static_clearances
+
+R = KHEPERA3.radius_cm
+
+
+def arena(obstacles=(), start=(20, 50), goal=(180, 50), size=(200, 100), goal_radius=5):
+    return parse_arena({"name": "p", "arena": {"width": size[0], "height": size[1]},
+                        "start": {"x": start[0], "y": start[1]}, "goal": {"x": goal[0], "y": goal[1], "radius": goal_radius},
+                        "obstacles": list(obstacles)})
+
+
+def test_empty_arena_is_a_straight_line():
+    p = optimal_path(arena(start=(20, 20), goal=(170, 80)))
+    assert p.length_cm == pytest.approx(math.hypot(150, 60), rel=1e-12)
+    assert len(p.points) == 2
+
+
+@pytest.mark.parametrize("r", [5.0, 20.0, 30.0])
+def test_one_circle_in_the_way_is_tangent_plus_arc(r):
+    p = optimal_path(arena([{"type": "circle", "x": 100, "y": 50, "r": r}]))
+    rho, d = r + R, 80.0
+    exact = 2 * math.sqrt(d * d - rho * rho) + rho * (math.pi - 2 * math.acos(rho / d))
+    assert exact <= p.length_cm <= exact * 1.01
+    print(f"r={r}: planner {p.length_cm:.3f} cm, exact {exact:.3f} cm (+{100 * (p.length_cm / exact - 1):.2f} %)")
+
+
+def sample(points, step=0.25):
+    out = [points[0]]
+    for a, b in zip(points[:-1], points[1:]):
+        n = max(1, int(np.hypot(*(b - a)) / step))
+        out.extend(a + (b - a) * t for t in np.linspace(0, 1, n + 1)[1:])
+    return np.array(out)
+
+
+def test_the_path_keeps_the_robot_clear_of_every_obstacle():
+    obstacles = [
+        {"type": "circle", "x": 70, "y": 45, "r": 12},
+        {"type": "box", "x": 120, "y": 60, "w": 30, "h": 15, "angle_deg": 30},
+        {"type": "wall", "from": [150, 0], "to": [150, 55], "thickness": 3},
+    ]
+    a = arena(obstacles)
+    p = optimal_path(a)
+    pts = sample(p.points)
+    d = static_clearances(a, pts[:, 0], pts[:, 1])
+    nearest = np.minimum(d["walls"], np.minimum(d["circles"].min(-1), d["boxes"].min(-1)))
+    assert nearest.min() >= R - 1e-6
+    assert p.length_cm > 160 and np.allclose(p.points[0], (20, 50)) and np.allclose(p.points[-1], (180, 50))
+
+
+def test_goal_on_the_platform_edge_is_reached_within_its_radius():
+    a = arena(start=(50, 50), goal=(197, 50), goal_radius=5)  # 3 cm from the wall: the centre cannot get there
+    p = optimal_path(a)
+    assert np.allclose(p.points[-1], (200 - R, 50), atol=1e-6)
+    with pytest.raises(ArenaError, match="not reachable"):
+        optimal_path(arena(start=(50, 50), goal=(199, 50), goal_radius=2))
+
+
+def test_robot_radius_matters():
+    walls = [{"type": "wall", "from": [100, 0], "to": [100, 44], "thickness": 2},
+             {"type": "wall", "from": [100, 56], "to": [100, 100], "thickness": 2}]
+    assert optimal_path(arena(walls), robot_radius_cm=4.0).length_cm == pytest.approx(160, rel=1e-3)
+    with pytest.raises(ArenaError, match="not reachable"):
+        optimal_path(arena(walls), robot_radius_cm=6.5)
