@@ -1,0 +1,105 @@
+"""Episodes: a policy drives the robot from the start until it reaches the goal,
+collides or runs out of time; the trajectory and the metrics of DESIGN section 5."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .arena import Arena, ArenaError
+from .kinematic import KinematicWorld, advance
+from .planner import optimal_path
+from .robot import KHEPERA3, Robot
+from .sensors import SensorModel, sensor_model
+
+METRICS = ("reached", "collided", "timeout", "path_length_cm", "time_s", "optimal_length_cm", "path_ratio", "spl",
+           "min_clearance_cm", "mean_speed_cm_s", "smoothness")
+
+
+@dataclass
+class Episode:
+    """``trajectory``: DataFrame with t, x, y, heading, v_r, v_l, d_f, d_l, d_r, goal_distance
+    (cm, s, rad); ``metrics``: dict of DESIGN section 5, by those names."""
+
+    trajectory: pd.DataFrame
+    metrics: dict
+
+
+def episode_metrics(traj: pd.DataFrame, arena: Arena, *, reached: bool, collided: bool, min_clearance: float,
+                    robot: Robot = KHEPERA3) -> dict:
+    """The metrics of one trajectory."""
+    steps = np.hypot(np.diff(traj["x"]), np.diff(traj["y"]))
+    length = float(steps.sum())
+    time_s = float(traj["t"].iloc[-1])
+    # the episode ends on entering the goal disc: the optimum is the planner's path less the goal radius
+    try:
+        optimal = max(optimal_path(arena, robot_radius_cm=robot.radius_cm).length_cm - arena.goal[2], 0.0)
+    except ArenaError:  # e.g. a start in collision: no optimum to compare with
+        optimal = float("nan")
+    turn = np.diff(np.unwrap(traj["heading"].to_numpy()))
+    return {
+        "reached": int(reached), "collided": int(collided), "timeout": int(not reached and not collided),
+        "path_length_cm": length, "time_s": time_s, "optimal_length_cm": optimal,
+        "path_ratio": length / optimal if optimal > 0 else float("nan"),
+        "spl": float(reached) * optimal / max(length, optimal) if optimal > 0 else float(reached and optimal == 0),
+        "min_clearance_cm": float(min_clearance), "mean_speed_cm_s": length / time_s if time_s > 0 else 0.0,
+        "smoothness": float(np.abs(turn).sum()),
+    }
+
+
+def run_episode(policy, env: Arena, *, backend: str = "kinematic", seed: int = 0, dt_s: float = 0.1,
+                sensors: str | SensorModel = "groups", robot: Robot = KHEPERA3, start=None) -> Episode:
+    """Drive ``policy`` in ``env`` until the goal, a collision or ``env.max_time_s``.
+
+    Parameters
+    ----------
+    policy : callable
+        Maps an observation dict of (1,) arrays (``d_f``, ``d_l``, ``d_r``,
+        ``goal_bearing_rad``, ``goal_distance_cm``, ``ranges`` (1, 14)) to
+        ``(v_r, v_l)`` in cm/s; commands are clipped to the wheel limits.
+    backend : 'kinematic'
+        (PyBullet physics is not built yet.)
+    seed : int
+        Seeds the sensor noise, if the model has any.
+    dt_s : float
+        Control step.
+    sensors : 'groups', 'narrow', 'paper_literal' or a SensorModel
+    start : (x, y, heading_rad), optional
+        Instead of the arena's start.
+    """
+    if backend != "kinematic":
+        raise ValueError(f"backend must be 'kinematic' (PyBullet is not built yet), got {backend!r}")
+    if not (np.isfinite(dt_s) and dt_s > 0):
+        raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
+    model = sensor_model(sensors, robot) if isinstance(sensors, str) else sensors
+    rng = np.random.default_rng(seed)
+    world = KinematicWorld([env])
+    state = np.array([env.start if start is None else start], dtype=np.float64)
+    arena_of = np.zeros(1, dtype=np.int64)
+    gx, gy, gr = env.goal
+    rows = []
+    t = 0.0
+    reached = collided = False
+    min_clear = np.inf
+    n_steps = int(round(env.max_time_s / dt_s))
+    for step in range(n_steps + 1):
+        world.update_moving(t)
+        obs, clear = world.observe(state, arena_of, model, robot.radius_cm, rng)
+        min_clear = min(min_clear, float(clear[0]))
+        dist = float(obs["goal_distance_cm"][0])
+        reached = dist <= gr
+        collided = clear[0] < 0.0
+        done = reached or collided or step == n_steps
+        v_r, v_l = (np.array([np.nan]), np.array([np.nan])) if done else policy(obs)
+        v_r = np.clip(np.asarray(v_r, dtype=np.float64).reshape(1), robot.v_min_cm_s, robot.v_max_cm_s)
+        v_l = np.clip(np.asarray(v_l, dtype=np.float64).reshape(1), robot.v_min_cm_s, robot.v_max_cm_s)
+        rows.append((t, *state[0], v_r[0], v_l[0], obs["d_f"][0], obs["d_l"][0], obs["d_r"][0], dist))
+        if done:
+            break
+        advance(state, v_r, v_l, dt_s, robot.axle_length_cm)
+        t = (step + 1) * dt_s
+    traj = pd.DataFrame(rows, columns=["t", "x", "y", "heading", "v_r", "v_l", "d_f", "d_l", "d_r", "goal_distance"])
+    metrics = episode_metrics(traj, env, reached=reached, collided=collided, min_clearance=min_clear, robot=robot)
+    return Episode(traj, metrics)

@@ -1,0 +1,106 @@
+"""The batched kinematic backend: exact differential-drive arcs, sensing, contacts.
+
+B robots, each in its own arena (several robots may share one), advance one
+control step at a time.  Moving obstacles join the static circles at their
+positions of the current time.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .raycast import clearance
+from .sensors import SensorModel, sense
+
+
+@njit(cache=True, error_model="numpy")
+def advance(state, v_r, v_l, dt, axle):
+    """Exact arcs: state (B, 3) x, y, heading advanced in place by wheel speeds (B,) cm/s for dt s.
+
+    v = (v_r + v_l) / 2 and omega = (v_r - v_l) / axle; the robot follows a
+    circle of radius v / omega (a straight line when omega = 0).
+    """
+    for b in range(state.shape[0]):
+        v = 0.5 * (v_r[b] + v_l[b])
+        w = (v_r[b] - v_l[b]) / axle
+        th = state[b, 2]
+        if abs(w) < 1e-12:
+            state[b, 0] += v * dt * math.cos(th)
+            state[b, 1] += v * dt * math.sin(th)
+        else:
+            rad = v / w
+            state[b, 0] += rad * (math.sin(th + w * dt) - math.sin(th))
+            state[b, 1] -= rad * (math.cos(th + w * dt) - math.cos(th))
+        state[b, 2] = (th + w * dt + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True, error_model="numpy")
+def sense_all(state, arena_of, goals, radius, headings, min_range, max_range, ray_offsets, group, goal_aware,
+              goal_angle, circles, n_circles, boxes, n_boxes, sizes, noise, ranges, d, clear):
+    """Sensing and clearance of B robots; arena geometry padded per arena index."""
+    for b in range(state.shape[0]):
+        a = arena_of[b]
+        sense(state[b, 0], state[b, 1], state[b, 2], goals[a, 0], goals[a, 1], goals[a, 2], radius, headings,
+              min_range, max_range, ray_offsets, group, goal_aware, goal_angle, circles[a], n_circles[a], boxes[a],
+              n_boxes[a], sizes[a, 0], sizes[a, 1], noise[b], ranges[b], d[b])
+        clear[b] = clearance(state[b, 0], state[b, 1], circles[a], n_circles[a], boxes[a], n_boxes[a],
+                             sizes[a, 0], sizes[a, 1]) - radius
+
+
+class KinematicWorld:
+    """Geometry of one or more arenas packed for the kernels.
+
+    Parameters
+    ----------
+    arenas : sequence of sim.Arena
+    """
+
+    def __init__(self, arenas):
+        self.arenas = list(arenas)
+        n_static = [len(a.circles) for a in self.arenas]
+        n_moving = [len(a.moving) for a in self.arenas]
+        n_boxes = [len(a.boxes) for a in self.arenas]
+        A = len(self.arenas)
+        self.circles = np.zeros((A, max(1, max(s + m for s, m in zip(n_static, n_moving))), 3))
+        self.boxes = np.zeros((A, max(1, max(n_boxes)), 5))
+        self.n_circles = np.array([s + m for s, m in zip(n_static, n_moving)], dtype=np.int64)
+        self.n_boxes = np.array(n_boxes, dtype=np.int64)
+        self.sizes = np.array([[a.width, a.height] for a in self.arenas])
+        self.goals = np.array([a.goal for a in self.arenas], dtype=np.float64)
+        for i, a in enumerate(self.arenas):
+            self.circles[i, : n_static[i]] = a.circle_array()
+            self.boxes[i, : n_boxes[i]] = a.box_array()
+        self._n_static = n_static
+
+    def update_moving(self, t_s: float) -> None:
+        """Place every moving obstacle at its position at time ``t_s``."""
+        for i, a in enumerate(self.arenas):
+            for k, mover in enumerate(a.moving):
+                self.circles[i, self._n_static[i] + k, :2] = mover.position(t_s)
+                self.circles[i, self._n_static[i] + k, 2] = mover.r
+
+    def observe(self, state, arena_of, model: SensorModel, radius_cm: float, rng: np.random.Generator | None = None):
+        """Observations of B robots: a dict of (B,) arrays plus ``ranges`` (B, 14), and clearance (B,) cm."""
+        B, S = state.shape[0], model.headings.shape[0]
+        noise = np.zeros((B, S))
+        if rng is not None and (model.noise_sd_cm > 0 or model.dropout > 0):
+            noise = rng.normal(0.0, model.noise_sd_cm, (B, S)) if model.noise_sd_cm > 0 else noise
+            if model.dropout > 0:
+                drop = rng.random((B, S)) < model.dropout
+                drop &= (model.min_range > 0)[None, :]  # dropouts are ultrasonic (echo) losses
+                noise = np.where(drop, np.nan, noise)
+        ranges = np.empty((B, S))
+        d = np.empty((B, 3))
+        clear = np.empty(B)
+        sense_all(state, arena_of, self.goals, radius_cm, model.headings, model.min_range, model.max_range,
+                  model.ray_offsets, model.group, model.goal_aware, model.goal_angle_rad, self.circles,
+                  self.n_circles, self.boxes, self.n_boxes, self.sizes, noise, ranges, d, clear)
+        goal = self.goals[arena_of]
+        dx, dy = goal[:, 0] - state[:, 0], goal[:, 1] - state[:, 1]
+        bearing = (np.arctan2(dy, dx) - state[:, 2] + np.pi) % (2 * np.pi) - np.pi
+        obs = {"d_f": d[:, 0], "d_l": d[:, 1], "d_r": d[:, 2], "goal_bearing_rad": bearing,
+               "goal_distance_cm": np.hypot(dx, dy), "ranges": ranges}
+        return obs, clear

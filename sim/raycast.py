@@ -1,0 +1,160 @@
+"""Ray casting and disc clearance against an arena's geometry (numba).
+
+Hand-written because the kinematic backend casts tens of rays per robot per
+step inside an optimiser, far more than shapely or PyBullet do at this cost.
+``cast_rays_numpy`` is the plain NumPy reference the tests hold this to.
+
+Geometry arrays (cm, rad): circles (Nc, 3) x, y, r; boxes (Nb, 5) x, y, half
+width, half height, angle; the arena's walls enclose [0, W] x [0, H].  A ray
+starting inside an obstacle hits it at distance 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+INF = math.inf
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def ray_circle(ox, oy, dx, dy, cx, cy, r):
+    """Distance along the unit ray (o, d) to the circle, inf if it misses."""
+    fx = ox - cx
+    fy = oy - cy
+    c = fx * fx + fy * fy - r * r
+    if c <= 0.0:
+        return 0.0
+    b = fx * dx + fy * dy
+    disc = b * b - c
+    if b >= 0.0 or disc < 0.0:
+        return INF
+    return -b - math.sqrt(disc)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def ray_box(ox, oy, dx, dy, bx, by, hw, hh, angle):
+    """Distance along the unit ray to a rotated box (slab method in its frame)."""
+    cs = math.cos(angle)
+    sn = math.sin(angle)
+    px = (ox - bx) * cs + (oy - by) * sn
+    py = -(ox - bx) * sn + (oy - by) * cs
+    ux = dx * cs + dy * sn
+    uy = -dx * sn + dy * cs
+    if abs(px) <= hw and abs(py) <= hh:
+        return 0.0
+    t_near = -INF
+    t_far = INF
+    for p, u, h in ((px, ux, hw), (py, uy, hh)):
+        if u == 0.0:
+            if abs(p) > h:
+                return INF
+        else:
+            t1 = (-h - p) / u
+            t2 = (h - p) / u
+            if t1 > t2:
+                t1, t2 = t2, t1
+            t_near = max(t_near, t1)
+            t_far = min(t_far, t2)
+    if t_near > t_far or t_far < 0.0:
+        return INF
+    return max(t_near, 0.0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def ray_walls(ox, oy, dx, dy, width, height):
+    """Distance along the unit ray to the arena's enclosing walls (0 if outside)."""
+    if ox <= 0.0 or oy <= 0.0 or ox >= width or oy >= height:
+        return 0.0
+    t = INF
+    if dx > 0.0:
+        t = min(t, (width - ox) / dx)
+    elif dx < 0.0:
+        t = min(t, -ox / dx)
+    if dy > 0.0:
+        t = min(t, (height - oy) / dy)
+    elif dy < 0.0:
+        t = min(t, -oy / dy)
+    return t
+
+
+@njit(cache=True, error_model="numpy")
+def cast(ox, oy, angle, circles, n_circles, boxes, n_boxes, width, height):
+    """Nearest hit along one ray from (ox, oy) at ``angle`` (rad), cm."""
+    dx = math.cos(angle)
+    dy = math.sin(angle)
+    t = ray_walls(ox, oy, dx, dy, width, height)
+    for i in range(n_circles):
+        t = min(t, ray_circle(ox, oy, dx, dy, circles[i, 0], circles[i, 1], circles[i, 2]))
+    for i in range(n_boxes):
+        t = min(t, ray_box(ox, oy, dx, dy, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 4]))
+    return t
+
+
+@njit(cache=True, error_model="numpy")
+def cast_rays(origins, angles, circles, boxes, width, height, out):
+    """out[k] = nearest hit of ray k: origins (K, 2), angles (K,)."""
+    for k in range(origins.shape[0]):
+        out[k] = cast(origins[k, 0], origins[k, 1], angles[k], circles, circles.shape[0], boxes, boxes.shape[0],
+                      width, height)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def box_signed_distance(px, py, bx, by, hw, hh, angle):
+    cs = math.cos(angle)
+    sn = math.sin(angle)
+    lx = abs((px - bx) * cs + (py - by) * sn) - hw
+    ly = abs(-(px - bx) * sn + (py - by) * cs) - hh
+    return math.hypot(max(lx, 0.0), max(ly, 0.0)) + min(max(lx, ly), 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def clearance(px, py, circles, n_circles, boxes, n_boxes, width, height):
+    """Signed distance from a point to the nearest obstacle or wall (negative inside), cm."""
+    d = min(min(px, width - px), min(py, height - py))
+    for i in range(n_circles):
+        d = min(d, math.hypot(px - circles[i, 0], py - circles[i, 1]) - circles[i, 2])
+    for i in range(n_boxes):
+        d = min(d, box_signed_distance(px, py, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 4]))
+    return d
+
+
+def cast_rays_numpy(origins, angles, circles, boxes, width, height) -> np.ndarray:
+    """Plain NumPy reference of :func:`cast_rays`: (K, 2), (K,) -> (K,) cm."""
+    o = np.asarray(origins, dtype=np.float64)
+    d = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # walls
+        tx = np.where(d[:, 0] > 0, (width - o[:, 0]) / d[:, 0], np.where(d[:, 0] < 0, -o[:, 0] / d[:, 0], np.inf))
+        ty = np.where(d[:, 1] > 0, (height - o[:, 1]) / d[:, 1], np.where(d[:, 1] < 0, -o[:, 1] / d[:, 1], np.inf))
+        t = np.minimum(tx, ty)
+        outside = (o[:, 0] <= 0) | (o[:, 1] <= 0) | (o[:, 0] >= width) | (o[:, 1] >= height)
+        t = np.where(outside, 0.0, t)
+        # circles
+        if len(circles):
+            f = o[:, None, :] - circles[None, :, :2]
+            c = (f ** 2).sum(-1) - circles[None, :, 2] ** 2
+            b = (f * d[:, None, :]).sum(-1)
+            disc = b * b - c
+            hit = np.where((b < 0) & (disc >= 0), -b - np.sqrt(np.maximum(disc, 0)), np.inf)
+            hit = np.where(c <= 0, 0.0, hit)
+            t = np.minimum(t, hit.min(-1))
+        # boxes
+        if len(boxes):
+            cs, sn = np.cos(boxes[:, 4]), np.sin(boxes[:, 4])
+            rel = o[:, None, :] - boxes[None, :, :2]
+            p = np.stack([rel[..., 0] * cs + rel[..., 1] * sn, -rel[..., 0] * sn + rel[..., 1] * cs], -1)
+            u = np.stack([d[:, None, 0] * cs + d[:, None, 1] * sn, -d[:, None, 0] * sn + d[:, None, 1] * cs], -1)
+            h = boxes[None, :, 2:4]
+            t1, t2 = (-h - p) / u, (h - p) / u
+            lo, hi = np.minimum(t1, t2), np.maximum(t1, t2)
+            parallel = u == 0
+            lo = np.where(parallel, np.where(np.abs(p) <= h, -np.inf, np.inf), lo)
+            hi = np.where(parallel, np.where(np.abs(p) <= h, np.inf, -np.inf), hi)
+            near, far = lo.max(-1), hi.min(-1)
+            hit = np.where((near <= far) & (far >= 0), np.maximum(near, 0.0), np.inf)
+            inside = (np.abs(p) <= h).all(-1)
+            t = np.minimum(t, np.where(inside, 0.0, hit).min(-1))
+    return t

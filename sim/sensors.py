@@ -1,0 +1,140 @@
+"""The Khepera III's sensors as cones of rays, and the d_f, d_l, d_r the controller reads.
+
+A sensor sits on the robot's rim at its heading and reports the nearest echo
+over its cone of rays, measured from the rim; beyond its range it reports its
+maximum range.  The controller's inputs come from one of three models:
+
+``groups`` (default; the paper's front / left / right *groups* of sensors)
+    d_f = nearest of ultrasonic 0 deg and infrared +-13.3 deg; d_l = nearest of
+    ultrasonic +46.1 and infrared +42.8, +76.7; d_r the mirror.  Ultrasonic
+    cones +-15 deg, infrared +-7.5 deg.  Goal-aware reading on.
+``narrow``
+    Three narrow ultrasonic cones (+-7.5 deg) at 0, +46.1 and -46.2 deg, no
+    groups.  Goal-aware reading on.
+``paper_literal``
+    ``narrow`` without the goal-aware reading (kept so its failure can be shown).
+
+Goal-aware reading: a ray within ``goal_angle_deg`` of the goal's bearing (by
+default the ultrasonic cone's half width plus 15 degrees) whose
+echo lies at or beyond the goal (from the robot's centre, less the goal's
+radius) reads as no echo, so a goal next to a wall does not look like an
+obstacle.  Measured in this project: without it a goal near a wall made the
+robot loop for ever.
+
+Every reading of the controller's inputs is clipped to 20..150 cm.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .raycast import cast
+from .robot import KHEPERA3, Robot
+
+D_MIN_CM, D_MAX_CM = 20.0, 150.0
+_GROUPS = {  # sensor name -> 0 front, 1 left, 2 right
+    "us_front": 0, "ir_front_left_center": 0, "ir_front_right_center": 0,
+    "us_front_left": 1, "ir_front_left": 1, "ir_left": 1,
+    "us_front_right": 2, "ir_front_right": 2, "ir_right": 2,
+}
+_NARROW = {"us_front": 0, "us_front_left": 1, "us_front_right": 2}
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """Arrays that drive the sensing kernel (see the module docstring).
+
+    ``ray_offsets`` (S, K) rad per sensor (NaN pads sensors with fewer rays);
+    ``group`` (S,) 0/1/2 for front/left/right or -1; ``noise_sd_cm`` Gaussian
+    range noise (0: none); ``dropout`` probability an ultrasonic echo is lost.
+    """
+
+    name: str
+    headings: np.ndarray
+    min_range: np.ndarray
+    max_range: np.ndarray
+    ray_offsets: np.ndarray
+    group: np.ndarray
+    goal_aware: bool
+    goal_angle_rad: float
+    noise_sd_cm: float = 0.0
+    dropout: float = 0.0
+
+
+def sensor_model(name: str = "groups", robot: Robot = KHEPERA3, *, rays_us: int = 5, rays_ir: int = 3,
+                 goal_angle_deg: float | None = None, noise_sd_cm: float = 0.0, dropout: float = 0.0) -> SensorModel:
+    """Build one of the sensor models ``groups``, ``narrow`` or ``paper_literal``.
+
+    ``goal_angle_deg`` defaults to the ultrasonic cone's half width plus 15
+    degrees (30 for ``groups``, 22.5 for ``narrow``): measured on 12 random
+    250 x 250 arenas with three circles and the goal in a corner, the untuned
+    navigator reached 0 / 3 / 9 of 12 with 10 / 20 / 30 degrees (``groups``)
+    and 2 / 10 / 10 (``narrow``); a tolerance narrower than the cone leaves its
+    edge rays reading the walls beside the goal as obstacles.
+    """
+    if name not in ("groups", "narrow", "paper_literal"):
+        raise ValueError(f"sensor model must be 'groups', 'narrow' or 'paper_literal', got {name!r}")
+    us_half_deg = 15.0 if name == "groups" else 7.5
+    us_half = math.radians(us_half_deg)
+    if goal_angle_deg is None:
+        goal_angle_deg = us_half_deg + 15.0
+    ir_half = math.radians(7.5)
+    n_us = rays_us if name == "groups" else 3
+    width = max(n_us, rays_ir)
+    offsets = np.full((len(robot.sensors), width), np.nan)
+    group = np.full(len(robot.sensors), -1, dtype=np.int64)
+    table = _GROUPS if name == "groups" else _NARROW
+    for i, s in enumerate(robot.sensors):
+        n, half = (n_us, us_half) if s.kind == "ultrasonic" else (rays_ir, ir_half)
+        offsets[i, :n] = np.linspace(-half, half, n) if n > 1 else 0.0
+        group[i] = table.get(s.name, -1)
+    return SensorModel(
+        name=name, headings=robot.sensor_headings_rad(), min_range=np.array([s.min_range_cm for s in robot.sensors]),
+        max_range=np.array([s.max_range_cm for s in robot.sensors]), ray_offsets=offsets, group=group,
+        goal_aware=name != "paper_literal", goal_angle_rad=math.radians(goal_angle_deg), noise_sd_cm=noise_sd_cm,
+        dropout=dropout,
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def sense(x, y, heading, goal_x, goal_y, goal_r, radius, headings, min_range, max_range, ray_offsets, group,
+          goal_aware, goal_angle, circles, n_circles, boxes, n_boxes, width, height, noise, ranges, d):
+    """Readings of one robot: ``ranges`` (S,) per sensor and ``d`` (3,) = d_f, d_l, d_r (clipped).
+
+    ``noise`` (S,) is added to each sensor's echo (cm; NaN marks a dropped echo).
+    """
+    goal_dist = math.hypot(goal_x - x, goal_y - y)
+    goal_dir = math.atan2(goal_y - y, goal_x - x)
+    for j in range(3):
+        d[j] = math.inf
+    for s in range(headings.shape[0]):
+        a = heading + headings[s]
+        ox = x + radius * math.cos(a)
+        oy = y + radius * math.sin(a)
+        nearest = math.inf
+        for k in range(ray_offsets.shape[1]):
+            off = ray_offsets[s, k]
+            if math.isnan(off):
+                continue
+            ang = a + off
+            t = cast(ox, oy, ang, circles, n_circles, boxes, n_boxes, width, height)
+            if goal_aware:
+                rel = (ang - goal_dir + math.pi) % (2.0 * math.pi) - math.pi
+                if abs(rel) <= goal_angle and t + radius >= goal_dist - goal_r:
+                    t = math.inf
+            nearest = min(nearest, t)
+        if math.isnan(noise[s]):
+            nearest = math.inf
+        elif nearest < math.inf:
+            nearest = max(nearest + noise[s], 0.0)
+        echo = nearest <= max_range[s]
+        ranges[s] = max(nearest, min_range[s]) if echo else max_range[s]
+        g = group[s]
+        if g >= 0 and echo:
+            d[g] = min(d[g], max(nearest, min_range[s]))
+    for j in range(3):
+        d[j] = min(max(d[j], 20.0), 150.0)
