@@ -27,26 +27,34 @@ class Episode:
     metrics: dict
 
 
-def episode_metrics(traj: pd.DataFrame, arena: Arena, *, reached: bool, collided: bool, min_clearance: float,
-                    robot: Robot = KHEPERA3) -> dict:
-    """The metrics of one trajectory."""
-    steps = np.hypot(np.diff(traj["x"]), np.diff(traj["y"]))
-    length = float(steps.sum())
-    time_s = float(traj["t"].iloc[-1])
-    # the episode ends on entering the goal disc: the optimum is the planner's path less the goal radius
+def summary_metrics(arena: Arena, *, reached: bool, collided: bool, path_length_cm: float, time_s: float,
+                    turn_rad: float, min_clearance: float, robot: Robot = KHEPERA3) -> dict:
+    """The metrics of DESIGN section 5 from an episode's totals.
+
+    ``optimal_length_cm`` is the planner's shortest path less the goal's
+    radius (an episode ends on entering the goal disc).
+    """
     try:
         optimal = max(optimal_path(arena, robot_radius_cm=robot.radius_cm).length_cm - arena.goal[2], 0.0)
     except ArenaError:  # e.g. a start in collision: no optimum to compare with
         optimal = float("nan")
-    turn = np.diff(np.unwrap(traj["heading"].to_numpy()))
     return {
         "reached": int(reached), "collided": int(collided), "timeout": int(not reached and not collided),
-        "path_length_cm": length, "time_s": time_s, "optimal_length_cm": optimal,
-        "path_ratio": length / optimal if optimal > 0 else float("nan"),
-        "spl": float(reached) * optimal / max(length, optimal) if optimal > 0 else float(reached and optimal == 0),
-        "min_clearance_cm": float(min_clearance), "mean_speed_cm_s": length / time_s if time_s > 0 else 0.0,
-        "smoothness": float(np.abs(turn).sum()),
+        "path_length_cm": float(path_length_cm), "time_s": float(time_s), "optimal_length_cm": optimal,
+        "path_ratio": path_length_cm / optimal if optimal > 0 else float("nan"),
+        "spl": float(reached) * optimal / max(path_length_cm, optimal) if optimal > 0 else float(reached and optimal == 0),
+        "min_clearance_cm": float(min_clearance), "mean_speed_cm_s": path_length_cm / time_s if time_s > 0 else 0.0,
+        "smoothness": float(turn_rad),
     }
+
+
+def episode_metrics(traj: pd.DataFrame, arena: Arena, *, reached: bool, collided: bool, min_clearance: float,
+                    robot: Robot = KHEPERA3) -> dict:
+    """The metrics of one trajectory (smoothness: total absolute heading change, rad)."""
+    length = float(np.hypot(np.diff(traj["x"]), np.diff(traj["y"])).sum())
+    turn = float(np.abs(np.diff(np.unwrap(traj["heading"].to_numpy()))).sum())
+    return summary_metrics(arena, reached=reached, collided=collided, path_length_cm=length,
+                           time_s=float(traj["t"].iloc[-1]), turn_rad=turn, min_clearance=min_clearance, robot=robot)
 
 
 def run_episode(policy, env: Arena, *, backend: str = "kinematic", seed: int = 0, dt_s: float = 0.1,

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .raycast import clearance
+from .raycast import clearance, extend_boxes
 from .sensors import SensorModel, sense
 
 
@@ -38,14 +38,14 @@ def advance(state, v_r, v_l, dt, axle):
 
 
 @njit(cache=True, error_model="numpy")
-def sense_all(state, arena_of, goals, radius, headings, min_range, max_range, ray_offsets, group, goal_aware,
-              goal_angle, circles, n_circles, boxes, n_boxes, sizes, noise, ranges, d, clear):
+def sense_all(state, arena_of, goals, radius, origin_dir, ray_dir, n_rays, min_range, max_range, group, goal_aware,
+              cos_goal_angle, circles, n_circles, boxes, n_boxes, sizes, noise, ranges, d, clear):
     """Sensing and clearance of B robots; arena geometry padded per arena index."""
     for b in range(state.shape[0]):
         a = arena_of[b]
-        sense(state[b, 0], state[b, 1], state[b, 2], goals[a, 0], goals[a, 1], goals[a, 2], radius, headings,
-              min_range, max_range, ray_offsets, group, goal_aware, goal_angle, circles[a], n_circles[a], boxes[a],
-              n_boxes[a], sizes[a, 0], sizes[a, 1], noise[b], ranges[b], d[b])
+        sense(state[b, 0], state[b, 1], state[b, 2], goals[a, 0], goals[a, 1], goals[a, 2], radius, origin_dir,
+              ray_dir, n_rays, min_range, max_range, group, goal_aware, cos_goal_angle, circles[a], n_circles[a],
+              boxes[a], n_boxes[a], sizes[a, 0], sizes[a, 1], noise[b], ranges[b], d[b])
         clear[b] = clearance(state[b, 0], state[b, 1], circles[a], n_circles[a], boxes[a], n_boxes[a],
                              sizes[a, 0], sizes[a, 1]) - radius
 
@@ -65,15 +65,16 @@ class KinematicWorld:
         n_boxes = [len(a.boxes) for a in self.arenas]
         A = len(self.arenas)
         self.circles = np.zeros((A, max(1, max(s + m for s, m in zip(n_static, n_moving))), 3))
-        self.boxes = np.zeros((A, max(1, max(n_boxes)), 5))
+        self.boxes = np.zeros((A, max(1, max(n_boxes)), 8))  # extended: see sim.raycast.extend_boxes
         self.n_circles = np.array([s + m for s, m in zip(n_static, n_moving)], dtype=np.int64)
         self.n_boxes = np.array(n_boxes, dtype=np.int64)
         self.sizes = np.array([[a.width, a.height] for a in self.arenas])
         self.goals = np.array([a.goal for a in self.arenas], dtype=np.float64)
         for i, a in enumerate(self.arenas):
             self.circles[i, : n_static[i]] = a.circle_array()
-            self.boxes[i, : n_boxes[i]] = a.box_array()
+            self.boxes[i, : n_boxes[i]] = extend_boxes(a.box_array())
         self._n_static = n_static
+        self._model_args = {}  # sensor model -> its kernel arrays, derived once
 
     def update_moving(self, t_s: float) -> None:
         """Place every moving obstacle at its position at time ``t_s``."""
@@ -95,9 +96,13 @@ class KinematicWorld:
         ranges = np.empty((B, S))
         d = np.empty((B, 3))
         clear = np.empty(B)
-        sense_all(state, arena_of, self.goals, radius_cm, model.headings, model.min_range, model.max_range,
-                  model.ray_offsets, model.group, model.goal_aware, model.goal_angle_rad, self.circles,
-                  self.n_circles, self.boxes, self.n_boxes, self.sizes, noise, ranges, d, clear)
+        kernel_args = self._model_args.get(id(model))
+        if kernel_args is None or kernel_args[0] is not model:
+            kernel_args = (model, model.origin_dir, model.ray_dir, model.n_rays, model.min_range, model.max_range,
+                           model.group, model.goal_aware, math.cos(model.goal_angle_rad))
+            self._model_args[id(model)] = kernel_args
+        sense_all(state, arena_of, self.goals, radius_cm, *kernel_args[1:], self.circles, self.n_circles, self.boxes,
+                  self.n_boxes, self.sizes, noise, ranges, d, clear)
         goal = self.goals[arena_of]
         dx, dy = goal[:, 0] - state[:, 0], goal[:, 1] - state[:, 1]
         bearing = (np.arctan2(dy, dx) - state[:, 2] + np.pi) % (2 * np.pi) - np.pi

@@ -5,8 +5,11 @@ step inside an optimiser, far more than shapely or PyBullet do at this cost.
 ``cast_rays_numpy`` is the plain NumPy reference the tests hold this to.
 
 Geometry arrays (cm, rad): circles (Nc, 3) x, y, r; boxes (Nb, 5) x, y, half
-width, half height, angle; the arena's walls enclose [0, W] x [0, H].  A ray
-starting inside an obstacle hits it at distance 0.
+width, half height, angle, which the kernels take extended by
+:func:`extend_boxes` to (Nb, 8) with cos, sin and the circumradius; the
+arena's walls enclose [0, W] x [0, H].  A ray starting inside an obstacle
+hits it at distance 0.  Sensing casts each sensor's rays only against the
+obstacles that :func:`within` finds inside its reach (bounding circles).
 """
 
 from __future__ import annotations
@@ -34,11 +37,15 @@ def ray_circle(ox, oy, dx, dy, cx, cy, r):
     return -b - math.sqrt(disc)
 
 
+def extend_boxes(boxes: np.ndarray) -> np.ndarray:
+    """(Nb, 5) boxes -> (Nb, 8): x, y, half width, half height, angle, cos, sin, circumradius."""
+    boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 5)
+    return np.column_stack([boxes, np.cos(boxes[:, 4]), np.sin(boxes[:, 4]), np.hypot(boxes[:, 2], boxes[:, 3])])
+
+
 @njit(cache=True, inline="always", error_model="numpy")
-def ray_box(ox, oy, dx, dy, bx, by, hw, hh, angle):
+def ray_box(ox, oy, dx, dy, bx, by, hw, hh, cs, sn):
     """Distance along the unit ray to a rotated box (slab method in its frame)."""
-    cs = math.cos(angle)
-    sn = math.sin(angle)
     px = (ox - bx) * cs + (oy - by) * sn
     py = -(ox - bx) * sn + (oy - by) * cs
     ux = dx * cs + dy * sn
@@ -81,30 +88,63 @@ def ray_walls(ox, oy, dx, dy, width, height):
 
 
 @njit(cache=True, error_model="numpy")
-def cast(ox, oy, angle, circles, n_circles, boxes, n_boxes, width, height):
-    """Nearest hit along one ray from (ox, oy) at ``angle`` (rad), cm."""
-    dx = math.cos(angle)
-    dy = math.sin(angle)
+def cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height):
+    """Nearest hit along the unit ray (o, d), cm, against the listed circles and
+    (extended) boxes and the arena's walls."""
     t = ray_walls(ox, oy, dx, dy, width, height)
-    for i in range(n_circles):
+    for j in range(n_ci):
+        i = circle_idx[j]
         t = min(t, ray_circle(ox, oy, dx, dy, circles[i, 0], circles[i, 1], circles[i, 2]))
-    for i in range(n_boxes):
-        t = min(t, ray_box(ox, oy, dx, dy, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 4]))
+    for j in range(n_bi):
+        i = box_idx[j]
+        t = min(t, ray_box(ox, oy, dx, dy, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5],
+                           boxes[i, 6]))
     return t
 
 
 @njit(cache=True, error_model="numpy")
-def cast_rays(origins, angles, circles, boxes, width, height, out):
-    """out[k] = nearest hit of ray k: origins (K, 2), angles (K,)."""
+def within(px, py, reach, circles, n_circles, boxes, n_boxes, circle_idx, box_idx):
+    """Indices of the obstacles that come within ``reach`` of (px, py) (bounding circles).
+
+    Fills ``circle_idx`` and ``box_idx``; returns their counts.
+    """
+    nc = 0
+    for i in range(n_circles):
+        lim = reach + circles[i, 2]
+        dx = circles[i, 0] - px
+        dy = circles[i, 1] - py
+        if dx * dx + dy * dy <= lim * lim:
+            circle_idx[nc] = i
+            nc += 1
+    nb = 0
+    for i in range(n_boxes):
+        lim = reach + boxes[i, 7]
+        dx = boxes[i, 0] - px
+        dy = boxes[i, 1] - py
+        if dx * dx + dy * dy <= lim * lim:
+            box_idx[nb] = i
+            nb += 1
+    return nc, nb
+
+
+@njit(cache=True, error_model="numpy")
+def _cast_rays(origins, angles, circles, boxes8, width, height, out):
+    circle_idx = np.arange(circles.shape[0])
+    box_idx = np.arange(boxes8.shape[0])
     for k in range(origins.shape[0]):
-        out[k] = cast(origins[k, 0], origins[k, 1], angles[k], circles, circles.shape[0], boxes, boxes.shape[0],
-                      width, height)
+        out[k] = cast_subset(origins[k, 0], origins[k, 1], math.cos(angles[k]), math.sin(angles[k]), circles,
+                             circle_idx, circles.shape[0], boxes8, box_idx, boxes8.shape[0], width, height)
+
+
+def cast_rays(origins, angles, circles, boxes, width, height, out):
+    """out[k] = nearest hit of ray k: origins (K, 2), angles (K,); boxes (Nb, 5)."""
+    _cast_rays(np.ascontiguousarray(origins, dtype=np.float64), np.ascontiguousarray(angles, dtype=np.float64),
+               np.ascontiguousarray(circles, dtype=np.float64).reshape(-1, 3), extend_boxes(boxes), float(width),
+               float(height), out)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def box_signed_distance(px, py, bx, by, hw, hh, angle):
-    cs = math.cos(angle)
-    sn = math.sin(angle)
+def box_signed_distance(px, py, bx, by, hw, hh, cs, sn):
     lx = abs((px - bx) * cs + (py - by) * sn) - hw
     ly = abs(-(px - bx) * sn + (py - by) * cs) - hh
     return math.hypot(max(lx, 0.0), max(ly, 0.0)) + min(max(lx, ly), 0.0)
@@ -112,12 +152,13 @@ def box_signed_distance(px, py, bx, by, hw, hh, angle):
 
 @njit(cache=True, error_model="numpy")
 def clearance(px, py, circles, n_circles, boxes, n_boxes, width, height):
-    """Signed distance from a point to the nearest obstacle or wall (negative inside), cm."""
+    """Signed distance from a point to the nearest obstacle or wall (negative inside), cm; boxes extended."""
     d = min(min(px, width - px), min(py, height - py))
     for i in range(n_circles):
         d = min(d, math.hypot(px - circles[i, 0], py - circles[i, 1]) - circles[i, 2])
     for i in range(n_boxes):
-        d = min(d, box_signed_distance(px, py, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 4]))
+        d = min(d, box_signed_distance(px, py, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5],
+                                       boxes[i, 6]))
     return d
 
 

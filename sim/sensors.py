@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .raycast import cast
+from .raycast import cast_subset, within
 from .robot import KHEPERA3, Robot
 
 D_MIN_CM, D_MAX_CM = 20.0, 150.0
@@ -51,6 +51,8 @@ class SensorModel:
     ``ray_offsets`` (S, K) rad per sensor (NaN pads sensors with fewer rays);
     ``group`` (S,) 0/1/2 for front/left/right or -1; ``noise_sd_cm`` Gaussian
     range noise (0: none); ``dropout`` probability an ultrasonic echo is lost.
+    Derived for the kernel: ``origin_dir`` (S, 2) cos, sin of each heading,
+    ``ray_dir`` (S, K, 2) of heading + offset, ``n_rays`` (S,).
     """
 
     name: str
@@ -63,6 +65,19 @@ class SensorModel:
     goal_angle_rad: float
     noise_sd_cm: float = 0.0
     dropout: float = 0.0
+
+    @property
+    def origin_dir(self) -> np.ndarray:
+        return np.column_stack([np.cos(self.headings), np.sin(self.headings)])
+
+    @property
+    def ray_dir(self) -> np.ndarray:
+        total = np.nan_to_num(self.headings[:, None] + self.ray_offsets)
+        return np.stack([np.cos(total), np.sin(total)], axis=-1)
+
+    @property
+    def n_rays(self) -> np.ndarray:
+        return (~np.isnan(self.ray_offsets)).sum(axis=1).astype(np.int64)
 
 
 def sensor_model(name: str = "groups", robot: Robot = KHEPERA3, *, rays_us: int = 5, rays_ir: int = 3,
@@ -101,31 +116,41 @@ def sensor_model(name: str = "groups", robot: Robot = KHEPERA3, *, rays_us: int 
 
 
 @njit(cache=True, error_model="numpy")
-def sense(x, y, heading, goal_x, goal_y, goal_r, radius, headings, min_range, max_range, ray_offsets, group,
-          goal_aware, goal_angle, circles, n_circles, boxes, n_boxes, width, height, noise, ranges, d):
+def sense(x, y, heading, goal_x, goal_y, goal_r, radius, origin_dir, ray_dir, n_rays, min_range, max_range, group,
+          goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, width, height, noise, ranges, d):
     """Readings of one robot: ``ranges`` (S,) per sensor and ``d`` (3,) = d_f, d_l, d_r (clipped).
 
+    Directions come precomputed (:class:`SensorModel`) and are turned by the
+    robot's heading, so there is one sine and cosine per robot, not per ray.
     ``noise`` (S,) is added to each sensor's echo (cm; NaN marks a dropped echo).
     """
+    ch = math.cos(heading)
+    sh = math.sin(heading)
     goal_dist = math.hypot(goal_x - x, goal_y - y)
-    goal_dir = math.atan2(goal_y - y, goal_x - x)
+    gux = (goal_x - x) / goal_dist if goal_dist > 0 else 1.0
+    guy = (goal_y - y) / goal_dist if goal_dist > 0 else 0.0
     for j in range(3):
         d[j] = math.inf
-    for s in range(headings.shape[0]):
-        a = heading + headings[s]
-        ox = x + radius * math.cos(a)
-        oy = y + radius * math.sin(a)
+    # Obstacles each sensor can reach: short-range sensors skip most of them.
+    circle_idx = np.empty(max(n_circles, 1), dtype=np.int64)
+    box_idx = np.empty(max(n_boxes, 1), dtype=np.int64)
+    reach_now = -1.0
+    n_ci = 0
+    n_bi = 0
+    for s in range(origin_dir.shape[0]):
+        reach = radius + max_range[s]
+        if reach != reach_now:  # sensors come grouped by kind: few recomputations
+            n_ci, n_bi = within(x, y, reach, circles, n_circles, boxes, n_boxes, circle_idx, box_idx)
+            reach_now = reach
+        ox = x + radius * (ch * origin_dir[s, 0] - sh * origin_dir[s, 1])
+        oy = y + radius * (sh * origin_dir[s, 0] + ch * origin_dir[s, 1])
         nearest = math.inf
-        for k in range(ray_offsets.shape[1]):
-            off = ray_offsets[s, k]
-            if math.isnan(off):
-                continue
-            ang = a + off
-            t = cast(ox, oy, ang, circles, n_circles, boxes, n_boxes, width, height)
-            if goal_aware:
-                rel = (ang - goal_dir + math.pi) % (2.0 * math.pi) - math.pi
-                if abs(rel) <= goal_angle and t + radius >= goal_dist - goal_r:
-                    t = math.inf
+        for k in range(n_rays[s]):
+            dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]
+            dy = sh * ray_dir[s, k, 0] + ch * ray_dir[s, k, 1]
+            t = cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height)
+            if goal_aware and dx * gux + dy * guy >= cos_goal_angle and t + radius >= goal_dist - goal_r:
+                t = math.inf  # an echo from at or beyond the goal, toward the goal: not an obstacle
             nearest = min(nearest, t)
         if math.isnan(noise[s]):
             nearest = math.inf

@@ -151,3 +151,27 @@ def test_bad_episode_arguments():
         run_episode(lambda o: (10, 10), arena(), dt_s=0)
     with pytest.raises(ValueError, match="sensor model"):
         sensor_model("wide")
+
+
+def test_a_batched_rollout_equals_one_episode_per_robot(rng):
+    from sim.rollout import rollout
+
+    arenas = []
+    for i in range(4):
+        obs = [{"type": "circle", "x": float(x), "y": float(y), "r": 10.0}
+               for x, y in zip(rng.uniform(80, 170, 2), rng.uniform(20, 80, 2))]
+        arenas.append(arena(obs, start=(30, 50, 0), goal=(220, 50 + 10 * i)))
+
+    def policy(obs):  # a goal tracker that swerves from near obstacles
+        turn = np.clip(2.0 * obs["goal_bearing_rad"] + 0.03 * (obs["d_r"] - obs["d_l"]), -1, 1)
+        return 16.7 - np.maximum(0, -turn) * 10, 16.7 - np.maximum(0, turn) * 10
+
+    arena_of = np.array([0, 1, 2, 3, 1])
+    table = rollout(policy, arenas, arena_of)
+    assert list(table["robot"]) == list(range(5))
+    for b, a in enumerate(arena_of):
+        single = run_episode(policy, arenas[a]).metrics
+        for key in METRICS:
+            assert table[key][b] == pytest.approx(single[key], rel=1e-9, abs=1e-9), key
+    with pytest.raises(ValueError, match="arena_of"):
+        rollout(policy, arenas, [0, 7])

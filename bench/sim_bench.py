@@ -1,0 +1,71 @@
+"""Speed of the kinematic backend: robot-steps per second (sensing, integration,
+a trivial policy), one core.
+
+    python bench/sim_bench.py
+
+Each robot-step senses all 14 sensors (the ``groups`` model: 5 rays per
+ultrasonic cone, 3 per infrared, 52 rays), checks contacts and advances the
+exact arc; the policy drives straight at 12 cm/s with a small turn.  Robots
+run in a 250 x 250 cm arena with 6 circles, 3 boxes and 2 moving circles.
+PyBullet is not built yet (issue 4), so it has no row.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from sim import KHEPERA3, parse_arena  # noqa: E402
+from sim.kinematic import KinematicWorld, advance  # noqa: E402
+from sim.sensors import sensor_model  # noqa: E402
+
+
+def bench_arena():
+    rng = np.random.default_rng(0)
+    obstacles = [{"type": "circle", "x": float(x), "y": float(y), "r": float(r)}
+                 for x, y, r in zip(rng.uniform(40, 210, 6), rng.uniform(40, 210, 6), rng.uniform(5, 15, 6))]
+    obstacles += [{"type": "box", "x": float(x), "y": float(y), "w": 20.0, "h": 10.0, "angle_deg": float(a)}
+                  for x, y, a in zip(rng.uniform(40, 210, 3), rng.uniform(40, 210, 3), rng.uniform(0, 90, 3))]
+    moving = [{"r": 8, "waypoints": [[40, 125], [210, 125]], "speed": 6},
+              {"r": 8, "waypoints": [[125, 40], [125, 210]], "speed": 6, "mode": "loop"}]
+    return parse_arena({"name": "bench", "arena": {"width": 250, "height": 250}, "start": {"x": 20, "y": 20},
+                        "goal": {"x": 230, "y": 230}, "obstacles": obstacles, "moving": moving})
+
+
+def steps_per_second(n_robots: int, n_steps: int) -> float:
+    arena = bench_arena()
+    world = KinematicWorld([arena])
+    model = sensor_model("groups")
+    rng = np.random.default_rng(1)
+    state = np.column_stack([rng.uniform(20, 230, n_robots), rng.uniform(20, 230, n_robots),
+                             rng.uniform(-np.pi, np.pi, n_robots)])
+    arena_of = np.zeros(n_robots, dtype=np.int64)
+    v_r, v_l = np.full(n_robots, 12.5), np.full(n_robots, 11.5)
+
+    def run(steps):
+        for step in range(steps):
+            world.update_moving(step * 0.1)
+            obs, clear = world.observe(state, arena_of, model, KHEPERA3.radius_cm)
+            advance(state, v_r, v_l, 0.1, KHEPERA3.axle_length_cm)
+
+    run(2)
+    rates = []
+    for _ in range(5):
+        start = time.perf_counter()
+        run(n_steps)
+        rates.append(n_robots * n_steps / (time.perf_counter() - start))
+    return float(np.median(rates))
+
+
+def main():
+    print(f"{'robots':>8s} {'robot-steps/s':>15s}   (median of 5; target: >= 100 k at B = 1, >= 2 M at B >= 100)")
+    for n_robots, n_steps in ((1, 2000), (100, 200), (1000, 30)):
+        print(f"{n_robots:8d} {steps_per_second(n_robots, n_steps):15,.0f}")
+
+
+if __name__ == "__main__":
+    main()

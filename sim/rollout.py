@@ -1,0 +1,92 @@
+"""Batched rollouts: B robots in several arenas at once, for tuning and sweeps.
+
+The policy is called once per control step for all robots still running,
+with (B,) arrays, so a population of controllers (e.g. a fuzzy Navigator
+with (B, 30) parameters) drives B robots in one call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .episode import METRICS, summary_metrics
+from .kinematic import KinematicWorld, advance
+from .robot import KHEPERA3, Robot
+from .sensors import SensorModel, sensor_model
+
+
+def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors: str | SensorModel = "groups",
+            robot: Robot = KHEPERA3, seed: int = 0, keep_trajectories: bool = False):
+    """Run B robots until each reaches its goal, collides or runs out of its arena's time.
+
+    Parameters
+    ----------
+    policy : callable
+        Observation dict of (B,) arrays (all robots; finished ones are
+        ignored) -> (v_r, v_l), each (B,) cm/s, clipped to the wheel limits.
+    arenas : sequence of sim.Arena
+    arena_of : (B,) int, which arena each robot drives in.
+    starts : (B, 3), optional, x, y, heading (rad); default each arena's start.
+    keep_trajectories : bool
+        Also return the poses, (T, B, 3), NaN after a robot finishes.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per robot: ``arena`` (name), ``robot`` (index) and the metrics
+        of DESIGN section 5.  With ``keep_trajectories``, ``(table, poses)``.
+    """
+    arena_of = np.asarray(arena_of, dtype=np.int64)
+    B = arena_of.shape[0]
+    if B == 0 or arena_of.min() < 0 or arena_of.max() >= len(arenas):
+        raise ValueError(f"arena_of must index the {len(arenas)} arenas, got {arena_of!r}")
+    if not (np.isfinite(dt_s) and dt_s > 0):
+        raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
+    model = sensor_model(sensors, robot) if isinstance(sensors, str) else sensors
+    world = KinematicWorld(arenas)
+    state = (np.array([arenas[a].start for a in arena_of], dtype=np.float64) if starts is None
+             else np.array(starts, dtype=np.float64).reshape(B, 3))
+    n_steps = np.array([int(round(arenas[a].max_time_s / dt_s)) for a in arena_of])
+    goal_r = world.goals[arena_of, 2]
+    running = np.ones(B, dtype=bool)
+    reached = np.zeros(B, dtype=bool)
+    collided = np.zeros(B, dtype=bool)
+    length = np.zeros(B)
+    turn = np.zeros(B)
+    min_clear = np.full(B, np.inf)
+    end_step = np.zeros(B, dtype=np.int64)
+    rng = np.random.default_rng(seed)
+    poses = [state.copy()] if keep_trajectories else None
+    for step in range(int(n_steps.max()) + 1):
+        world.update_moving(step * dt_s)
+        obs, clear = world.observe(state, arena_of, model, robot.radius_cm, rng)
+        min_clear = np.where(running, np.minimum(min_clear, clear), min_clear)
+        hit_goal = running & (obs["goal_distance_cm"] <= goal_r)
+        crash = running & ~hit_goal & (clear < 0)
+        out_of_time = running & ~hit_goal & ~crash & (step >= n_steps)
+        reached |= hit_goal
+        collided |= crash
+        finished = hit_goal | crash | out_of_time
+        end_step[finished] = step
+        running &= ~finished
+        if not running.any():
+            break
+        v_r, v_l = policy(obs)
+        v_r = np.where(running, np.clip(np.asarray(v_r, dtype=np.float64), robot.v_min_cm_s, robot.v_max_cm_s), 0.0)
+        v_l = np.where(running, np.clip(np.asarray(v_l, dtype=np.float64), robot.v_min_cm_s, robot.v_max_cm_s), 0.0)
+        before = state.copy()
+        advance(state, v_r, v_l, dt_s, robot.axle_length_cm)
+        length += np.where(running, np.hypot(state[:, 0] - before[:, 0], state[:, 1] - before[:, 1]), 0.0)
+        turn += np.where(running, np.abs((v_r - v_l) / robot.axle_length_cm) * dt_s, 0.0)
+        if keep_trajectories:
+            poses.append(np.where(running[:, None], state, np.nan))
+    rows = []
+    for b in range(B):
+        arena = arenas[arena_of[b]]
+        m = summary_metrics(arena, reached=bool(reached[b]), collided=bool(collided[b]), path_length_cm=length[b],
+                            time_s=end_step[b] * dt_s, turn_rad=turn[b], min_clearance=float(min_clear[b]),
+                            robot=robot)
+        rows.append({"arena": arena.name, "robot": b, **{k: m[k] for k in METRICS}})
+    table = pd.DataFrame(rows)
+    return (table, np.stack(poses)) if keep_trajectories else table
