@@ -1,9 +1,10 @@
 """Khepera III in static and dynamic arenas.
 
 Built so far: arenas, the robot model, the shortest-path planner, ray casting, the
-sensor models and the kinematic backend with single episodes and their metrics.
-Not yet: PyBullet physics, robot profiles, batched rollouts, the expert, arena
-generation, plots and the paper's arena files (see docs/simulation.md).
+sensor models, the kinematic backend with episodes, batched rollouts and their
+metrics, random arena suites and episode plots.  Not yet: PyBullet physics,
+robot profiles, the expert policy and the paper's arena files (see
+docs/simulation.md).
 """
 
 from .arena import Arena, ArenaError, Box, Circle, MovingCircle, load_env, parse_arena
@@ -12,7 +13,10 @@ from .robot import KHEPERA3, Robot, Sensor
 from .sensors import SensorModel, sensor_model
 from .kinematic import KinematicWorld
 from .episode import METRICS, Episode, run_episode
+from .rollout import rollout
+from .generate import LEVELS, generate_env, generate_suite
+from .plots import plot_episodes
 
 __all__ = ["Arena", "ArenaError", "Box", "Circle", "MovingCircle", "load_env", "parse_arena", "Path", "free_space",
            "optimal_path", "KHEPERA3", "Robot", "Sensor", "SensorModel", "sensor_model", "KinematicWorld", "METRICS",
-           "Episode", "run_episode"]
+           "Episode", "run_episode", "rollout", "LEVELS", "generate_env", "generate_suite", "plot_episodes"]

@@ -1,0 +1,47 @@
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+from sim import KHEPERA3, ArenaError, optimal_path, parse_arena, run_episode
+from sim.generate import generate_env, generate_suite
+from sim.geometry import point_clearance
+from sim.plots import plot_episodes
+
+
+@pytest.mark.parametrize("level, lo, hi", [("sparse", 3, 5), ("dense", 8, 12)])
+def test_generated_arenas_are_seeded_solvable_and_of_their_level(level, lo, hi):
+    suite = generate_suite(level, 10, seed=7)
+    again = generate_suite(level, 10, seed=7)
+    assert [a.circles + a.boxes for a in suite] == [a.circles + a.boxes for a in again]
+    assert [a.start for a in suite] == [a.start for a in again]
+    other = generate_suite(level, 10, seed=8)
+    assert [a.start for a in suite] != [a.start for a in other]
+    for a in suite:
+        assert lo <= len(a.circles) + len(a.boxes) <= hi
+        assert optimal_path(a).length_cm > 100  # opposite corners' regions
+        assert point_clearance(a, *a.start[:2])[0] >= KHEPERA3.radius_cm + 10
+
+
+def test_moving_obstacles_and_bad_level():
+    a = generate_env(3, level="sparse", n_moving=2)
+    assert len(a.moving) == 2 and all(m.mode == "pingpong" for m in a.moving)
+    with pytest.raises(ValueError, match="level"):
+        generate_env(0, level="medium")
+    with pytest.raises(ArenaError, match="no solvable arena"):
+        generate_env(0, n_static=400, max_tries=3)
+
+
+def test_plot_episodes_draws_the_scene():
+    a = parse_arena({"name": "p", "arena": {"width": 200, "height": 100}, "start": {"x": 20, "y": 50},
+                     "goal": {"x": 180, "y": 50},
+                     "obstacles": [{"type": "circle", "x": 100, "y": 50, "r": 10},
+                                   {"type": "box", "x": 60, "y": 80, "w": 20, "h": 8, "angle_deg": 20}],
+                     "moving": [{"r": 5, "waypoints": [[140, 10], [140, 90]], "speed": 5}], "figure": "Fig 0"})
+    ep = run_episode(lambda o: (12.0, 11.0), a)
+    fig = plot_episodes(a, [ep, ep.trajectory], ["T1-SFLS", "Fuzzy-WDO"])
+    ax = fig.axes[0]
+    assert isinstance(fig, Figure) and "Fig 0" in ax.get_title()
+    colours = {ln.get_label(): ln.get_color() for ln in ax.lines}
+    assert colours["T1-SFLS"] == "tab:green" and colours["Fuzzy-WDO"] == "tab:red"
+    assert any(label.startswith("optimal") for label in colours)
+    assert len(ax.patches) >= 5  # walls, circle, box, moving circle, goal
