@@ -138,6 +138,19 @@ def _level_interval(mf, peak, cut, d, shape):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _interval_ends(start, end, K, flips, n):
+    """Append the segments (k, k + 1) that straddle the ends of [start, end); return the count."""
+    if start < end:
+        if start > 0:
+            flips[n] = start - 1
+            n += 1
+        if end < K:
+            flips[n] = end - 1
+            n += 1
+    return n
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _clipped(prefix, piece, cut, start, end, total):
     """Trapezoid area and moment of min(cut, F) when F >= cut exactly on [start, end)."""
     area = cut * _range_sum(prefix, PIECE_CONST, 0, start, end) + (
@@ -193,22 +206,8 @@ def _centroid_sums(lo_mf, hi_mf, lo_peak, hi_peak, lo_shape, hi_shape, w_lo, w_h
     moment = (m_lo + m_hi) - m_min
 
     # Segments where a term meets its own cut: skfuzzy inserts that point.
-    n = 0
-    if lo_s < lo_e:
-        if lo_s > 0:
-            flips[n] = lo_s - 1
-            n += 1
-        if lo_e < K:
-            flips[n] = lo_e - 1
-            n += 1
-    n_lo = n
-    if hi_s < hi_e:
-        if hi_s > 0:
-            flips[n] = hi_s - 1
-            n += 1
-        if hi_e < K:
-            flips[n] = hi_e - 1
-            n += 1
+    n_lo = _interval_ends(lo_s, lo_e, K, flips, 0)
+    n = _interval_ends(hi_s, hi_e, K, flips, n_lo)
     for i in range(n):
         k = flips[i]
         seen = False
