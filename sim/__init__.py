@@ -2,8 +2,8 @@
 
 Built so far: arenas, the robot model, the shortest-path planner, ray casting, the
 sensor models, the kinematic backend with episodes, batched rollouts and their
-metrics, random arena suites and episode plots.  Not yet: PyBullet physics,
-robot profiles, the expert policy and the paper's arena files (see
+metrics, random arena suites, episode plots and the expert policy.  Not yet:
+PyBullet physics, robot profiles and the paper's arena files (see
 docs/simulation.md).
 """
 
@@ -16,7 +16,9 @@ from .episode import METRICS, Episode, run_episode
 from .rollout import rollout
 from .generate import LEVELS, generate_env, generate_suite
 from .plots import plot_episodes
+from .expert import ExpertPolicy
 
 __all__ = ["Arena", "ArenaError", "Box", "Circle", "MovingCircle", "load_env", "parse_arena", "Path", "free_space",
            "optimal_path", "KHEPERA3", "Robot", "Sensor", "SensorModel", "sensor_model", "KinematicWorld", "METRICS",
-           "Episode", "run_episode", "rollout", "LEVELS", "generate_env", "generate_suite", "plot_episodes"]
+           "Episode", "run_episode", "rollout", "LEVELS", "generate_env", "generate_suite", "plot_episodes",
+           "ExpertPolicy"]

@@ -84,7 +84,12 @@ class KinematicWorld:
                 self.circles[i, self._n_static[i] + k, 2] = mover.r
 
     def observe(self, state, arena_of, model: SensorModel, radius_cm: float, rng: np.random.Generator | None = None):
-        """Observations of B robots: a dict of (B,) arrays plus ``ranges`` (B, 14), and clearance (B,) cm."""
+        """Observations of B robots and their clearance (B,) cm.
+
+        A dict of (B,) arrays ``d_f``, ``d_l``, ``d_r``, ``goal_bearing_rad``,
+        ``goal_distance_cm``, ``x_cm``, ``y_cm``, ``heading_rad`` and
+        ``ranges`` (B, 14).
+        """
         B, S = state.shape[0], model.headings.shape[0]
         noise = np.zeros((B, S))
         if rng is not None and (model.noise_sd_cm > 0 or model.dropout > 0):
@@ -107,5 +112,7 @@ class KinematicWorld:
         dx, dy = goal[:, 0] - state[:, 0], goal[:, 1] - state[:, 1]
         bearing = (np.arctan2(dy, dx) - state[:, 2] + np.pi) % (2 * np.pi) - np.pi
         obs = {"d_f": d[:, 0], "d_l": d[:, 1], "d_r": d[:, 2], "goal_bearing_rad": bearing,
-               "goal_distance_cm": np.hypot(dx, dy), "ranges": ranges}
+               "goal_distance_cm": np.hypot(dx, dy), "ranges": ranges,
+               # the pose, for policies that know the map (the expert); the fuzzy navigator ignores it
+               "x_cm": state[:, 0].copy(), "y_cm": state[:, 1].copy(), "heading_rad": state[:, 2].copy()}
         return obs, clear

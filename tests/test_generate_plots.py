@@ -45,3 +45,37 @@ def test_plot_episodes_draws_the_scene():
     assert colours["T1-SFLS"] == "tab:green" and colours["Fuzzy-WDO"] == "tab:red"
     assert any(label.startswith("optimal") for label in colours)
     assert len(ax.patches) >= 5  # walls, circle, box, moving circle, goal
+
+
+def test_the_expert_reaches_every_goal_of_50_generated_arenas():
+    from sim.expert import ExpertPolicy
+
+    suite = generate_suite("sparse", 25, seed=2) + generate_suite("dense", 25, seed=2)
+    results = [run_episode(ExpertPolicy(a), a).metrics for a in suite]
+    assert sum(r["reached"] for r in results) == 50
+    assert sum(r["collided"] for r in results) == 0
+    assert np.median([r["path_ratio"] for r in results]) < 1.15
+
+
+def test_the_expert_acts_well_from_other_states():
+    """From random free poses and headings, not only its own path: measured 77 of 80.
+
+    The misses are pockets where the robot, which can neither slow below
+    6.7 cm/s nor turn on the spot, cannot follow the field's sharp turn."""
+    from sim.expert import ExpertPolicy
+
+    rng = np.random.default_rng(5)
+    reached = total = 0
+    for seed, level in ((11, "dense"), (12, "dense"), (13, "sparse"), (14, "sparse")):
+        a = generate_env(seed, level=level)
+        expert = ExpertPolicy(a)
+        assert np.isfinite(expert.cost_at(*a.start[:2]))
+        n = 0
+        while n < 20:
+            x, y = rng.uniform(10, 240, 2)
+            if point_clearance(a, x, y)[0] < KHEPERA3.radius_cm + 12:
+                continue
+            n += 1
+            total += 1
+            reached += run_episode(expert, a, start=(x, y, rng.uniform(-np.pi, np.pi))).metrics["reached"]
+    assert reached >= 0.95 * total
