@@ -2,8 +2,8 @@
 
 Built so far: arenas, the robot model, the shortest-path planner, ray casting, the
 sensor models, the kinematic backend with episodes, batched rollouts and their
-metrics, random arena suites, episode plots and the expert policy.  Not yet:
-PyBullet physics, robot profiles and the paper's arena files (see
+metrics, random arena suites, episode plots, the expert policy and the paper's
+arenas (conf/env/).  Not yet: PyBullet physics and robot profiles (see
 docs/simulation.md).
 """
 

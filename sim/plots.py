@@ -17,7 +17,7 @@ def _box_corners(b) -> np.ndarray:
     return local @ np.array([[c, s], [-s, c]]) + [b.x, b.y]
 
 
-def plot_episodes(env: Arena, episodes=(), labels=(), *, ax=None, show_optimal: bool = True):
+def plot_episodes(env: Arena, episodes=(), labels=(), *, colours=(), ax=None, show_optimal: bool = True):
     """Arena, obstacles, moving obstacles' tracks, start, goal, trajectories, optimal path (dashed).
 
     Parameters
@@ -25,6 +25,7 @@ def plot_episodes(env: Arena, episodes=(), labels=(), *, ax=None, show_optimal: 
     env : Arena
     episodes : sequence of sim.Episode (or DataFrames with x, y columns)
     labels : names for the legend; "T1-SFLS" and "Fuzzy-WDO" get the paper's colours.
+    colours : optional matplotlib colours, one per episode (overrides the above).
 
     Returns
     -------
@@ -56,7 +57,8 @@ def plot_episodes(env: Arena, episodes=(), labels=(), *, ax=None, show_optimal: 
     for i, ep in enumerate(episodes):
         traj = getattr(ep, "trajectory", ep)
         label = labels[i] if i < len(labels) else f"episode {i}"
-        ax.plot(traj["x"], traj["y"], color=PAPER_COLOURS.get(label), lw=1.8, label=label)
+        colour = colours[i] if i < len(colours) else PAPER_COLOURS.get(label)
+        ax.plot(traj["x"], traj["y"], color=colour, lw=1.8, label=label)
     sx, sy, sh = env.start
     ax.plot(sx, sy, "ko", ms=6)
     ax.annotate("", (sx + 12 * np.cos(sh), sy + 12 * np.sin(sh)), (sx, sy), arrowprops={"arrowstyle": "->"})
