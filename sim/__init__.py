@@ -3,8 +3,8 @@
 Built so far: arenas, the robot model, the shortest-path planner, ray casting, the
 sensor models, the kinematic backend with episodes, batched rollouts and their
 metrics, random arena suites, episode plots, the expert policy and the paper's
-arenas (conf/env/).  Not yet: PyBullet physics and robot profiles (see
-docs/simulation.md).
+arenas (conf/env/) and robot profiles in the kinematic backend.  Not yet:
+PyBullet physics (see docs/simulation.md).
 """
 
 from .arena import Arena, ArenaError, Box, Circle, MovingCircle, load_env, parse_arena
@@ -17,8 +17,9 @@ from .rollout import rollout
 from .generate import LEVELS, generate_env, generate_suite
 from .plots import plot_episodes
 from .expert import ExpertPolicy
+from .profiles import RobotProfile, robot_profile
 
 __all__ = ["Arena", "ArenaError", "Box", "Circle", "MovingCircle", "load_env", "parse_arena", "Path", "free_space",
            "optimal_path", "KHEPERA3", "Robot", "Sensor", "SensorModel", "sensor_model", "KinematicWorld", "METRICS",
            "Episode", "run_episode", "rollout", "LEVELS", "generate_env", "generate_suite", "plot_episodes",
-           "ExpertPolicy"]
+           "ExpertPolicy", "RobotProfile", "robot_profile"]

@@ -3,7 +3,8 @@ collides or runs out of time; the trajectory and the metrics of DESIGN section 5
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -11,6 +12,7 @@ import pandas as pd
 from .arena import Arena, ArenaError
 from .kinematic import KinematicWorld, advance
 from .planner import optimal_path
+from .profiles import RobotProfile, robot_profile
 from .robot import KHEPERA3, Robot
 from .sensors import SensorModel, sensor_model
 
@@ -25,6 +27,16 @@ class Episode:
 
     trajectory: pd.DataFrame
     metrics: dict
+
+
+def sensing_and_profile(sensors, profile, robot: Robot, seed: int) -> tuple[SensorModel, RobotProfile]:
+    """The sensor model with the profile's ultrasonic noise and dropouts added, and the profile."""
+    model = sensor_model(sensors, robot) if isinstance(sensors, str) else sensors
+    prof = robot_profile(profile, seed=seed) if isinstance(profile, str) else profile
+    if prof.us_noise_sd_cm or prof.us_dropout:
+        model = replace(model, noise_sd_cm=math.hypot(model.noise_sd_cm, prof.us_noise_sd_cm),
+                        dropout=1.0 - (1.0 - model.dropout) * (1.0 - prof.us_dropout))
+    return model, prof
 
 
 def summary_metrics(arena: Arena, *, reached: bool, collided: bool, path_length_cm: float, time_s: float,
@@ -58,7 +70,8 @@ def episode_metrics(traj: pd.DataFrame, arena: Arena, *, reached: bool, collided
 
 
 def run_episode(policy, env: Arena, *, backend: str = "kinematic", seed: int = 0, dt_s: float = 0.1,
-                sensors: str | SensorModel = "groups", robot: Robot = KHEPERA3, start=None) -> Episode:
+                sensors: str | SensorModel = "groups", profile: str | RobotProfile = "ideal", robot: Robot = KHEPERA3,
+                start=None) -> Episode:
     """Drive ``policy`` in ``env`` until the goal, a collision or ``env.max_time_s``.
 
     Parameters
@@ -74,6 +87,9 @@ def run_episode(policy, env: Arena, *, backend: str = "kinematic", seed: int = 0
     dt_s : float
         Control step.
     sensors : 'groups', 'narrow', 'paper_literal' or a SensorModel
+    profile : 'ideal', 'khepera_real' or a RobotProfile
+        The robot's imperfections (``khepera_real`` drawn from ``seed``); its
+        ultrasonic noise and dropouts add to the sensor model's.
     start : (x, y, heading_rad), optional
         Instead of the arena's start.
     """
@@ -81,9 +97,10 @@ def run_episode(policy, env: Arena, *, backend: str = "kinematic", seed: int = 0
         raise ValueError(f"backend must be 'kinematic' (PyBullet is not built yet), got {backend!r}")
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
-    model = sensor_model(sensors, robot) if isinstance(sensors, str) else sensors
+    model, prof = sensing_and_profile(sensors, profile, robot, seed)
     rng = np.random.default_rng(seed)
     world = KinematicWorld([env])
+    motor = np.zeros(2)  # lagged motor speeds (nominal cm/s), from standstill
     state = np.array([env.start if start is None else start], dtype=np.float64)
     arena_of = np.zeros(1, dtype=np.int64)
     gx, gy, gr = env.goal
@@ -106,7 +123,8 @@ def run_episode(policy, env: Arena, *, backend: str = "kinematic", seed: int = 0
         rows.append((t, *state[0], v_r[0], v_l[0], obs["d_f"][0], obs["d_l"][0], obs["d_r"][0], dist))
         if done:
             break
-        advance(state, v_r, v_l, dt_s, robot.axle_length_cm)
+        motor[0], motor[1], g_r, g_l = prof.wheel_speeds(v_r[0], v_l[0], motor[0], motor[1], dt_s)
+        advance(state, np.array([g_r]), np.array([g_l]), dt_s, robot.axle_length_cm * prof.axle_scale)
         t = (step + 1) * dt_s
     traj = pd.DataFrame(rows, columns=["t", "x", "y", "heading", "v_r", "v_l", "d_f", "d_l", "d_r", "goal_distance"])
     metrics = episode_metrics(traj, env, reached=reached, collided=collided, min_clearance=min_clear, robot=robot)

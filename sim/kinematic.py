@@ -93,10 +93,11 @@ class KinematicWorld:
         B, S = state.shape[0], model.headings.shape[0]
         noise = np.zeros((B, S))
         if rng is not None and (model.noise_sd_cm > 0 or model.dropout > 0):
-            noise = rng.normal(0.0, model.noise_sd_cm, (B, S)) if model.noise_sd_cm > 0 else noise
+            ultrasonic = (model.min_range > 0)[None, :]  # noise and lost echoes: the ultrasonic sensors
+            if model.noise_sd_cm > 0:
+                noise = np.where(ultrasonic, rng.normal(0.0, model.noise_sd_cm, (B, S)), 0.0)
             if model.dropout > 0:
-                drop = rng.random((B, S)) < model.dropout
-                drop &= (model.min_range > 0)[None, :]  # dropouts are ultrasonic (echo) losses
+                drop = (rng.random((B, S)) < model.dropout) & ultrasonic
                 noise = np.where(drop, np.nan, noise)
         ranges = np.empty((B, S))
         d = np.empty((B, 3))

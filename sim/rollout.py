@@ -10,14 +10,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .episode import METRICS, summary_metrics
+from .episode import METRICS, sensing_and_profile, summary_metrics
 from .kinematic import KinematicWorld, advance
 from .robot import KHEPERA3, Robot
-from .sensors import SensorModel, sensor_model
+from .sensors import SensorModel
 
 
 def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors: str | SensorModel = "groups",
-            robot: Robot = KHEPERA3, seed: int = 0, keep_trajectories: bool = False):
+            profile="ideal", robot: Robot = KHEPERA3, seed: int = 0, keep_trajectories: bool = False):
     """Run B robots until each reaches its goal, collides or runs out of its arena's time.
 
     Parameters
@@ -28,6 +28,7 @@ def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors
     arenas : sequence of sim.Arena
     arena_of : (B,) int, which arena each robot drives in.
     starts : (B, 3), optional, x, y, heading (rad); default each arena's start.
+    profile : 'ideal', 'khepera_real' or a RobotProfile (one for every robot).
     keep_trajectories : bool
         Also return the poses, (T, B, 3), NaN after a robot finishes.
 
@@ -43,8 +44,9 @@ def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors
         raise ValueError(f"arena_of must index the {len(arenas)} arenas, got {arena_of!r}")
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
-    model = sensor_model(sensors, robot) if isinstance(sensors, str) else sensors
+    model, prof = sensing_and_profile(sensors, profile, robot, seed)
     world = KinematicWorld(arenas)
+    motor_r, motor_l = np.zeros(B), np.zeros(B)
     state = (np.array([arenas[a].start for a in arena_of], dtype=np.float64) if starts is None
              else np.array(starts, dtype=np.float64).reshape(B, 3))
     n_steps = np.array([int(round(arenas[a].max_time_s / dt_s)) for a in arena_of])
@@ -76,9 +78,11 @@ def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors
         v_r = np.where(running, np.clip(np.asarray(v_r, dtype=np.float64), robot.v_min_cm_s, robot.v_max_cm_s), 0.0)
         v_l = np.where(running, np.clip(np.asarray(v_l, dtype=np.float64), robot.v_min_cm_s, robot.v_max_cm_s), 0.0)
         before = state.copy()
-        advance(state, v_r, v_l, dt_s, robot.axle_length_cm)
+        motor_r, motor_l, g_r, g_l = prof.wheel_speeds(v_r, v_l, motor_r, motor_l, dt_s)
+        g_r, g_l = np.where(running, g_r, 0.0), np.where(running, g_l, 0.0)
+        advance(state, g_r, g_l, dt_s, robot.axle_length_cm * prof.axle_scale)
         length += np.where(running, np.hypot(state[:, 0] - before[:, 0], state[:, 1] - before[:, 1]), 0.0)
-        turn += np.where(running, np.abs((v_r - v_l) / robot.axle_length_cm) * dt_s, 0.0)
+        turn += np.where(running, np.abs((g_r - g_l) / (robot.axle_length_cm * prof.axle_scale)) * dt_s, 0.0)
         if keep_trajectories:
             poses.append(np.where(running[:, None], state, np.nan))
     rows = []

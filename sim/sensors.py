@@ -50,7 +50,7 @@ class SensorModel:
 
     ``ray_offsets`` (S, K) rad per sensor (NaN pads sensors with fewer rays);
     ``group`` (S,) 0/1/2 for front/left/right or -1; ``noise_sd_cm`` Gaussian
-    range noise (0: none); ``dropout`` probability an ultrasonic echo is lost.
+    ultrasonic range noise (0: none); ``dropout`` probability an ultrasonic echo is lost.
     Derived for the kernel: ``origin_dir`` (S, 2) cos, sin of each heading,
     ``ray_dir`` (S, K, 2) of heading + offset, ``n_rays`` (S,).
     """
