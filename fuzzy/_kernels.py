@@ -385,29 +385,38 @@ def infer(
                 out[m, n, o] = (w_goal * goal_cmd[g, n, o] + w_obs * y_obs) / total if total > 0.0 else mid
 
 
-@njit(cache=True, error_model="numpy")
-def infer_one(d_f, d_l, d_r, theta, antecedents, consequents, product, mid):
-    """Weighted-average wheel speeds (m_r, m_l) of one controller for one clipped input.
-
-    A lean entry point for latency: few arguments to unbox.  ``theta`` (30,).
-    """
+@njit(cache=True, inline="always", error_model="numpy")
+def _one_strengths(d_f, d_l, d_r, theta, antecedents, product, w):
+    """w[r]: rule strengths of one controller ``theta`` (30,) for one clipped input (scalar code)."""
     mu = np.empty((3, 2))
     for v in range(3):
         xv = d_f if v == 0 else (d_l if v == 1 else d_r)
         for t in range(2):
             i = 6 * v + 3 * t
             mu[v, t] = 1.0 / (1.0 + abs((xv - theta[i + 2]) / theta[i]) ** (2.0 * theta[i + 1]))
-    num_r = 0.0
-    num_l = 0.0
-    den = 0.0
     for r in range(antecedents.shape[0]):
         s = mu[0, antecedents[r, 0]]
         for v in range(1, 3):
             e = mu[v, antecedents[r, v]]
             s = s * e if product else min(s, e)
-        num_r += s * theta[18 + 3 * consequents[r, 0] + 2]
-        num_l += s * theta[24 + 3 * consequents[r, 1] + 2]
-        den += s
+        w[r] = s
+
+
+@njit(cache=True, error_model="numpy")
+def infer_one(d_f, d_l, d_r, theta, antecedents, consequents, product, mid):
+    """Weighted-average wheel speeds (m_r, m_l) of one controller for one clipped input.
+
+    A lean entry point for latency: few arguments to unbox.  ``theta`` (30,).
+    """
+    w = np.empty(antecedents.shape[0])
+    _one_strengths(d_f, d_l, d_r, theta, antecedents, product, w)
+    num_r = 0.0
+    num_l = 0.0
+    den = 0.0
+    for r in range(antecedents.shape[0]):
+        num_r += w[r] * theta[18 + 3 * consequents[r, 0] + 2]
+        num_l += w[r] * theta[24 + 3 * consequents[r, 1] + 2]
+        den += w[r]
     if den > 0.0:
         return num_r / den, num_l / den
     return mid, mid
@@ -424,19 +433,8 @@ def infer_one_centroid(d_f, d_l, d_r, theta, rule_table, product, out_mf, out_sh
     antecedents = rule_table[:, :3]
     consequents = rule_table[:, 3:]
     R = antecedents.shape[0]
-    mu = np.empty((3, 2))
-    for v in range(3):
-        xv = d_f if v == 0 else (d_l if v == 1 else d_r)
-        for t in range(2):
-            i = 6 * v + 3 * t
-            mu[v, t] = 1.0 / (1.0 + abs((xv - theta[i + 2]) / theta[i]) ** (2.0 * theta[i + 1]))
     w = np.empty(R)
-    for r in range(R):
-        s = mu[0, antecedents[r, 0]]
-        for v in range(1, 3):
-            e = mu[v, antecedents[r, v]]
-            s = s * e if product else min(s, e)
-        w[r] = s
+    _one_strengths(d_f, d_l, d_r, theta, antecedents, product, w)
     dist = np.empty(4)
     flips = np.empty(4, dtype=np.int64)
     result = np.empty(2)

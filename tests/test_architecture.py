@@ -1,0 +1,29 @@
+"""DESIGN section 3: fuzzy, wdo and sim never import each other or pipeline, nor Hydra or MLflow."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).parents[1]
+PACKAGES = ["fuzzy", "wdo", "sim"]
+FORBIDDEN_THIRD_PARTY = {"hydra", "omegaconf", "mlflow"}
+
+
+def imported_top_levels(package: str) -> set[str]:
+    names = set()
+    for path in (ROOT / package).rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Import):
+                names.update(alias.name.split(".")[0] for alias in node.names)
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names.add(node.module.split(".")[0])
+    return names
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_dependencies_point_one_way(package):
+    imported = imported_top_levels(package)
+    others = (set(PACKAGES) - {package}) | {"pipeline"}
+    assert not imported & others, f"{package} imports {sorted(imported & others)}"
+    assert not imported & FORBIDDEN_THIRD_PARTY, f"{package} imports {sorted(imported & FORBIDDEN_THIRD_PARTY)}"
