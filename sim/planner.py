@@ -18,7 +18,7 @@ from functools import lru_cache
 import networkx as nx
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Point, box as shapely_box
+from shapely.geometry import Point, box as shapely_box
 from shapely.ops import nearest_points, unary_union
 
 from .arena import Arena, ArenaError
@@ -109,7 +109,3 @@ def _optimal_path_cached(arena: Arena, radius: float) -> Path:
         raise ArenaError(f"{arena.source}: goal not reachable by a robot of radius {radius:g} cm "
                          f"(no collision-free path)") from None
     return Path(float(length), nodes[route])
-
-
-def path_line(path: Path) -> LineString:
-    return LineString(path.points)
