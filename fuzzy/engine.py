@@ -149,7 +149,7 @@ class FuzzyController:
             Columns m_r, m_l in cm/s.
         """
         arr = np.asarray(x)
-        _check_choice("backend", backend, BACKENDS)
+        _check_choice("backend", backend, BACKENDS)  # before validate_inputs, which depends on it
         out = self.infer(validate_inputs(arr, self.n_candidates, clip=backend == "numpy"), backend=backend)
         return out[0] if self.single and arr.ndim == 2 else out
 

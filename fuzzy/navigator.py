@@ -95,10 +95,10 @@ class Navigator:
             raise ValueError(f"{batch} observations for {self.controller.n_candidates} per-robot controllers")
         cmd = goal_command(bearing, self.gain_per_rad)
         if self.per_robot:  # robot b has its own controller: P = B candidates, one input each
-            x = validate_inputs(distances[:, None, :], batch)
+            x = validate_inputs(distances[:, None, :], batch, clip=False)  # the kernel checks and clips
             out = self.controller.infer(x, goal_rule=self.goal_rule, goal_cmd=cmd[:, None, :])[:, 0]
         else:
-            x = validate_inputs(distances, 1)
+            x = validate_inputs(distances, 1, clip=False)
             out = self.controller.infer(x, goal_rule=self.goal_rule, goal_cmd=cmd[None])[0]
         out = np.clip(out, *OUTPUT_RANGE_CM_S)  # the wheels' limits (a preset may sit outside the bounds)
         return out[:, 0], out[:, 1]
