@@ -12,7 +12,7 @@ from .planner import Path, free_space, optimal_path
 from .robot import KHEPERA3, Robot, Sensor
 from .sensors import SensorModel, sensor_model
 from .kinematic import KinematicWorld
-from .episode import METRICS, Episode, run_episode
+from .episode import METRICS, Episode, open_loop, run_episode
 from .rollout import rollout
 from .generate import LEVELS, generate_env, generate_suite
 from .plots import plot_episodes
@@ -21,5 +21,5 @@ from .profiles import RobotProfile, robot_profile
 
 __all__ = ["Arena", "ArenaError", "Box", "Circle", "MovingCircle", "load_env", "parse_arena", "Path", "free_space",
            "optimal_path", "KHEPERA3", "Robot", "Sensor", "SensorModel", "sensor_model", "KinematicWorld", "METRICS",
-           "Episode", "run_episode", "rollout", "LEVELS", "generate_env", "generate_suite", "plot_episodes",
+           "Episode", "open_loop", "run_episode", "rollout", "LEVELS", "generate_env", "generate_suite", "plot_episodes",
            "ExpertPolicy", "RobotProfile", "robot_profile"]

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from .arena import Arena, ArenaError
-from .kinematic import KinematicWorld, advance
+from .backends import make_robot
 from .planner import optimal_path
 from .profiles import RobotProfile, robot_profile
 from .robot import KHEPERA3, Robot
@@ -71,61 +71,87 @@ def episode_metrics(traj: pd.DataFrame, arena: Arena, *, reached: bool, collided
 
 def run_episode(policy, env: Arena, *, backend: str = "kinematic", seed: int = 0, dt_s: float = 0.1,
                 sensors: str | SensorModel = "groups", profile: str | RobotProfile = "ideal", robot: Robot = KHEPERA3,
-                start=None) -> Episode:
+                start=None, physics=None) -> Episode:
     """Drive ``policy`` in ``env`` until the goal, a collision or ``env.max_time_s``.
 
     Parameters
     ----------
     policy : callable
         Maps an observation dict of (1,) arrays (``d_f``, ``d_l``, ``d_r``,
-        ``goal_bearing_rad``, ``goal_distance_cm``, ``ranges`` (1, 14)) to
-        ``(v_r, v_l)`` in cm/s; commands are clipped to the wheel limits.
-    backend : 'kinematic'
-        (PyBullet physics is not built yet.)
+        ``goal_bearing_rad``, ``goal_distance_cm``, the pose, ``ranges``
+        (1, 14)) to ``(v_r, v_l)`` in cm/s; commands are clipped to the wheel limits.
+    backend : 'kinematic' or 'pybullet'
+        Exact arcs with geometric contact, or PyBullet physics with contact
+        points (collision = the chassis touching anything).
     seed : int
-        Seeds the sensor noise, if the model has any.
+        Seeds the sensor noise, if the model has any, and the profile's draw.
     dt_s : float
-        Control step.
+        Control step (for PyBullet a whole number of physics steps).
     sensors : 'groups', 'narrow', 'paper_literal' or a SensorModel
     profile : 'ideal', 'khepera_real' or a RobotProfile
         The robot's imperfections (``khepera_real`` drawn from ``seed``); its
         ultrasonic noise and dropouts add to the sensor model's.
     start : (x, y, heading_rad), optional
         Instead of the arena's start.
+    physics : sim.physics.PhysicsSettings, optional (PyBullet only)
     """
-    if backend != "kinematic":
-        raise ValueError(f"backend must be 'kinematic' (PyBullet is not built yet), got {backend!r}")
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
     model, prof = sensing_and_profile(sensors, profile, robot, seed)
     rng = np.random.default_rng(seed)
-    world = KinematicWorld([env])
+    body = make_robot(backend, env, start=start, robot=robot, profile=prof, physics=physics)
     motor = np.zeros(2)  # lagged motor speeds (nominal cm/s), from standstill
-    state = np.array([env.start if start is None else start], dtype=np.float64)
-    arena_of = np.zeros(1, dtype=np.int64)
-    gx, gy, gr = env.goal
+    gr = env.goal[2]
     rows = []
     t = 0.0
-    reached = collided = False
+    reached = collided = touched = False
     min_clear = np.inf
     n_steps = int(round(env.max_time_s / dt_s))
-    for step in range(n_steps + 1):
-        world.update_moving(t)
-        obs, clear = world.observe(state, arena_of, model, robot.radius_cm, rng)
-        min_clear = min(min_clear, float(clear[0]))
-        dist = float(obs["goal_distance_cm"][0])
-        reached = dist <= gr
-        collided = clear[0] < 0.0
-        done = reached or collided or step == n_steps
-        v_r, v_l = (np.array([np.nan]), np.array([np.nan])) if done else policy(obs)
-        v_r = np.clip(np.asarray(v_r, dtype=np.float64).reshape(1), robot.v_min_cm_s, robot.v_max_cm_s)
-        v_l = np.clip(np.asarray(v_l, dtype=np.float64).reshape(1), robot.v_min_cm_s, robot.v_max_cm_s)
-        rows.append((t, *state[0], v_r[0], v_l[0], obs["d_f"][0], obs["d_l"][0], obs["d_r"][0], dist))
-        if done:
-            break
-        motor[0], motor[1], g_r, g_l = prof.wheel_speeds(v_r[0], v_l[0], motor[0], motor[1], dt_s)
-        advance(state, np.array([g_r]), np.array([g_l]), dt_s, robot.axle_length_cm * prof.axle_scale)
-        t = (step + 1) * dt_s
+    try:
+        for step in range(n_steps + 1):
+            obs, clear = body.observe(model, rng)
+            min_clear = min(min_clear, clear)
+            dist = float(obs["goal_distance_cm"][0])
+            reached = dist <= gr
+            collided = not reached and (touched or clear < 0.0)
+            done = reached or collided or step == n_steps
+            v_r, v_l = (np.array([np.nan]), np.array([np.nan])) if done else policy(obs)
+            v_r = float(np.clip(np.asarray(v_r, dtype=np.float64).reshape(1)[0], robot.v_min_cm_s, robot.v_max_cm_s))
+            v_l = float(np.clip(np.asarray(v_l, dtype=np.float64).reshape(1)[0], robot.v_min_cm_s, robot.v_max_cm_s))
+            x, y, heading = obs["x_cm"][0], obs["y_cm"][0], obs["heading_rad"][0]
+            rows.append((t, x, y, heading, v_r, v_l, obs["d_f"][0], obs["d_l"][0], obs["d_r"][0], dist))
+            if done:
+                break
+            motor[0], motor[1], _, _ = prof.wheel_speeds(v_r, v_l, motor[0], motor[1], dt_s)
+            touched = body.drive(motor[0], motor[1], dt_s)
+            t = (step + 1) * dt_s
+    finally:
+        body.close()
     traj = pd.DataFrame(rows, columns=["t", "x", "y", "heading", "v_r", "v_l", "d_f", "d_l", "d_r", "goal_distance"])
     metrics = episode_metrics(traj, env, reached=reached, collided=collided, min_clearance=min_clear, robot=robot)
     return Episode(traj, metrics)
+
+
+def open_loop(env: Arena, wheel_speeds, *, backend: str = "kinematic", dt_s: float = 0.1,
+              profile: str | RobotProfile = "ideal", seed: int = 0, robot: Robot = KHEPERA3, start=None,
+              physics=None) -> pd.DataFrame:
+    """Poses under a fixed wheel-speed sequence (T, 2) of (v_r, v_l) cm/s, one row per control step.
+
+    No sensing and no stopping: the robot drives through whatever it meets.
+    Returns a DataFrame with t, x, y, heading and ``touched`` (a contact during the step).
+    """
+    speeds = np.asarray(wheel_speeds, dtype=np.float64).reshape(-1, 2)
+    if not np.isfinite(speeds).all():
+        raise ValueError("wheel_speeds must be finite")
+    prof = robot_profile(profile, seed=seed) if isinstance(profile, str) else profile
+    body = make_robot(backend, env, start=start, robot=robot, profile=prof, physics=physics)
+    motor = np.zeros(2)
+    rows = [(0.0, *body.pose(), False)]
+    try:
+        for k, (v_r, v_l) in enumerate(speeds):
+            motor[0], motor[1], _, _ = prof.wheel_speeds(v_r, v_l, motor[0], motor[1], dt_s)
+            touched = body.drive(motor[0], motor[1], dt_s)
+            rows.append(((k + 1) * dt_s, *body.pose(), touched))
+    finally:
+        body.close()
+    return pd.DataFrame(rows, columns=["t", "x", "y", "heading", "touched"])

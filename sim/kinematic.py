@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from .raycast import clearance, extend_boxes
-from .sensors import SensorModel, sense
+from .sensors import SensorModel, observation, sense
 
 
 @njit(cache=True, error_model="numpy")
@@ -91,14 +91,7 @@ class KinematicWorld:
         ``ranges`` (B, 14).
         """
         B, S = state.shape[0], model.headings.shape[0]
-        noise = np.zeros((B, S))
-        if rng is not None and (model.noise_sd_cm > 0 or model.dropout > 0):
-            ultrasonic = (model.min_range > 0)[None, :]  # noise and lost echoes: the ultrasonic sensors
-            if model.noise_sd_cm > 0:
-                noise = np.where(ultrasonic, rng.normal(0.0, model.noise_sd_cm, (B, S)), 0.0)
-            if model.dropout > 0:
-                drop = (rng.random((B, S)) < model.dropout) & ultrasonic
-                noise = np.where(drop, np.nan, noise)
+        noise = model.draw_noise(rng, B)
         ranges = np.empty((B, S))
         d = np.empty((B, 3))
         clear = np.empty(B)
@@ -109,11 +102,4 @@ class KinematicWorld:
             self._model_args[id(model)] = kernel_args
         sense_all(state, arena_of, self.goals, radius_cm, *kernel_args[1:], self.circles, self.n_circles, self.boxes,
                   self.n_boxes, self.sizes, noise, ranges, d, clear)
-        goal = self.goals[arena_of]
-        dx, dy = goal[:, 0] - state[:, 0], goal[:, 1] - state[:, 1]
-        bearing = (np.arctan2(dy, dx) - state[:, 2] + np.pi) % (2 * np.pi) - np.pi
-        obs = {"d_f": d[:, 0], "d_l": d[:, 1], "d_r": d[:, 2], "goal_bearing_rad": bearing,
-               "goal_distance_cm": np.hypot(dx, dy), "ranges": ranges,
-               # the pose, for policies that know the map (the expert); the fuzzy navigator ignores it
-               "x_cm": state[:, 0].copy(), "y_cm": state[:, 1].copy(), "heading_rad": state[:, 2].copy()}
-        return obs, clear
+        return observation(state, self.goals[arena_of], d, ranges), clear

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numba import njit
@@ -66,18 +67,39 @@ class SensorModel:
     noise_sd_cm: float = 0.0
     dropout: float = 0.0
 
-    @property
+    @cached_property
     def origin_dir(self) -> np.ndarray:
         return np.column_stack([np.cos(self.headings), np.sin(self.headings)])
 
-    @property
+    @cached_property
     def ray_dir(self) -> np.ndarray:
         total = np.nan_to_num(self.headings[:, None] + self.ray_offsets)
         return np.stack([np.cos(total), np.sin(total)], axis=-1)
 
-    @property
+    @cached_property
     def n_rays(self) -> np.ndarray:
         return (~np.isnan(self.ray_offsets)).sum(axis=1).astype(np.int64)
+
+    @cached_property
+    def ray_valid(self) -> np.ndarray:
+        """(S, K) bool, the real rays (not padding)."""
+        return ~np.isnan(self.ray_offsets)
+
+    def draw_noise(self, rng: np.random.Generator | None, n_robots: int) -> np.ndarray:
+        """Per-sensor echo offsets (B, S) cm for one step: Gaussian noise, NaN for a lost echo.
+
+        Only the ultrasonic sensors (those with a minimum range) are noisy;
+        zeros when ``rng`` is None or the model is noiseless.
+        """
+        noise = np.zeros((n_robots, self.headings.shape[0]))
+        if rng is not None and (self.noise_sd_cm > 0 or self.dropout > 0):
+            ultrasonic = (self.min_range > 0)[None, :]
+            if self.noise_sd_cm > 0:
+                noise = np.where(ultrasonic, rng.normal(0.0, self.noise_sd_cm, noise.shape), 0.0)
+            if self.dropout > 0:
+                drop = (rng.random(noise.shape) < self.dropout) & ultrasonic
+                noise = np.where(drop, np.nan, noise)
+        return noise
 
 
 def sensor_model(name: str = "groups", robot: Robot = KHEPERA3, *, rays_us: int = 5, rays_ir: int = 3,
@@ -115,6 +137,42 @@ def sensor_model(name: str = "groups", robot: Robot = KHEPERA3, *, rays_us: int 
     )
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, goal_aware, cos_goal_angle):
+    """The goal-aware reading of one ray: an echo toward the goal from at or beyond it is no echo."""
+    if goal_aware and dx * gux + dy * guy >= cos_goal_angle and t + radius >= goal_dist - goal_r:
+        return math.inf
+    return t
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _record(s, nearest, noise, min_range, max_range, group, ranges, d):
+    """Sensor ``s``'s reading from its nearest echo: noise or dropout, range limits, its group's input."""
+    if math.isnan(noise[s]):
+        nearest = math.inf
+    elif nearest < math.inf:
+        nearest = max(nearest + noise[s], 0.0)
+    echo = nearest <= max_range[s]
+    ranges[s] = max(nearest, min_range[s]) if echo else max_range[s]
+    g = group[s]
+    if g >= 0 and echo:
+        d[g] = min(d[g], max(nearest, min_range[s]))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _goal_direction(x, y, goal_x, goal_y):
+    goal_dist = math.hypot(goal_x - x, goal_y - y)
+    gux = (goal_x - x) / goal_dist if goal_dist > 0 else 1.0
+    guy = (goal_y - y) / goal_dist if goal_dist > 0 else 0.0
+    return goal_dist, gux, guy
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _clip_inputs(d):
+    for j in range(3):
+        d[j] = min(max(d[j], D_MIN_CM), D_MAX_CM)
+
+
 @njit(cache=True, error_model="numpy")
 def sense(x, y, heading, goal_x, goal_y, goal_r, radius, origin_dir, ray_dir, n_rays, min_range, max_range, group,
           goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, width, height, noise, ranges, d):
@@ -126,9 +184,7 @@ def sense(x, y, heading, goal_x, goal_y, goal_r, radius, origin_dir, ray_dir, n_
     """
     ch = math.cos(heading)
     sh = math.sin(heading)
-    goal_dist = math.hypot(goal_x - x, goal_y - y)
-    gux = (goal_x - x) / goal_dist if goal_dist > 0 else 1.0
-    guy = (goal_y - y) / goal_dist if goal_dist > 0 else 0.0
+    goal_dist, gux, guy = _goal_direction(x, y, goal_x, goal_y)
     for j in range(3):
         d[j] = math.inf
     # Obstacles each sensor can reach: short-range sensors skip most of them.
@@ -149,17 +205,43 @@ def sense(x, y, heading, goal_x, goal_y, goal_r, radius, origin_dir, ray_dir, n_
             dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]
             dy = sh * ray_dir[s, k, 0] + ch * ray_dir[s, k, 1]
             t = cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height)
-            if goal_aware and dx * gux + dy * guy >= cos_goal_angle and t + radius >= goal_dist - goal_r:
-                t = math.inf  # an echo from at or beyond the goal, toward the goal: not an obstacle
-            nearest = min(nearest, t)
-        if math.isnan(noise[s]):
-            nearest = math.inf
-        elif nearest < math.inf:
-            nearest = max(nearest + noise[s], 0.0)
-        echo = nearest <= max_range[s]
-        ranges[s] = max(nearest, min_range[s]) if echo else max_range[s]
-        g = group[s]
-        if g >= 0 and echo:
-            d[g] = min(d[g], max(nearest, min_range[s]))
+            nearest = min(nearest, _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, goal_aware,
+                                                cos_goal_angle))
+        _record(s, nearest, noise, min_range, max_range, group, ranges, d)
+    _clip_inputs(d)
+
+
+def observation(state: np.ndarray, goals: np.ndarray, d: np.ndarray, ranges: np.ndarray) -> dict:
+    """The observation dict of B robots from poses (B, 3), goals (B, 3), inputs (B, 3), ranges (B, S).
+
+    (B,) arrays ``d_f``, ``d_l``, ``d_r`` (cm), ``goal_bearing_rad`` (robot
+    frame, positive to the left), ``goal_distance_cm``, the pose ``x_cm``,
+    ``y_cm``, ``heading_rad`` (for policies that know the map, like the expert;
+    the fuzzy navigator ignores it) and ``ranges`` (B, S) cm.
+    """
+    dx, dy = goals[:, 0] - state[:, 0], goals[:, 1] - state[:, 1]
+    bearing = (np.arctan2(dy, dx) - state[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    return {"d_f": d[:, 0], "d_l": d[:, 1], "d_r": d[:, 2], "goal_bearing_rad": bearing,
+            "goal_distance_cm": np.hypot(dx, dy), "ranges": ranges,
+            "x_cm": state[:, 0].copy(), "y_cm": state[:, 1].copy(), "heading_rad": state[:, 2].copy()}
+
+
+@njit(cache=True, error_model="numpy")
+def sense_from_rays(x, y, goal_x, goal_y, goal_r, radius, ray_t, ray_dirs, n_rays, min_range, max_range, group,
+                    goal_aware, cos_goal_angle, noise, ranges, d):
+    """Readings from per-ray echo distances cast elsewhere (the PyBullet backend's rays).
+
+    ``ray_t`` (S, K) cm from each sensor's rim origin, inf for no echo;
+    ``ray_dirs`` (S, K, 2) world-frame unit directions.  The same rules as
+    :func:`sense`: goal-aware reading, noise and dropouts, range limits, groups.
+    """
+    goal_dist, gux, guy = _goal_direction(x, y, goal_x, goal_y)
     for j in range(3):
-        d[j] = min(max(d[j], 20.0), 150.0)
+        d[j] = math.inf
+    for s in range(ray_t.shape[0]):
+        nearest = math.inf
+        for k in range(n_rays[s]):
+            nearest = min(nearest, _goal_masked(ray_t[s, k], ray_dirs[s, k, 0], ray_dirs[s, k, 1], gux, guy,
+                                                goal_dist, goal_r, radius, goal_aware, cos_goal_angle))
+        _record(s, nearest, noise, min_range, max_range, group, ranges, d)
+    _clip_inputs(d)

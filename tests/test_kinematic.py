@@ -146,7 +146,7 @@ def test_sensor_noise_is_seeded():
 
 def test_bad_episode_arguments():
     with pytest.raises(ValueError, match="backend"):
-        run_episode(lambda o: (10, 10), arena(), backend="pybullet")
+        run_episode(lambda o: (10, 10), arena(), backend="bullet")
     with pytest.raises(ValueError, match="dt_s"):
         run_episode(lambda o: (10, 10), arena(), dt_s=0)
     with pytest.raises(ValueError, match="sensor model"):

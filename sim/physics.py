@@ -1,0 +1,411 @@
+"""The PyBullet backend: the Khepera III as a rigid body on two motor-driven wheels.
+
+One robot in one arena, in its own DIRECT client (GUI optional), so runs are
+independent and bit-identical for the same inputs.  PyBullet works in metres:
+every length crosses this module's boundary in cm and is scaled here.
+
+What makes a small PyBullet robot drive true (DESIGN section 8, measured):
+spherical wheels (a plain URDF cylinder becomes a convex hull), wheel and floor
+friction 1 with no rolling or spinning friction, frictionless casters that are
+*compliant* (two rigid casters share the weight with the wheels arbitrarily and
+make runs chaotic), wheels and casters touching only the floor, 1/240 s steps
+with 50 solver iterations.  Rays (``rayTestBatch``) belong to collision group 1
+and hit a body only if the body's mask has bit 1, so the floor, the robot and
+its wheels are invisible to the sensors by their masks.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+
+from .arena import Arena
+from .profiles import RobotProfile, robot_profile
+from .raycast import clearance, extend_boxes
+from .robot import KHEPERA3, Robot
+from .sensors import SensorModel, observation, sense_from_rays
+
+M_PER_CM = 0.01
+OBSTACLE_HEIGHT_M = 0.20
+WALL_THICKNESS_M = 0.10
+SENSOR_HEIGHT_M = 0.035  # above the floor, the middle of the chassis
+CHASSIS_CLEARANCE_M = 0.01  # floor to the chassis' underside
+CHASSIS_HEIGHT_M = 0.05
+CASTER_RADIUS_M = 0.005
+CIRCLE_SIDES = 256  # a circle's prism: within 0.01 mm of the circle for r = 15 cm
+MOVER_HZ = 60.0  # moving obstacles are placed at about this rate (each placement costs ~5 us)
+
+# Collision groups (bit) and masks.  A pair collides when each one's group is in the other's mask.
+_SENSED = 1  # the rays' own group
+_FLOOR, _OBSTACLE, _CHASSIS, _RUNNING_GEAR = 2, 4, 8, 16
+_MASKS = {_FLOOR: _RUNNING_GEAR, _OBSTACLE: _SENSED | _CHASSIS, _CHASSIS: _OBSTACLE, _RUNNING_GEAR: _FLOOR}
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """Integration and contact settings of the PyBullet backend.
+
+    ``wheel_torque_nm`` bounds each wheel motor: enough to reach full speed in
+    about 25 ms, little enough that pushing into a wall cannot tip the robot
+    (the push stays below the weight's righting moment over the casters).
+    """
+
+    physics_hz: float = 240.0
+    solver_iterations: int = 10
+    wheel_torque_nm: float = 0.05
+    friction: float = 1.0
+    caster_stiffness: float = 3000.0  # N/m
+    caster_damping: float = 30.0  # N s/m
+    body_mass_kg: float = 0.62
+    wheel_mass_kg: float = 0.02
+    gui: bool = False
+
+    def __post_init__(self):
+        for field in ("physics_hz", "wheel_torque_nm", "friction", "caster_stiffness", "caster_damping",
+                      "body_mass_kg", "wheel_mass_kg"):
+            value = getattr(self, field)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"physics setting {field} must be > 0, got {value!r}")
+        if not (isinstance(self.solver_iterations, int) and self.solver_iterations >= 1):
+            raise ValueError(f"physics setting solver_iterations must be an integer >= 1, got {self.solver_iterations!r}")
+
+
+def _inertia_cylinder(mass, radius, height):
+    ixx = mass * (3 * radius**2 + height**2) / 12
+    return ixx, ixx, mass * radius**2 / 2
+
+
+def khepera3_urdf(robot: Robot = KHEPERA3, profile: RobotProfile | None = None,
+                  settings: PhysicsSettings = PhysicsSettings()) -> str:
+    """The robot as URDF text (metres): a chassis, two spherical wheels, two casters.
+
+    The base link's origin (and centre of mass, since PyBullet reports the
+    centre-of-mass frame) is the midpoint of the wheel axle.  The profile's
+    wheel radii and axle length are the *actual* ones; commands stay nominal.
+    """
+    profile = profile or robot_profile("ideal")
+    r_nominal = robot.wheel_radius_cm * M_PER_CM
+    half_axle = robot.axle_length_cm * profile.axle_scale * M_PER_CM / 2
+    body_r = robot.radius_cm * M_PER_CM
+    chassis_z = CHASSIS_CLEARANCE_M + CHASSIS_HEIGHT_M / 2 - r_nominal  # chassis centre above the axle
+    ixx, iyy, izz = _inertia_cylinder(settings.body_mass_kg, body_r, CHASSIS_HEIGHT_M)
+
+    def wheel(name, side, scale):
+        r = r_nominal * scale
+        i = 2 * settings.wheel_mass_kg * r**2 / 5
+        # the wheel's centre sits at its own radius above the floor
+        return f"""
+  <link name="{name}">
+    <inertial><mass value="{settings.wheel_mass_kg}"/><inertia ixx="{i}" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><sphere radius="{r!r}"/></geometry></collision>
+    <visual><origin rpy="1.5707963 0 0"/><geometry><cylinder radius="{r!r}" length="0.008"/></geometry></visual>
+  </link>
+  <joint name="{name}_joint" type="continuous">
+    <parent link="base"/><child link="{name}"/>
+    <origin xyz="0 {side * half_axle!r} {r - r_nominal!r}"/><axis xyz="0 1 0"/>
+  </joint>"""
+
+    def caster(name, x):
+        m = 0.005
+        i = 2 * m * CASTER_RADIUS_M**2 / 5
+        return f"""
+  <link name="{name}">
+    <inertial><mass value="{m}"/><inertia ixx="{i}" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><sphere radius="{CASTER_RADIUS_M}"/></geometry></collision>
+  </link>
+  <joint name="{name}_joint" type="fixed">
+    <parent link="base"/><child link="{name}"/><origin xyz="{x!r} 0 {CASTER_RADIUS_M - r_nominal!r}"/>
+  </joint>"""
+
+    return f"""<?xml version="1.0"?>
+<robot name="khepera3">
+  <link name="base">
+    <inertial><origin xyz="0 0 0"/><mass value="{settings.body_mass_kg}"/>
+      <inertia ixx="{ixx}" iyy="{iyy}" izz="{izz}" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0 0 {chassis_z!r}"/><geometry><cylinder radius="{body_r!r}" length="{CHASSIS_HEIGHT_M}"/></geometry></collision>
+    <visual><origin xyz="0 0 {chassis_z!r}"/><geometry><cylinder radius="{body_r!r}" length="{CHASSIS_HEIGHT_M}"/></geometry></visual>
+  </link>{wheel("wheel_right", -1, profile.wheel_scale_right)}{wheel("wheel_left", 1, profile.wheel_scale_left)}{caster("caster_front", 0.7 * body_r)}{caster("caster_back", -0.7 * body_r)}
+</robot>
+"""
+
+
+class PhysicsWorld:
+    """One Khepera III in one arena under PyBullet physics.
+
+    Parameters
+    ----------
+    arena : sim.Arena
+    start : (x_cm, y_cm, heading_rad), optional; default the arena's start.
+    robot, profile : the robot and its imperfections (wheel radii, axle) as built.
+    settings : PhysicsSettings
+
+    Use as a context manager, or call :meth:`close`.
+    """
+
+    def __init__(self, arena: Arena, *, start=None, robot: Robot = KHEPERA3, profile: RobotProfile | None = None,
+                 settings: PhysicsSettings = PhysicsSettings()):
+        import pybullet
+        from pybullet_utils.bullet_client import BulletClient
+
+        self.arena, self.robot, self.settings = arena, robot, settings
+        self.profile = profile or robot_profile("ideal")
+        self._pb = pybullet
+        self.client = BulletClient(connection_mode=pybullet.GUI if settings.gui else pybullet.DIRECT)
+        self._cid = self.client._client  # hot calls go straight to pybullet with this id: the wrapper costs ~4 us each
+        c = self.client
+        c.setGravity(0, 0, -9.81)
+        c.setPhysicsEngineParameter(fixedTimeStep=1.0 / settings.physics_hz,
+                                    numSolverIterations=settings.solver_iterations, deterministicOverlappingPairs=1)
+        self.substeps_done = 0
+        self._build_floor_and_walls()
+        self._obstacles = [self._static_body(shape) for shape in self._static_shapes()]
+        self._movers = [self._moving_body(m) for m in arena.moving]
+        self._build_robot(arena.start if start is None else start)
+        self._contact_ids = set(self._obstacles) | set(self._movers) | set(self._walls)
+        self._mover_speed = max([m.speed for m in arena.moving], default=0.0)
+        self._layouts = {}  # sensor model -> its flattened rays
+        self._goal = np.array([arena.goal], dtype=np.float64)
+        self._geometry = (arena.circle_array().reshape(-1, 3), extend_boxes(arena.box_array()))
+
+    # -- building -------------------------------------------------------------------------------------------------
+    def _filter(self, body, link, group):
+        self.client.setCollisionFilterGroupMask(body, link, group, _MASKS[group])
+
+    def _build_floor_and_walls(self):
+        c, a, s = self.client, self.arena, self.settings
+        W, H = a.width * M_PER_CM, a.height * M_PER_CM
+        floor = c.createCollisionShape(self._pb.GEOM_PLANE)
+        self.floor = c.createMultiBody(0, floor)
+        c.changeDynamics(self.floor, -1, lateralFriction=s.friction, rollingFriction=0, spinningFriction=0)
+        self._filter(self.floor, -1, _FLOOR)
+        t = WALL_THICKNESS_M
+        walls = [((W / 2, -t / 2), (W / 2 + t, t / 2)), ((W / 2, H + t / 2), (W / 2 + t, t / 2)),
+                 ((-t / 2, H / 2), (t / 2, H / 2 + t)), ((W + t / 2, H / 2), (t / 2, H / 2 + t))]
+        self._walls = [self._box((x, y), (hx, hy), 0.0) for (x, y), (hx, hy) in walls]
+
+    def _static_shapes(self):
+        for x, y, r in self.arena.circle_array():
+            yield ("circle", x, y, r)
+        for x, y, hw, hh, angle in self.arena.box_array():
+            yield ("box", x, y, hw, hh, angle)
+
+    def _prism(self, outline_m: np.ndarray, mass=0.0, colour=(0.5, 0.5, 0.5, 1)):
+        """A vertical prism over a convex outline (N, 2) m, as a triangle mesh.
+
+        Meshes, not Bullet's box and cylinder shapes: Bullet casts rays at those
+        by an iterative convex cast that is off by up to a few mm (measured
+        here), and at a mesh by exact ray-triangle tests.
+        """
+        c, n = self.client, outline_m.shape[0]
+        vertices = np.vstack([np.column_stack([outline_m, np.zeros(n)]),
+                              np.column_stack([outline_m, np.full(n, OBSTACLE_HEIGHT_M)])])
+        sides = [[i, (i + 1) % n, n + (i + 1) % n, i, n + (i + 1) % n, n + i] for i in range(n)]
+        caps = [[0, i + 1, i, n, n + i, n + i + 1] for i in range(1, n - 1)]
+        indices = np.concatenate(sides + caps).astype(int).tolist()
+        shape = c.createCollisionShape(self._pb.GEOM_MESH, vertices=vertices.tolist(), indices=indices)
+        visual = c.createVisualShape(self._pb.GEOM_MESH, vertices=vertices.tolist(), indices=indices,
+                                     rgbaColor=list(colour)) if self.settings.gui else -1
+        body = c.createMultiBody(mass, shape, visual)
+        c.changeDynamics(body, -1, collisionMargin=0.0)  # contact at the true surface, not 2 mm before it
+        self._filter(body, -1, _OBSTACLE)
+        return body
+
+    def _box(self, centre_m, half_m, angle_rad):
+        cs, sn = math.cos(angle_rad), math.sin(angle_rad)
+        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * np.asarray(half_m)
+        return self._prism(np.asarray(centre_m) + corners @ np.array([[cs, sn], [-sn, cs]]))
+
+    def _circle_outline(self, radius_m):
+        angles = np.linspace(0.0, 2 * math.pi, CIRCLE_SIDES, endpoint=False)
+        # vertices just outside the circle so the polygon's sides lie on it on average (area-matched)
+        scale = math.sqrt(2 * math.pi / (CIRCLE_SIDES * math.sin(2 * math.pi / CIRCLE_SIDES)))
+        return radius_m * scale * np.column_stack([np.cos(angles), np.sin(angles)])
+
+    def _cylinder(self, centre_m, radius_m):
+        return self._prism(np.asarray(centre_m) + self._circle_outline(radius_m), colour=(0.4, 0.4, 0.8, 1))
+
+    def _static_body(self, shape):
+        if shape[0] == "circle":
+            _, x, y, r = shape
+            return self._cylinder((x * M_PER_CM, y * M_PER_CM), r * M_PER_CM)
+        _, x, y, hw, hh, angle = shape
+        return self._box((x * M_PER_CM, y * M_PER_CM), (hw * M_PER_CM, hh * M_PER_CM), angle)
+
+    def _moving_body(self, mover):
+        # a kinematic body: static (mass 0), moved by resetting its pose; its contacts with the (dynamic)
+        # robot are reported (a reset body needs mass > 0 only for contacts with other static bodies)
+        body = self._prism(self._circle_outline(mover.r * M_PER_CM), colour=(0.8, 0.4, 0.4, 1))
+        x, y = mover.position(0.0) * M_PER_CM
+        self.client.resetBasePositionAndOrientation(body, [x, y, 0.0], [0, 0, 0, 1])
+        return body
+
+    def _build_robot(self, start):
+        c, s = self.client, self.settings
+        with tempfile.TemporaryDirectory() as folder:
+            path = os.path.join(folder, "khepera3.urdf")
+            with open(path, "w") as f:
+                f.write(khepera3_urdf(self.robot, self.profile, s))
+            x, y, heading = start
+            self.body = c.loadURDF(path, basePosition=[x * M_PER_CM, y * M_PER_CM, self.robot.wheel_radius_cm * M_PER_CM],
+                                   baseOrientation=c.getQuaternionFromEuler([0, 0, heading]))
+        names = {c.getJointInfo(self.body, j)[12].decode(): j for j in range(c.getNumJoints(self.body))}
+        self._wheels = [names["wheel_right"], names["wheel_left"]]
+        self._filter(self.body, -1, _CHASSIS)
+        c.changeDynamics(self.body, -1, collisionMargin=0.0)
+        for link in names.values():
+            self._filter(self.body, link, _RUNNING_GEAR)
+            c.changeDynamics(self.body, link, rollingFriction=0, spinningFriction=0)
+        for link in self._wheels:
+            c.changeDynamics(self.body, link, lateralFriction=s.friction)
+        for name in ("caster_front", "caster_back"):
+            c.changeDynamics(self.body, names[name], lateralFriction=0, contactStiffness=s.caster_stiffness,
+                             contactDamping=s.caster_damping)
+        c.setJointMotorControlArray(self.body, self._wheels, self._pb.VELOCITY_CONTROL, targetVelocities=[0, 0],
+                                    forces=[s.wheel_torque_nm] * 2)
+        for _ in range(int(round(0.25 * s.physics_hz))):  # let it settle on its wheels and casters
+            c.stepSimulation()
+
+    # -- running --------------------------------------------------------------------------------------------------
+    @property
+    def t_s(self) -> float:
+        """Simulated time since the start (the settling before it excluded)."""
+        return self.substeps_done / self.settings.physics_hz
+
+    def _mover_track(self, t0_s: float, t1_s: float) -> np.ndarray:
+        """Centres (movers, 2, 2) m of the moving obstacles at t0 and t1."""
+        return np.array([m.position(np.array([t0_s, t1_s])) for m in self.arena.moving]) * M_PER_CM
+
+    def _place_movers(self, track: np.ndarray, fraction: float) -> None:
+        """Put each moving obstacle the ``fraction`` of the way along its track of this control step."""
+        for body, (x, y) in zip(self._movers, track[:, 0] + fraction * (track[:, 1] - track[:, 0])):
+            self._pb.resetBasePositionAndOrientation(body, [x, y, 0.0], [0, 0, 0, 1],
+                                                     physicsClientId=self._cid)
+
+    def moving_positions(self) -> np.ndarray:
+        """Centres (M, 2) cm of the moving obstacles now."""
+        centres = [self._pb.getBasePositionAndOrientation(b, physicsClientId=self._cid)[0][:2] for b in self._movers]
+        return np.array(centres).reshape(-1, 2) / M_PER_CM
+
+    def pose(self) -> np.ndarray:
+        """(x_cm, y_cm, heading_rad) of the axle's midpoint."""
+        pos, (qx, qy, qz, qw) = self._pb.getBasePositionAndOrientation(self.body, physicsClientId=self._cid)
+        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        return np.array([pos[0] / M_PER_CM, pos[1] / M_PER_CM, yaw])
+
+    def tilt_deg(self) -> tuple[float, float, float]:
+        """(roll_deg, pitch_deg, axle height above the floor in cm)."""
+        pos, orn = self.client.getBasePositionAndOrientation(self.body)
+        roll, pitch, _ = self.client.getEulerFromQuaternion(orn)
+        return math.degrees(roll), math.degrees(pitch), pos[2] / M_PER_CM
+
+    def in_contact(self) -> bool:
+        """Whether the chassis touches an obstacle, a wall or a moving obstacle now."""
+        for point in self._pb.getContactPoints(bodyA=self.body, linkIndexA=-1, physicsClientId=self._cid):
+            if point[2] in self._contact_ids and point[8] <= 1e-4:  # contact distance <= 0.1 mm
+                return True
+        return False
+
+    def drive(self, v_r_cm_s: float, v_l_cm_s: float, dt_s: float) -> bool:
+        """Hold the wheel speeds (nominal cm/s) for one control step; True if the chassis touched anything.
+
+        The joint speed is the speed over the *nominal* wheel radius, so a
+        profile's wheel-radius error shows up as ground speed, as on a robot.
+        """
+        n = self.settings.physics_hz * dt_s
+        if not (math.isfinite(n) and n >= 1 and abs(n - round(n)) < 1e-6):
+            raise ValueError(f"the control step ({dt_s!r} s) must be a whole number of physics steps "
+                             f"(1/{self.settings.physics_hz!r} s)")
+        r = self.robot.wheel_radius_cm
+        self.client.setJointMotorControlArray(self.body, self._wheels, self._pb.VELOCITY_CONTROL,
+                                              targetVelocities=[v_r_cm_s / r, v_l_cm_s / r],
+                                              forces=[self.settings.wheel_torque_nm] * 2)
+        # Contacts are checked every physics step, but only when one is possible within this control
+        # step: the gap to everything exceeds what the robot and the moving obstacles can close otherwise.
+        reach = (max(abs(v_r_cm_s), abs(v_l_cm_s)) + self._mover_speed) * dt_s + 1.0
+        check = self.clearance(self.pose()) <= reach
+        n = int(round(n))
+        if self._movers:
+            track = self._mover_track(self.t_s, self.t_s + dt_s)
+            every = max(1, round(self.settings.physics_hz / MOVER_HZ))
+        touched = False
+        for k in range(n):
+            if self._movers and k % every == 0:
+                self._place_movers(track, k / n)
+            self.substeps_done += 1
+            self._pb.stepSimulation(physicsClientId=self._cid)
+            touched = touched or (check and self.in_contact())
+        return touched
+
+    def cast_rays(self, origins_cm: np.ndarray, dirs: np.ndarray, max_range_cm) -> np.ndarray:
+        """Distances (R,) cm along unit rays from origins (R, 2) at sensor height; inf past ``max_range_cm``."""
+        origins_cm = np.asarray(origins_cm, dtype=np.float64).reshape(-1, 2)
+        R = origins_cm.shape[0]
+        reach = np.broadcast_to(np.asarray(max_range_cm, dtype=np.float64), (R,))
+        starts = np.column_stack([origins_cm * M_PER_CM, np.full(R, SENSOR_HEIGHT_M)])
+        ends = starts.copy()
+        ends[:, :2] += np.asarray(dirs, dtype=np.float64).reshape(-1, 2) * (reach * M_PER_CM)[:, None]
+        out = np.empty(R)
+        batch = self._pb.MAX_RAY_INTERSECTION_BATCH_SIZE
+        for first in range(0, R, batch):
+            hits = self._pb.rayTestBatch(starts[first:first + batch], ends[first:first + batch], numThreads=1,
+                                         physicsClientId=self._cid)
+            out[first:first + len(hits)] = [hit[2] if hit[0] >= 0 else np.inf for hit in hits]
+        return out * reach
+
+    def _ray_layout(self, model: SensorModel):
+        """The model's real rays, flattened once: sensor index, rim origin and direction in the robot frame."""
+        layout = self._layouts.get(id(model))
+        if layout is None or layout[0] is not model:
+            valid = model.ray_valid
+            sensor = np.nonzero(valid)[0]
+            layout = (model, valid, model.origin_dir[sensor] * self.robot.radius_cm, model.ray_dir[valid],
+                      model.max_range[sensor], math.cos(model.goal_angle_rad))
+            self._layouts[id(model)] = layout
+        return layout
+
+    def observe(self, model: SensorModel, rng: np.random.Generator | None = None):
+        """The observation dict (arrays of length 1, as the kinematic backend's) and the clearance (cm).
+
+        Rays come from PyBullet; the clearance (for the metric) is the exact
+        distance from the robot's disc to the arena's geometry at this pose.
+        """
+        _, valid, rim, local_dirs, reach, cos_goal = self._ray_layout(model)
+        pose = self.pose()
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        turn = np.array([[c, s], [-s, c]])  # right-multiplying row vectors turns them by the heading
+        dirs = local_dirs @ turn
+        ray_t = np.full(valid.shape, np.inf)
+        ray_t[valid] = self.cast_rays(pose[:2] + rim @ turn, dirs, reach)
+        ray_dirs = np.zeros(valid.shape + (2,))
+        ray_dirs[valid] = dirs
+        ranges, d = np.empty(valid.shape[0]), np.empty(3)
+        gx, gy, gr = self.arena.goal
+        sense_from_rays(pose[0], pose[1], gx, gy, gr, self.robot.radius_cm, ray_t, ray_dirs, model.n_rays,
+                        model.min_range, model.max_range, model.group, model.goal_aware, cos_goal,
+                        model.draw_noise(rng, 1)[0], ranges, d)
+        obs = observation(pose[None, :], self._goal, d[None, :], ranges[None, :])
+        return obs, self.clearance(pose)
+
+    def clearance(self, pose) -> float:
+        """Gap (cm) between the robot's disc and the nearest obstacle, wall or moving obstacle."""
+        circles, boxes = self._geometry
+        if self._movers:
+            moving = np.column_stack([self.moving_positions(), [m.r for m in self.arena.moving]])
+            circles = np.vstack([circles, moving])
+        return float(clearance(pose[0], pose[1], circles, circles.shape[0], boxes, boxes.shape[0], self.arena.width,
+                               self.arena.height)) - self.robot.radius_cm
+
+    def close(self) -> None:
+        if self.client is not None:
+            self.client.disconnect()
+            self.client = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
