@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any, Mapping
 
 import numpy as np
@@ -61,18 +62,20 @@ class MovingCircle:
             return np.vstack([pts, pts[:1]])
         return np.vstack([pts, pts[-2::-1]])
 
-    def position(self, t_s) -> np.ndarray:
-        """Centre at time(s) ``t_s`` (scalar or (T,)), shape (..., 2) cm."""
+    @cached_property
+    def _track(self):
+        """The path and the distance along it at each vertex, computed once."""
         pts = self.path()
         seg = np.diff(pts, axis=0)
-        lengths = np.hypot(seg[:, 0], seg[:, 1])
-        cum = np.concatenate([[0.0], np.cumsum(lengths)])
+        return pts, np.concatenate([[0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))])
+
+    def position(self, t_s) -> np.ndarray:
+        """Centre at time(s) ``t_s`` (scalar or (T,)), shape (..., 2) cm."""
+        pts, cum = self._track
         period = cum[-1]
         t = np.asarray(t_s, dtype=np.float64)
         s = np.mod(t * self.speed, period) if period > 0 else np.zeros_like(t)
-        x = np.interp(s, cum, pts[:, 0])
-        y = np.interp(s, cum, pts[:, 1])
-        return np.stack([x, y], axis=-1)
+        return np.stack([np.interp(s, cum, pts[:, 0]), np.interp(s, cum, pts[:, 1])], axis=-1)
 
 
 @dataclass(frozen=True)

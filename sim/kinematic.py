@@ -38,14 +38,17 @@ def advance(state, v_r, v_l, dt, axle):
 
 
 @njit(cache=True, error_model="numpy")
-def sense_all(state, arena_of, goals, radius, origin_dir, ray_dir, n_rays, min_range, max_range, group, goal_aware,
-              cos_goal_angle, circles, n_circles, boxes, n_boxes, sizes, noise, ranges, d, clear):
+def sense_all(state, arena_of, goals, radius, origin_dir, ray_dir, n_rays, cone, min_range, max_range, group,
+              goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, sizes, noise, ranges, d, clear):
     """Sensing and clearance of B robots; arena geometry padded per arena index."""
+    circle_idx = np.empty(circles.shape[1], dtype=np.int64)
+    box_idx = np.empty(boxes.shape[1], dtype=np.int64)
     for b in range(state.shape[0]):
         a = arena_of[b]
         sense(state[b, 0], state[b, 1], state[b, 2], goals[a, 0], goals[a, 1], goals[a, 2], radius, origin_dir,
-              ray_dir, n_rays, min_range, max_range, group, goal_aware, cos_goal_angle, circles[a], n_circles[a],
-              boxes[a], n_boxes[a], sizes[a, 0], sizes[a, 1], noise[b], ranges[b], d[b])
+              ray_dir, n_rays, cone, min_range, max_range, group, goal_aware, cos_goal_angle, circles[a],
+              n_circles[a], boxes[a], n_boxes[a], sizes[a, 0], sizes[a, 1], noise[b], ranges[b], d[b], circle_idx,
+              box_idx)
         clear[b] = clearance(state[b, 0], state[b, 1], circles[a], n_circles[a], boxes[a], n_boxes[a],
                              sizes[a, 0], sizes[a, 1]) - radius
 
@@ -97,8 +100,8 @@ class KinematicWorld:
         clear = np.empty(B)
         kernel_args = self._model_args.get(id(model))
         if kernel_args is None or kernel_args[0] is not model:
-            kernel_args = (model, model.origin_dir, model.ray_dir, model.n_rays, model.min_range, model.max_range,
-                           model.group, model.goal_aware, math.cos(model.goal_angle_rad))
+            kernel_args = (model, model.origin_dir, model.ray_dir, model.n_rays, model.cone, model.min_range,
+                           model.max_range, model.group, model.goal_aware, math.cos(model.goal_angle_rad))
             self._model_args[id(model)] = kernel_args
         sense_all(state, arena_of, self.goals, radius_cm, *kernel_args[1:], self.circles, self.n_circles, self.boxes,
                   self.n_boxes, self.sizes, noise, ranges, d, clear)

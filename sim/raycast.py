@@ -9,7 +9,7 @@ width, half height, angle, which the kernels take extended by
 :func:`extend_boxes` to (Nb, 8) with cos, sin and the circumradius; the
 arena's walls enclose [0, W] x [0, H].  A ray starting inside an obstacle
 hits it at distance 0.  Sensing casts each sensor's rays only against the
-obstacles that :func:`within` finds inside its reach (bounding circles).
+obstacles that :func:`in_cone` finds inside its cone (bounding circles).
 """
 
 from __future__ import annotations
@@ -24,17 +24,19 @@ INF = math.inf
 
 @njit(cache=True, inline="always", error_model="numpy")
 def ray_circle(ox, oy, dx, dy, cx, cy, r):
-    """Distance along the unit ray (o, d) to the circle, inf if it misses."""
+    """Distance along the unit ray (o, d) to the circle, inf if it misses.
+
+    Written without data-dependent branches (selects instead): whether a
+    random ray hits is unpredictable, and mispredictions cost more than the sqrt.
+    """
     fx = ox - cx
     fy = oy - cy
     c = fx * fx + fy * fy - r * r
-    if c <= 0.0:
-        return 0.0
     b = fx * dx + fy * dy
     disc = b * b - c
-    if b >= 0.0 or disc < 0.0:
-        return INF
-    return -b - math.sqrt(disc)
+    t = -b - math.sqrt(max(disc, 0.0))
+    t = t if (b < 0.0) & (disc >= 0.0) else INF
+    return 0.0 if c <= 0.0 else t
 
 
 def extend_boxes(boxes: np.ndarray) -> np.ndarray:
@@ -44,27 +46,31 @@ def extend_boxes(boxes: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _slab(p, u, h, t_near, t_far):
+    """Clip [t_near, t_far] to where p + t u lies in [-h, h]; t_near > t_far means empty."""
+    if u == 0.0:
+        if abs(p) > h:
+            return INF, -INF
+        return t_near, t_far
+    inv = 1.0 / u
+    t1 = (-h - p) * inv
+    t2 = (h - p) * inv
+    if t1 > t2:
+        t1, t2 = t2, t1
+    return max(t_near, t1), min(t_far, t2)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def ray_box(ox, oy, dx, dy, bx, by, hw, hh, cs, sn):
     """Distance along the unit ray to a rotated box (slab method in its frame)."""
     px = (ox - bx) * cs + (oy - by) * sn
     py = -(ox - bx) * sn + (oy - by) * cs
-    ux = dx * cs + dy * sn
-    uy = -dx * sn + dy * cs
     if abs(px) <= hw and abs(py) <= hh:
         return 0.0
-    t_near = -INF
-    t_far = INF
-    for p, u, h in ((px, ux, hw), (py, uy, hh)):
-        if u == 0.0:
-            if abs(p) > h:
-                return INF
-        else:
-            t1 = (-h - p) / u
-            t2 = (h - p) / u
-            if t1 > t2:
-                t1, t2 = t2, t1
-            t_near = max(t_near, t1)
-            t_far = min(t_far, t2)
+    ux = dx * cs + dy * sn
+    uy = -dx * sn + dy * cs
+    t_near, t_far = _slab(px, ux, hw, -INF, INF)
+    t_near, t_far = _slab(py, uy, hh, t_near, t_far)
     if t_near > t_far or t_far < 0.0:
         return INF
     return max(t_near, 0.0)
@@ -72,19 +78,12 @@ def ray_box(ox, oy, dx, dy, bx, by, hw, hh, cs, sn):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def ray_walls(ox, oy, dx, dy, width, height):
-    """Distance along the unit ray to the arena's enclosing walls (0 if outside)."""
+    """Distance along the unit ray to the arena's enclosing walls (0 if outside); branch-free inside."""
     if ox <= 0.0 or oy <= 0.0 or ox >= width or oy >= height:
         return 0.0
-    t = INF
-    if dx > 0.0:
-        t = min(t, (width - ox) / dx)
-    elif dx < 0.0:
-        t = min(t, -ox / dx)
-    if dy > 0.0:
-        t = min(t, (height - oy) / dy)
-    elif dy < 0.0:
-        t = min(t, -oy / dy)
-    return t
+    inv_x = 1.0 / dx  # +-inf for an axis-parallel ray: that wall pair then gives inf
+    inv_y = 1.0 / dy
+    return min(max((width - ox) * inv_x, -ox * inv_x), max((height - oy) * inv_y, -oy * inv_y))
 
 
 @njit(cache=True, error_model="numpy")
@@ -97,31 +96,47 @@ def cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi,
         t = min(t, ray_circle(ox, oy, dx, dy, circles[i, 0], circles[i, 1], circles[i, 2]))
     for j in range(n_bi):
         i = box_idx[j]
+        # skip a box whose bounding circle lies behind the ray or beyond the nearest hit so far
+        along = (boxes[i, 0] - ox) * dx + (boxes[i, 1] - oy) * dy
+        if along + boxes[i, 7] < 0.0 or along - boxes[i, 7] > t:
+            continue
         t = min(t, ray_box(ox, oy, dx, dy, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5],
                            boxes[i, 6]))
     return t
 
 
-@njit(cache=True, error_model="numpy")
-def within(px, py, reach, circles, n_circles, boxes, n_boxes, circle_idx, box_idx):
-    """Indices of the obstacles that come within ``reach`` of (px, py) (bounding circles).
+@njit(cache=True, inline="always", error_model="numpy")
+def _disc_meets_cone(vx, vy, ax, ay, cos_half, sin_half, reach, rho):
+    """Whether a disc (centre at v from the apex, radius rho) meets the cone of unit axis a,
+    half-angle (cos, sin) and length reach.  Conservative by 1e-9 cm."""
+    dist = math.sqrt(vx * vx + vy * vy)  # not math.hypot: a libm call, several times slower
+    if dist - rho > reach:
+        return False
+    along = vx * ax + vy * ay
+    perp = abs(vx * ay - vy * ax)
+    outside = perp * cos_half - along * sin_half  # distance to the cone's edge line, > 0 outside
+    if outside <= 0.0 and along >= 0.0:
+        return True
+    gap = outside if along * cos_half + perp * sin_half >= 0.0 else dist
+    return gap <= rho + 1e-9
 
+
+@njit(cache=True, error_model="numpy")
+def in_cone(ox, oy, ax, ay, cos_half, sin_half, reach, circles, n_circles, boxes, n_boxes, circle_idx, box_idx):
+    """Indices of the obstacles (bounding circles for boxes) that meet a sensor's cone.
+
+    The cone has its apex at (ox, oy), unit axis (ax, ay), the given half
+    angle and length ``reach``; a ray inside it can hit no other obstacle.
     Fills ``circle_idx`` and ``box_idx``; returns their counts.
     """
     nc = 0
     for i in range(n_circles):
-        lim = reach + circles[i, 2]
-        dx = circles[i, 0] - px
-        dy = circles[i, 1] - py
-        if dx * dx + dy * dy <= lim * lim:
+        if _disc_meets_cone(circles[i, 0] - ox, circles[i, 1] - oy, ax, ay, cos_half, sin_half, reach, circles[i, 2]):
             circle_idx[nc] = i
             nc += 1
     nb = 0
     for i in range(n_boxes):
-        lim = reach + boxes[i, 7]
-        dx = boxes[i, 0] - px
-        dy = boxes[i, 1] - py
-        if dx * dx + dy * dy <= lim * lim:
+        if _disc_meets_cone(boxes[i, 0] - ox, boxes[i, 1] - oy, ax, ay, cos_half, sin_half, reach, boxes[i, 7]):
             box_idx[nb] = i
             nb += 1
     return nc, nb
@@ -147,7 +162,7 @@ def cast_rays(origins, angles, circles, boxes, width, height, out):
 def box_signed_distance(px, py, bx, by, hw, hh, cs, sn):
     lx = abs((px - bx) * cs + (py - by) * sn) - hw
     ly = abs(-(px - bx) * sn + (py - by) * cs) - hh
-    return math.hypot(max(lx, 0.0), max(ly, 0.0)) + min(max(lx, ly), 0.0)
+    return math.sqrt(max(lx, 0.0) ** 2 + max(ly, 0.0) ** 2) + min(max(lx, ly), 0.0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -155,7 +170,7 @@ def clearance(px, py, circles, n_circles, boxes, n_boxes, width, height):
     """Signed distance from a point to the nearest obstacle or wall (negative inside), cm; boxes extended."""
     d = min(min(px, width - px), min(py, height - py))
     for i in range(n_circles):
-        d = min(d, math.hypot(px - circles[i, 0], py - circles[i, 1]) - circles[i, 2])
+        d = min(d, math.sqrt((px - circles[i, 0]) ** 2 + (py - circles[i, 1]) ** 2) - circles[i, 2])
     for i in range(n_boxes):
         d = min(d, box_signed_distance(px, py, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5],
                                        boxes[i, 6]))

@@ -33,7 +33,7 @@ from functools import cached_property
 import numpy as np
 from numba import njit
 
-from .raycast import cast_subset, within
+from .raycast import cast_subset, in_cone
 from .robot import KHEPERA3, Robot
 
 D_MIN_CM, D_MAX_CM = 20.0, 150.0
@@ -79,6 +79,12 @@ class SensorModel:
     @cached_property
     def n_rays(self) -> np.ndarray:
         return (~np.isnan(self.ray_offsets)).sum(axis=1).astype(np.int64)
+
+    @cached_property
+    def cone(self) -> np.ndarray:
+        """(S, 2) cos and sin of each sensor's cone half angle (its widest ray)."""
+        half = np.nanmax(np.abs(self.ray_offsets), axis=1)
+        return np.column_stack([np.cos(half), np.sin(half)])
 
     @cached_property
     def ray_valid(self) -> np.ndarray:
@@ -161,7 +167,7 @@ def _record(s, nearest, noise, min_range, max_range, group, ranges, d):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _goal_direction(x, y, goal_x, goal_y):
-    goal_dist = math.hypot(goal_x - x, goal_y - y)
+    goal_dist = math.sqrt((goal_x - x) ** 2 + (goal_y - y) ** 2)
     gux = (goal_x - x) / goal_dist if goal_dist > 0 else 1.0
     guy = (goal_y - y) / goal_dist if goal_dist > 0 else 0.0
     return goal_dist, gux, guy
@@ -174,32 +180,30 @@ def _clip_inputs(d):
 
 
 @njit(cache=True, error_model="numpy")
-def sense(x, y, heading, goal_x, goal_y, goal_r, radius, origin_dir, ray_dir, n_rays, min_range, max_range, group,
-          goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, width, height, noise, ranges, d):
+def sense(x, y, heading, goal_x, goal_y, goal_r, radius, origin_dir, ray_dir, n_rays, cone, min_range, max_range,
+          group, goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, width, height, noise, ranges, d,
+          circle_idx, box_idx):
     """Readings of one robot: ``ranges`` (S,) per sensor and ``d`` (3,) = d_f, d_l, d_r (clipped).
 
     Directions come precomputed (:class:`SensorModel`) and are turned by the
     robot's heading, so there is one sine and cosine per robot, not per ray.
-    ``noise`` (S,) is added to each sensor's echo (cm; NaN marks a dropped echo).
+    Each sensor's rays are cast only at the obstacles that meet its cone
+    (``cone`` (S, 2): cos and sin of its half angle).  ``noise`` (S,) is added
+    to each sensor's echo (cm; NaN marks a dropped echo); ``circle_idx`` and
+    ``box_idx`` are scratch space of at least n_circles and n_boxes.
     """
     ch = math.cos(heading)
     sh = math.sin(heading)
     goal_dist, gux, guy = _goal_direction(x, y, goal_x, goal_y)
     for j in range(3):
         d[j] = math.inf
-    # Obstacles each sensor can reach: short-range sensors skip most of them.
-    circle_idx = np.empty(max(n_circles, 1), dtype=np.int64)
-    box_idx = np.empty(max(n_boxes, 1), dtype=np.int64)
-    reach_now = -1.0
-    n_ci = 0
-    n_bi = 0
     for s in range(origin_dir.shape[0]):
-        reach = radius + max_range[s]
-        if reach != reach_now:  # sensors come grouped by kind: few recomputations
-            n_ci, n_bi = within(x, y, reach, circles, n_circles, boxes, n_boxes, circle_idx, box_idx)
-            reach_now = reach
-        ox = x + radius * (ch * origin_dir[s, 0] - sh * origin_dir[s, 1])
-        oy = y + radius * (sh * origin_dir[s, 0] + ch * origin_dir[s, 1])
+        ax = ch * origin_dir[s, 0] - sh * origin_dir[s, 1]
+        ay = sh * origin_dir[s, 0] + ch * origin_dir[s, 1]
+        ox = x + radius * ax
+        oy = y + radius * ay
+        n_ci, n_bi = in_cone(ox, oy, ax, ay, cone[s, 0], cone[s, 1], max_range[s], circles, n_circles, boxes,
+                             n_boxes, circle_idx, box_idx)
         nearest = math.inf
         for k in range(n_rays[s]):
             dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]
