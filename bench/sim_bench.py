@@ -3,11 +3,18 @@ a trivial policy), one core.
 
     python bench/sim_bench.py
 
+Two loops: the Python step loop that ``run_episode`` and ``rollout`` use
+(any Python policy), and ``KinematicWorld.drive``, the same work with the
+step loop compiled (constant wheel speeds as the trivial policy).
 Each robot-step senses all 14 sensors (the ``groups`` model: 5 rays per
 ultrasonic cone, 3 per infrared, 52 rays), checks contacts and advances the
 exact arc; the policy drives straight at 12 cm/s with a small turn.  Robots
 run in a 250 x 250 cm arena with 6 circles, 3 boxes and 2 moving circles.
-PyBullet is not built yet (issue 4), so it has no row.
+
+PyBullet: one robot, the same sensing (52 rays by ``rayTestBatch``), 240 Hz
+physics under a 10 Hz control step, contacts; real-time factor = simulated
+seconds per wall second, in the bench arena and in the static paper arena
+``walls``.
 """
 
 from __future__ import annotations
@@ -61,10 +68,57 @@ def steps_per_second(n_robots: int, n_steps: int) -> float:
     return float(np.median(rates))
 
 
+def compiled_steps_per_second(n_robots: int, n_steps: int) -> float:
+    """The same work with the step loop compiled too (``KinematicWorld.drive``: constant wheel speeds)."""
+    world = KinematicWorld([bench_arena()])
+    model = sensor_model("groups")
+    rng = np.random.default_rng(1)
+    wheel = np.broadcast_to(np.array([12.5, 11.5]), (n_steps, n_robots, 2))
+    arena_of = np.zeros(n_robots, dtype=np.int64)
+
+    def run():
+        state = np.column_stack([rng.uniform(20, 230, n_robots), rng.uniform(20, 230, n_robots),
+                                 rng.uniform(-np.pi, np.pi, n_robots)])
+        world.drive(state, arena_of, wheel, model, dt_s=0.1, radius_cm=KHEPERA3.radius_cm,
+                    axle_cm=KHEPERA3.axle_length_cm)
+
+    run()
+    rates = []
+    for _ in range(5):
+        start = time.perf_counter()
+        run()
+        rates.append(n_robots * n_steps / (time.perf_counter() - start))
+    return float(np.median(rates))
+
+
+def real_time_factor(arena, seconds: float = 20.0, repeats: int = 5) -> float:
+    from sim.physics import PhysicsWorld
+
+    model = sensor_model("groups")
+    rates = []
+    for _ in range(repeats):
+        with PhysicsWorld(arena, start=(125.0, 20.0, 1.2)) as world:
+            world.observe(model)
+            start = time.perf_counter()
+            for _ in range(int(round(seconds / 0.1))):
+                world.observe(model)
+                world.drive(12.5, 11.5, 0.1)  # the trivial policy; it drives on through contacts
+            rates.append(seconds / (time.perf_counter() - start))
+    return float(np.median(rates))
+
+
 def main():
-    print(f"{'robots':>8s} {'robot-steps/s':>15s}   (median of 5; target: >= 100 k at B = 1, >= 2 M at B >= 100)")
+    print("kinematic backend, robot-steps/s, median of 5 (target: >= 100 k at B = 1, >= 2 M at B >= 100)")
+    print(f"{'robots':>8s} {'Python step loop':>17s} {'compiled loop':>15s}")
     for n_robots, n_steps in ((1, 2000), (100, 200), (1000, 30)):
-        print(f"{n_robots:8d} {steps_per_second(n_robots, n_steps):15,.0f}")
+        print(f"{n_robots:8d} {steps_per_second(n_robots, n_steps):17,.0f} "
+              f"{compiled_steps_per_second(n_robots, max(n_steps, 200)):15,.0f}")
+    from sim import load_env
+
+    walls = load_env(os.path.join(os.path.dirname(__file__), "..", "conf", "env", "walls.yaml"))
+    print(f"\nPyBullet, B = 1, real-time factor (median of 5 x 20 s; target >= 100x)")
+    for label, arena in (("bench arena (9 static, 2 moving)", bench_arena()), ("walls (paper arena, static)", walls)):
+        print(f"  {label:34s} {real_time_factor(arena):6.0f}x")
 
 
 if __name__ == "__main__":

@@ -1,10 +1,10 @@
 """Khepera III in static and dynamic arenas.
 
-Built so far: arenas, the robot model, the shortest-path planner, ray casting, the
-sensor models, the kinematic backend with episodes, batched rollouts and their
-metrics, random arena suites, episode plots, the expert policy and the paper's
-arenas (conf/env/) and robot profiles in the kinematic backend.  Not yet:
-PyBullet physics (see docs/simulation.md).
+Arenas, the robot model, the shortest-path planner, ray casting, the sensor
+models, the kinematic backend (batched, numba) and the PyBullet backend
+(``sim.physics``, imported only when asked for), episodes, batched rollouts and
+their metrics, robot profiles, random arena suites, episode plots and the
+expert policy.  See docs/simulation.md.
 """
 
 from .arena import Arena, ArenaError, Box, Circle, MovingCircle, load_env, parse_arena

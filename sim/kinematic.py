@@ -53,6 +53,31 @@ def sense_all(state, arena_of, goals, radius, origin_dir, ray_dir, n_rays, cone,
                              sizes[a, 0], sizes[a, 1]) - radius
 
 
+@njit(cache=True, error_model="numpy")
+def drive_kernel(state, arena_of, wheel, dt, axle, track, n_static, goals, radius, origin_dir, ray_dir, n_rays, cone,
+                 min_range, max_range, group, goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, sizes,
+                 poses, clear, d):
+    """T open-loop steps of B robots, each sensing then advancing; see :meth:`KinematicWorld.drive`.
+
+    ``track`` (T + 1, A, M, 2): the moving circles' centres per step, written
+    into ``circles`` after each arena's ``n_static`` static ones.
+    """
+    B, S = state.shape[0], origin_dir.shape[0]
+    noise = np.zeros((B, S))
+    ranges = np.empty((B, S))
+    for t in range(wheel.shape[0] + 1):
+        for a in range(track.shape[1]):
+            for k in range(n_circles[a] - n_static[a]):
+                circles[a, n_static[a] + k, 0] = track[t, a, k, 0]
+                circles[a, n_static[a] + k, 1] = track[t, a, k, 1]
+        sense_all(state, arena_of, goals, radius, origin_dir, ray_dir, n_rays, cone, min_range, max_range, group,
+                  goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, sizes, noise, ranges, d[t],
+                  clear[t])
+        poses[t] = state
+        if t < wheel.shape[0]:
+            advance(state, wheel[t, :, 0], wheel[t, :, 1], dt, axle)
+
+
 class KinematicWorld:
     """Geometry of one or more arenas packed for the kernels.
 
@@ -86,6 +111,48 @@ class KinematicWorld:
                 self.circles[i, self._n_static[i] + k, :2] = mover.position(t_s)
                 self.circles[i, self._n_static[i] + k, 2] = mover.r
 
+    def _kernel_args(self, model: SensorModel) -> tuple:
+        kernel_args = self._model_args.get(id(model))
+        if kernel_args is None or kernel_args[0] is not model:
+            kernel_args = (model, model.origin_dir, model.ray_dir, model.n_rays, model.cone, model.min_range,
+                           model.max_range, model.group, model.goal_aware, math.cos(model.goal_angle_rad))
+            self._model_args[id(model)] = kernel_args
+        return kernel_args[1:]
+
+    def drive(self, state, arena_of, wheel_speeds, model: SensorModel, *, dt_s: float, radius_cm: float,
+              axle_cm: float, t0_s: float = 0.0):
+        """Compiled open loop: B robots hold the given wheel speeds, sensing every step.
+
+        Parameters
+        ----------
+        state : (B, 3) x, y, heading at ``t0_s``; advanced in place.
+        arena_of : (B,) int
+        wheel_speeds : (T, B, 2) v_r, v_l cm/s per step (ground speeds).
+        model : the sensor model (noiseless here).
+
+        Returns
+        -------
+        poses (T + 1, B, 3), clearance (T + 1, B) cm and inputs d (T + 1, B, 3)
+        (d_f, d_l, d_r) at every step, the last after the final move.
+        No stopping on contact: this is the simulator's hot loop with no
+        Python in it (a trivial policy), for benchmarks and open-loop studies.
+        """
+        wheel = np.ascontiguousarray(wheel_speeds, dtype=np.float64)
+        T, B = wheel.shape[0], state.shape[0]
+        if wheel.shape != (T, B, 2) or not np.isfinite(wheel).all():
+            raise ValueError(f"wheel_speeds must be finite, shape (T, {B}, 2), got {wheel.shape}")
+        times = t0_s + dt_s * np.arange(T + 1)
+        track = np.zeros((T + 1, len(self.arenas), max(1, max(len(a.moving) for a in self.arenas)), 2))
+        for i, a in enumerate(self.arenas):
+            for k, mover in enumerate(a.moving):
+                track[:, i, k] = mover.position(times)
+                self.circles[i, self._n_static[i] + k, 2] = mover.r
+        poses, clear, d = np.empty((T + 1, B, 3)), np.empty((T + 1, B)), np.empty((T + 1, B, 3))
+        drive_kernel(state, np.asarray(arena_of, dtype=np.int64), wheel, float(dt_s), float(axle_cm), track,
+                     np.array(self._n_static, dtype=np.int64), self.goals, float(radius_cm), *self._kernel_args(model),
+                     self.circles, self.n_circles, self.boxes, self.n_boxes, self.sizes, poses, clear, d)
+        return poses, clear, d
+
     def observe(self, state, arena_of, model: SensorModel, radius_cm: float, rng: np.random.Generator | None = None):
         """Observations of B robots and their clearance (B,) cm.
 
@@ -98,11 +165,6 @@ class KinematicWorld:
         ranges = np.empty((B, S))
         d = np.empty((B, 3))
         clear = np.empty(B)
-        kernel_args = self._model_args.get(id(model))
-        if kernel_args is None or kernel_args[0] is not model:
-            kernel_args = (model, model.origin_dir, model.ray_dir, model.n_rays, model.cone, model.min_range,
-                           model.max_range, model.group, model.goal_aware, math.cos(model.goal_angle_rad))
-            self._model_args[id(model)] = kernel_args
-        sense_all(state, arena_of, self.goals, radius_cm, *kernel_args[1:], self.circles, self.n_circles, self.boxes,
-                  self.n_boxes, self.sizes, noise, ranges, d, clear)
+        sense_all(state, arena_of, self.goals, radius_cm, *self._kernel_args(model), self.circles, self.n_circles,
+                  self.boxes, self.n_boxes, self.sizes, noise, ranges, d, clear)
         return observation(state, self.goals[arena_of], d, ranges), clear

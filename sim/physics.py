@@ -37,12 +37,16 @@ CHASSIS_CLEARANCE_M = 0.01  # floor to the chassis' underside
 CHASSIS_HEIGHT_M = 0.05
 CASTER_RADIUS_M = 0.005
 CIRCLE_SIDES = 256  # a circle's prism: within 0.01 mm of the circle for r = 15 cm
-MOVER_HZ = 60.0  # moving obstacles are placed at about this rate (each placement costs ~5 us)
+CALL_HZ = 60.0  # physics calls per second, at least: moving obstacles placed and contacts read at this rate
 
 # Collision groups (bit) and masks.  A pair collides when each one's group is in the other's mask.
+# Every obstacle is two bodies in one place: a mesh that only the rays see (exact ray-triangle tests;
+# Bullet casts rays at its box and cylinder shapes by an iterative convex cast that is off by up to a
+# few mm, measured here) and an implicit box or cylinder that only the chassis touches (contacts with
+# a mesh cost ~50x more: a robot pushing a meshed obstacle ran at 14x real time).
 _SENSED = 1  # the rays' own group
-_FLOOR, _OBSTACLE, _CHASSIS, _RUNNING_GEAR = 2, 4, 8, 16
-_MASKS = {_FLOOR: _RUNNING_GEAR, _OBSTACLE: _SENSED | _CHASSIS, _CHASSIS: _OBSTACLE, _RUNNING_GEAR: _FLOOR}
+_FLOOR, _SEEN, _CHASSIS, _RUNNING_GEAR, _SOLID = 2, 4, 8, 16, 32
+_MASKS = {_FLOOR: _RUNNING_GEAR, _SEEN: _SENSED, _SOLID: _CHASSIS, _CHASSIS: _SOLID, _RUNNING_GEAR: _FLOOR}
 
 
 @dataclass(frozen=True)
@@ -101,12 +105,12 @@ def khepera3_urdf(robot: Robot = KHEPERA3, profile: RobotProfile | None = None,
         return f"""
   <link name="{name}">
     <inertial><mass value="{settings.wheel_mass_kg}"/><inertia ixx="{i}" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><geometry><sphere radius="{r!r}"/></geometry></collision>
-    <visual><origin rpy="1.5707963 0 0"/><geometry><cylinder radius="{r!r}" length="0.008"/></geometry></visual>
+    <collision><geometry><sphere radius="{float(r)!r}"/></geometry></collision>
+    <visual><origin rpy="1.5707963 0 0"/><geometry><cylinder radius="{float(r)!r}" length="0.008"/></geometry></visual>
   </link>
   <joint name="{name}_joint" type="continuous">
     <parent link="base"/><child link="{name}"/>
-    <origin xyz="0 {side * half_axle!r} {r - r_nominal!r}"/><axis xyz="0 1 0"/>
+    <origin xyz="0 {float(side * half_axle)!r} {float(r - r_nominal)!r}"/><axis xyz="0 1 0"/>
   </joint>"""
 
     def caster(name, x):
@@ -118,7 +122,7 @@ def khepera3_urdf(robot: Robot = KHEPERA3, profile: RobotProfile | None = None,
     <collision><geometry><sphere radius="{CASTER_RADIUS_M}"/></geometry></collision>
   </link>
   <joint name="{name}_joint" type="fixed">
-    <parent link="base"/><child link="{name}"/><origin xyz="{x!r} 0 {CASTER_RADIUS_M - r_nominal!r}"/>
+    <parent link="base"/><child link="{name}"/><origin xyz="{float(x)!r} 0 {float(CASTER_RADIUS_M - r_nominal)!r}"/>
   </joint>"""
 
     return f"""<?xml version="1.0"?>
@@ -126,8 +130,8 @@ def khepera3_urdf(robot: Robot = KHEPERA3, profile: RobotProfile | None = None,
   <link name="base">
     <inertial><origin xyz="0 0 0"/><mass value="{settings.body_mass_kg}"/>
       <inertia ixx="{ixx}" iyy="{iyy}" izz="{izz}" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><origin xyz="0 0 {chassis_z!r}"/><geometry><cylinder radius="{body_r!r}" length="{CHASSIS_HEIGHT_M}"/></geometry></collision>
-    <visual><origin xyz="0 0 {chassis_z!r}"/><geometry><cylinder radius="{body_r!r}" length="{CHASSIS_HEIGHT_M}"/></geometry></visual>
+    <collision><origin xyz="0 0 {float(chassis_z)!r}"/><geometry><cylinder radius="{float(body_r)!r}" length="{CHASSIS_HEIGHT_M}"/></geometry></collision>
+    <visual><origin xyz="0 0 {float(chassis_z)!r}"/><geometry><cylinder radius="{float(body_r)!r}" length="{CHASSIS_HEIGHT_M}"/></geometry></visual>
   </link>{wheel("wheel_right", -1, profile.wheel_scale_right)}{wheel("wheel_left", 1, profile.wheel_scale_left)}{caster("caster_front", 0.7 * body_r)}{caster("caster_back", -0.7 * body_r)}
 </robot>
 """
@@ -161,11 +165,12 @@ class PhysicsWorld:
         c.setPhysicsEngineParameter(fixedTimeStep=1.0 / settings.physics_hz,
                                     numSolverIterations=settings.solver_iterations, deterministicOverlappingPairs=1)
         self.substeps_done = 0
+        self._per_call = 1
         self._build_floor_and_walls()
         self._obstacles = [self._static_body(shape) for shape in self._static_shapes()]
         self._movers = [self._moving_body(m) for m in arena.moving]
         self._build_robot(arena.start if start is None else start)
-        self._contact_ids = set(self._obstacles) | set(self._movers) | set(self._walls)
+        self._contact_ids = {solid for _, solid in self._obstacles + self._movers + self._walls}
         self._mover_speed = max([m.speed for m in arena.moving], default=0.0)
         self._layouts = {}  # sensor model -> its flattened rays
         self._goal = np.array([arena.goal], dtype=np.float64)
@@ -185,7 +190,7 @@ class PhysicsWorld:
         t = WALL_THICKNESS_M
         walls = [((W / 2, -t / 2), (W / 2 + t, t / 2)), ((W / 2, H + t / 2), (W / 2 + t, t / 2)),
                  ((-t / 2, H / 2), (t / 2, H / 2 + t)), ((W + t / 2, H / 2), (t / 2, H / 2 + t))]
-        self._walls = [self._box((x, y), (hx, hy), 0.0) for (x, y), (hx, hy) in walls]
+        self._walls = [self._box(centre, half, 0.0) for centre, half in walls]
 
     def _static_shapes(self):
         for x, y, r in self.arena.circle_array():
@@ -193,40 +198,47 @@ class PhysicsWorld:
         for x, y, hw, hh, angle in self.arena.box_array():
             yield ("box", x, y, hw, hh, angle)
 
-    def _prism(self, outline_m: np.ndarray, mass=0.0, colour=(0.5, 0.5, 0.5, 1)):
-        """A vertical prism over a convex outline (N, 2) m, as a triangle mesh.
-
-        Meshes, not Bullet's box and cylinder shapes: Bullet casts rays at those
-        by an iterative convex cast that is off by up to a few mm (measured
-        here), and at a mesh by exact ray-triangle tests.
-        """
+    def _seen_prism(self, outline_m: np.ndarray, centre_m, angle_rad: float, colour):
+        """The rays' body: a vertical prism's sides over an outline (N, 2) m around the centre."""
         c, n = self.client, outline_m.shape[0]
         vertices = np.vstack([np.column_stack([outline_m, np.zeros(n)]),
-                              np.column_stack([outline_m, np.full(n, OBSTACLE_HEIGHT_M)])])
-        sides = [[i, (i + 1) % n, n + (i + 1) % n, i, n + (i + 1) % n, n + i] for i in range(n)]
-        caps = [[0, i + 1, i, n, n + i, n + i + 1] for i in range(1, n - 1)]
-        indices = np.concatenate(sides + caps).astype(int).tolist()
-        shape = c.createCollisionShape(self._pb.GEOM_MESH, vertices=vertices.tolist(), indices=indices)
-        visual = c.createVisualShape(self._pb.GEOM_MESH, vertices=vertices.tolist(), indices=indices,
+                              np.column_stack([outline_m, np.full(n, OBSTACLE_HEIGHT_M)])]).tolist()
+        indices = np.concatenate([[i, (i + 1) % n, n + (i + 1) % n, i, n + (i + 1) % n, n + i]
+                                  for i in range(n)]).astype(int).tolist()
+        shape = c.createCollisionShape(self._pb.GEOM_MESH, vertices=vertices, indices=indices)
+        visual = c.createVisualShape(self._pb.GEOM_MESH, vertices=vertices, indices=indices,
                                      rgbaColor=list(colour)) if self.settings.gui else -1
-        body = c.createMultiBody(mass, shape, visual)
-        c.changeDynamics(body, -1, collisionMargin=0.0)  # contact at the true surface, not 2 mm before it
-        self._filter(body, -1, _OBSTACLE)
+        body = c.createMultiBody(0, shape, visual, basePosition=[*centre_m, 0.0],
+                                 baseOrientation=c.getQuaternionFromEuler([0, 0, angle_rad]))
+        self._filter(body, -1, _SEEN)
+        return body
+
+    def _solid(self, shape, centre_m, angle_rad: float):
+        """The chassis' body: an implicit shape, with contact at its true surface (no margin)."""
+        c = self.client
+        body = c.createMultiBody(0, shape, -1, basePosition=[*centre_m, OBSTACLE_HEIGHT_M / 2],
+                                 baseOrientation=c.getQuaternionFromEuler([0, 0, angle_rad]))
+        c.changeDynamics(body, -1, collisionMargin=0.0)
+        self._filter(body, -1, _SOLID)
         return body
 
     def _box(self, centre_m, half_m, angle_rad):
-        cs, sn = math.cos(angle_rad), math.sin(angle_rad)
+        """(seen, solid) bodies of a box, centre and half sizes in m."""
         corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * np.asarray(half_m)
-        return self._prism(np.asarray(centre_m) + corners @ np.array([[cs, sn], [-sn, cs]]))
+        shape = self.client.createCollisionShape(self._pb.GEOM_BOX,
+                                                 halfExtents=[half_m[0], half_m[1], OBSTACLE_HEIGHT_M / 2])
+        return (self._seen_prism(corners, centre_m, angle_rad, (0.5, 0.5, 0.5, 1)),
+                self._solid(shape, centre_m, angle_rad))
 
-    def _circle_outline(self, radius_m):
+    def _cylinder(self, centre_m, radius_m, colour=(0.4, 0.4, 0.8, 1)):
+        """(seen, solid) bodies of a circle obstacle.  The seen prism has CIRCLE_SIDES sides, its
+        vertices just outside the circle so its sides lie on it on average (area-matched)."""
         angles = np.linspace(0.0, 2 * math.pi, CIRCLE_SIDES, endpoint=False)
-        # vertices just outside the circle so the polygon's sides lie on it on average (area-matched)
         scale = math.sqrt(2 * math.pi / (CIRCLE_SIDES * math.sin(2 * math.pi / CIRCLE_SIDES)))
-        return radius_m * scale * np.column_stack([np.cos(angles), np.sin(angles)])
-
-    def _cylinder(self, centre_m, radius_m):
-        return self._prism(np.asarray(centre_m) + self._circle_outline(radius_m), colour=(0.4, 0.4, 0.8, 1))
+        outline = radius_m * scale * np.column_stack([np.cos(angles), np.sin(angles)])
+        # createCollisionShape's cylinder is Bullet's implicit one (exact), unlike a URDF cylinder
+        shape = self.client.createCollisionShape(self._pb.GEOM_CYLINDER, radius=radius_m, height=OBSTACLE_HEIGHT_M)
+        return self._seen_prism(outline, centre_m, 0.0, colour), self._solid(shape, centre_m, 0.0)
 
     def _static_body(self, shape):
         if shape[0] == "circle":
@@ -236,12 +248,9 @@ class PhysicsWorld:
         return self._box((x * M_PER_CM, y * M_PER_CM), (hw * M_PER_CM, hh * M_PER_CM), angle)
 
     def _moving_body(self, mover):
-        # a kinematic body: static (mass 0), moved by resetting its pose; its contacts with the (dynamic)
-        # robot are reported (a reset body needs mass > 0 only for contacts with other static bodies)
-        body = self._prism(self._circle_outline(mover.r * M_PER_CM), colour=(0.8, 0.4, 0.4, 1))
-        x, y = mover.position(0.0) * M_PER_CM
-        self.client.resetBasePositionAndOrientation(body, [x, y, 0.0], [0, 0, 0, 1])
-        return body
+        # kinematic: static (mass 0) bodies moved by resetting their poses; their contacts with the
+        # (dynamic) robot are reported (a reset body needs mass > 0 only to touch other static bodies)
+        return self._cylinder(tuple(mover.position(0.0) * M_PER_CM), mover.r * M_PER_CM, colour=(0.8, 0.4, 0.4, 1))
 
     def _build_robot(self, start):
         c, s = self.client, self.settings
@@ -281,13 +290,15 @@ class PhysicsWorld:
 
     def _place_movers(self, track: np.ndarray, fraction: float) -> None:
         """Put each moving obstacle the ``fraction`` of the way along its track of this control step."""
-        for body, (x, y) in zip(self._movers, track[:, 0] + fraction * (track[:, 1] - track[:, 0])):
-            self._pb.resetBasePositionAndOrientation(body, [x, y, 0.0], [0, 0, 0, 1],
+        for (seen, solid), (x, y) in zip(self._movers, track[:, 0] + fraction * (track[:, 1] - track[:, 0])):
+            self._pb.resetBasePositionAndOrientation(seen, [x, y, 0.0], [0, 0, 0, 1], physicsClientId=self._cid)
+            self._pb.resetBasePositionAndOrientation(solid, [x, y, OBSTACLE_HEIGHT_M / 2], [0, 0, 0, 1],
                                                      physicsClientId=self._cid)
 
     def moving_positions(self) -> np.ndarray:
         """Centres (M, 2) cm of the moving obstacles now."""
-        centres = [self._pb.getBasePositionAndOrientation(b, physicsClientId=self._cid)[0][:2] for b in self._movers]
+        centres = [self._pb.getBasePositionAndOrientation(solid, physicsClientId=self._cid)[0][:2]
+                   for _, solid in self._movers]
         return np.array(centres).reshape(-1, 2) / M_PER_CM
 
     def pose(self) -> np.ndarray:
@@ -323,22 +334,33 @@ class PhysicsWorld:
         self.client.setJointMotorControlArray(self.body, self._wheels, self._pb.VELOCITY_CONTROL,
                                               targetVelocities=[v_r_cm_s / r, v_l_cm_s / r],
                                               forces=[self.settings.wheel_torque_nm] * 2)
-        # Contacts are checked every physics step, but only when one is possible within this control
-        # step: the gap to everything exceeds what the robot and the moving obstacles can close otherwise.
+        # PyBullet runs `per_call` physics steps per call (fewer calls: each costs ~6 us of binding), and
+        # between calls the moving obstacles are placed and contacts read, at about CALL_HZ.  Contacts are
+        # read only when one is possible within this control step: when the gap to everything exceeds what
+        # the robot and the moving obstacles can close, there is none to find.
+        n = int(round(n))
+        per_call = self._steps_per_call(n)
+        if per_call != self._per_call:
+            self._pb.setPhysicsEngineParameter(fixedTimeStep=per_call / self.settings.physics_hz,
+                                               numSubSteps=per_call, physicsClientId=self._cid)
+            self._per_call = per_call
         reach = (max(abs(v_r_cm_s), abs(v_l_cm_s)) + self._mover_speed) * dt_s + 1.0
         check = self.clearance(self.pose()) <= reach
-        n = int(round(n))
         if self._movers:
             track = self._mover_track(self.t_s, self.t_s + dt_s)
-            every = max(1, round(self.settings.physics_hz / MOVER_HZ))
         touched = False
-        for k in range(n):
-            if self._movers and k % every == 0:
+        for k in range(0, n, per_call):
+            if self._movers:
                 self._place_movers(track, k / n)
-            self.substeps_done += 1
             self._pb.stepSimulation(physicsClientId=self._cid)
+            self.substeps_done += per_call
             touched = touched or (check and self.in_contact())
         return touched
+
+    def _steps_per_call(self, n: int) -> int:
+        """The largest divisor of n physics steps that keeps calls at CALL_HZ or more."""
+        limit = max(1, int(self.settings.physics_hz / CALL_HZ))
+        return max(k for k in range(1, min(n, limit) + 1) if n % k == 0)
 
     def cast_rays(self, origins_cm: np.ndarray, dirs: np.ndarray, max_range_cm) -> np.ndarray:
         """Distances (R,) cm along unit rays from origins (R, 2) at sensor height; inf past ``max_range_cm``."""

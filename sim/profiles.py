@@ -37,6 +37,13 @@ class RobotProfile:
     us_dropout: float = 0.0
 
     def __post_init__(self):
+        for field in ("wheel_scale_right", "wheel_scale_left", "axle_scale", "motor_tau_s", "us_noise_sd_cm",
+                      "us_dropout"):
+            value = getattr(self, field)
+            if isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool):
+                object.__setattr__(self, field, float(value))  # plain floats: reprs and URDF text stay clean
+            else:
+                raise ValueError(f"{field} must be a number, got {value!r}")
         for field in ("wheel_scale_right", "wheel_scale_left", "axle_scale"):
             value = getattr(self, field)
             if not (math.isfinite(value) and value > 0):

@@ -175,3 +175,29 @@ def test_a_batched_rollout_equals_one_episode_per_robot(rng):
             assert table[key][b] == pytest.approx(single[key], rel=1e-9, abs=1e-9), key
     with pytest.raises(ValueError, match="arena_of"):
         rollout(policy, arenas, [0, 7])
+
+
+def test_the_compiled_open_loop_equals_the_python_step_loop(rng):
+    arenas = [arena([{"type": "circle", "x": 120, "y": 50, "r": 10}, {"type": "box", "x": 60, "y": 70, "w": 20,
+                                                                       "h": 8, "angle_deg": 30}],
+                    moving=[{"r": 6, "waypoints": [[150, 10], [150, 90]], "speed": 8, "mode": "pingpong"}]),
+              arena(size=(250, 120))]
+    B, T = 6, 40
+    arena_of = np.array([0, 1, 0, 1, 0, 1])
+    start = np.column_stack([rng.uniform(20, 60, B), rng.uniform(20, 80, B), rng.uniform(-1, 1, B)])
+    wheel = rng.uniform(6.7, 16.7, (T, B, 2))
+    model = sensor_model("groups")
+    poses, clear, d = KinematicWorld(arenas).drive(start.copy(), arena_of, wheel, model, dt_s=0.1,
+                                                   radius_cm=KHEPERA3.radius_cm, axle_cm=KHEPERA3.axle_length_cm)
+    world, state = KinematicWorld(arenas), start.copy()
+    for t in range(T + 1):
+        world.update_moving(t * 0.1)
+        obs, gap = world.observe(state, arena_of, model, KHEPERA3.radius_cm)
+        np.testing.assert_array_equal(poses[t], state)
+        np.testing.assert_array_equal(clear[t], gap)
+        np.testing.assert_array_equal(d[t], np.column_stack([obs["d_f"], obs["d_l"], obs["d_r"]]))
+        if t < T:
+            advance(state, wheel[t, :, 0], wheel[t, :, 1], 0.1, KHEPERA3.axle_length_cm)
+    assert (clear < 0).any() or clear.min() < 30  # the robots came near something: the check saw geometry
+    with pytest.raises(ValueError, match="wheel_speeds"):
+        KinematicWorld(arenas).drive(start.copy(), arena_of, wheel[:, :3], model, dt_s=0.1, radius_cm=6.5, axle_cm=9.16)

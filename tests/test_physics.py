@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from fuzzy import PAPER_INITIAL, Navigator
-from sim import KHEPERA3, load_env, open_loop, robot_profile, run_episode, sensor_model
+from sim import KHEPERA3, ExpertPolicy, load_env, open_loop, robot_profile, run_episode, sensor_model
 from sim.backends import KinematicRobot
 from sim.physics import PhysicsSettings, PhysicsWorld, khepera3_urdf
 from sim.raycast import cast_rays
@@ -156,6 +156,7 @@ def test_the_same_inputs_give_the_same_run_bit_for_bit():
     arena = load_env(ENV_DIR / "dynamic.yaml")
     a = run_episode(Navigator(PAPER_INITIAL), arena, backend="pybullet", profile="khepera_real", seed=3)
     b = run_episode(Navigator(PAPER_INITIAL), arena, backend="pybullet", profile="khepera_real", seed=3)
+    assert a.metrics["path_length_cm"] > 100  # it drove (a robot that stands still is trivially repeatable)
     assert a.trajectory.equals(b.trajectory)
     assert a.metrics == b.metrics
 
@@ -167,6 +168,13 @@ def test_the_untuned_controller_reaches_every_paper_arena_under_physics(name):
     kin = run_episode(Navigator(PAPER_INITIAL), arena).metrics
     assert pb["reached"] == 1 and pb["collided"] == 0
     assert pb["path_length_cm"] == pytest.approx(kin["path_length_cm"], rel=0.03)
+
+
+@pytest.mark.parametrize("name", PAPER_ARENAS)
+def test_the_expert_reaches_every_paper_arena_under_physics(name):
+    arena = load_env(ENV_DIR / f"{name}.yaml")
+    m = run_episode(ExpertPolicy(arena), arena, backend="pybullet").metrics
+    assert m["reached"] == 1 and m["collided"] == 0
 
 
 def test_collision_ends_a_physics_episode():
@@ -190,10 +198,18 @@ def test_a_wheel_radius_error_makes_the_physical_robot_curve_as_the_kinematic_on
 
 
 def test_the_urdf_carries_the_profile():
+    import xml.etree.ElementTree as ET
+
     nominal = khepera3_urdf()
-    real = khepera3_urdf(profile=robot_profile("khepera_real", seed=1))
+    profile = robot_profile("khepera_real", seed=1)
+    real = ET.fromstring(khepera3_urdf(profile=profile))
     assert nominal.count("<sphere") == 4 and 'name="wheel_left_joint" type="continuous"' in nominal
-    assert real != nominal
+    radius = {link.get("name"): float(link.find("collision/geometry/sphere").get("radius"))
+              for link in real.iter("link") if link.get("name").startswith("wheel")}
+    assert radius["wheel_right"] == pytest.approx(0.0212 * profile.wheel_scale_right, rel=1e-12)
+    assert radius["wheel_left"] == pytest.approx(0.0212 * profile.wheel_scale_left, rel=1e-12)
+    axle = [float(j.find("origin").get("xyz").split()[1]) for j in real.iter("joint") if j.get("type") == "continuous"]
+    assert abs(axle[0] - axle[1]) == pytest.approx(0.0916 * profile.axle_scale, rel=1e-12)
 
 
 def test_bad_physics_settings_and_steps():
