@@ -281,11 +281,9 @@ def _strengths(mu, antecedents, product, w):
 
 # FMA contraction (no reassociation): halves the polynomial work of exp/log.
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def infer(
-    x, in_params, fast_pow, antecedents, consequents, centres, product, centroid,
-    out_mf, out_peak, out_shape, prefix, universe, goal_rule, goal_cmd, mid, out,
-):
-    """Evaluate M controllers on their inputs.
+def infer_weighted_average(x, in_params, fast_pow, antecedents, consequents, centres, product, goal_rule, goal_cmd,
+                           mid, out):
+    """Evaluate M controllers on their inputs, weighted-average defuzzification (equation 8).
 
     Parameters
     ----------
@@ -294,18 +292,14 @@ def infer(
     fast_pow : bool, every input b >= 0.5 (use the vectorized pow).
     antecedents, consequents : (R, 3), (R, 2) int64 term indices.
     centres : (P, 2, 2) output term centres.
-    product, centroid : bool, AND operator and defuzzification.
-    out_mf : (P, 2, 2, K) sampled output terms (centroid only).
-    out_peak : (P, 2, 2) index of each sampled term's maximum.
-    out_shape : (P, 2, 2, 5) per sampled term: a, 1 / (2 b), c, universe[0], 1 / spacing.
-    prefix : (P, 2, K + 1, 4, 2, 2) prefix sums along the universe of the pieces
-        [weights, weights * L, weights * H, weights * min(L, H)] x [area, moment],
-        as double-double (hi, lo).
-    universe : (K,) output universe.
+    product : bool, the AND operator.
     goal_rule : int, rule whose consequent is replaced by ``goal_cmd`` (-1: none).
     goal_cmd : (G, N, 2) crisp consequent of ``goal_rule``; G is 1 or M.
     mid : float, output when no rule fires.
     out : (M, N, 2) result, written in place.
+
+    The two defuzzifications are separate kernels so that a caller compiles
+    only the one it uses (the centroid's is several times bigger).
     """
     M, N = out.shape[0], out.shape[1]
     R = antecedents.shape[0]
@@ -313,6 +307,60 @@ def infer(
     w = np.empty((R, N))
     num = np.empty(N)
     den = np.empty(N)
+    w_lo = np.empty(N)
+    w_hi = np.empty(N)
+    for m in range(M):
+        p = m if in_params.shape[0] > 1 else 0
+        q = m if x.shape[0] > 1 else 0
+        g = m if goal_cmd.shape[0] > 1 else 0
+        if m == 0 or in_params.shape[0] > 1 or x.shape[0] > 1:
+            _memberships(x, q, in_params, p, fast_pow, mu)
+            _strengths(mu, antecedents, product, w)
+        # Equation 8 with two centres per output: num = c_lo W_lo + c_hi W_hi,
+        # den = the sum of all strengths (shared by both outputs).
+        den[:] = 0.0
+        for r in range(R):
+            row = w[r]
+            for n in range(N):
+                den[n] += row[n]
+        for o in range(2):
+            w_lo[:] = 0.0
+            w_hi[:] = 0.0
+            num[:] = 0.0
+            for r in range(R):
+                row = w[r]
+                if r == goal_rule:
+                    for n in range(N):
+                        num[n] += row[n] * goal_cmd[g, n, o]
+                else:
+                    acc = w_hi if consequents[r, o] else w_lo
+                    for n in range(N):
+                        acc[n] += row[n]
+            c_lo = centres[p, o, 0]
+            c_hi = centres[p, o, 1]
+            for n in range(N):
+                total = num[n] + c_lo * w_lo[n] + c_hi * w_hi[n]
+                out[m, n, o] = total / den[n] if den[n] > 0.0 else mid
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def infer_centroid(x, in_params, fast_pow, antecedents, consequents, product, out_mf, out_peak, out_shape, prefix,
+                   universe, goal_rule, goal_cmd, mid, out):
+    """Evaluate M controllers on their inputs, centroid defuzzification.
+
+    Arguments as :func:`infer_weighted_average`, and for the output sets:
+    out_mf : (P, 2, 2, K) sampled output terms.
+    out_peak : (P, 2, 2) index of each sampled term's maximum.
+    out_shape : (P, 2, 2, 5) per sampled term: a, 1 / (2 b), c, universe[0], 1 / spacing.
+    prefix : (P, 2, K + 1, 4, 2, 2) prefix sums along the universe of the pieces
+        [weights, weights * L, weights * H, weights * min(L, H)] x [area, moment],
+        as double-double (hi, lo).
+    universe : (K,) output universe.
+    """
+    M, N = out.shape[0], out.shape[1]
+    R = antecedents.shape[0]
+    mu = np.empty((3, 2, N))
+    w = np.empty((R, N))
     w_lo = np.empty(N)
     w_hi = np.empty(N)
     dist = np.empty((4, N))
@@ -326,33 +374,6 @@ def infer(
             _memberships(x, q, in_params, p, fast_pow, mu)
             _strengths(mu, antecedents, product, w)
         for o in range(2):
-            if not centroid:
-                # Equation 8 with two centres per output: num = c_lo W_lo + c_hi W_hi,
-                # den = the sum of all strengths (shared by both outputs).
-                if o == 0:
-                    den[:] = 0.0
-                    for r in range(R):
-                        row = w[r]
-                        for n in range(N):
-                            den[n] += row[n]
-                w_lo[:] = 0.0
-                w_hi[:] = 0.0
-                num[:] = 0.0
-                for r in range(R):
-                    row = w[r]
-                    if r == goal_rule:
-                        for n in range(N):
-                            num[n] += row[n] * goal_cmd[g, n, o]
-                    else:
-                        acc = w_hi if consequents[r, o] else w_lo
-                        for n in range(N):
-                            acc[n] += row[n]
-                c_lo = centres[p, o, 0]
-                c_hi = centres[p, o, 1]
-                for n in range(N):
-                    total = num[n] + c_lo * w_lo[n] + c_hi * w_hi[n]
-                    out[m, n, o] = total / den[n] if den[n] > 0.0 else mid
-                continue
             lo_mf = out_mf[p, o, 0]
             hi_mf = out_mf[p, o, 1]
             lo_shape = out_shape[p, o, 0]
