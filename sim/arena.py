@@ -214,8 +214,11 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
     return arena
 
 
-def load_env(source, *, robot_radius_cm: float | None = None, check_reachable: bool = True) -> Arena:
+def load_env(source, *, robot_radius_cm: float | None = None, check_reachable: bool = True,
+             source_name: str = "<mapping>") -> Arena:
     """Load an arena from a YAML file path or a mapping, and check it.
+
+    ``source_name`` names a mapping in error messages (a file names itself).
 
     Checks: the format (unknown keys, missing fields, sizes > 0), start and
     goal inside the arena and clear of every static obstacle for a robot of
@@ -232,7 +235,7 @@ def load_env(source, *, robot_radius_cm: float | None = None, check_reachable: b
 
     radius = KHEPERA3.radius_cm if robot_radius_cm is None else float(robot_radius_cm)
     if isinstance(source, Mapping):
-        arena = parse_arena(source)
+        arena = parse_arena(source, source_name)
     else:
         path = os.fspath(source)
         try:

@@ -35,8 +35,9 @@ def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors
     Returns
     -------
     pandas.DataFrame
-        One row per robot: ``arena`` (name), ``robot`` (index) and the metrics
-        of DESIGN section 5.  With ``keep_trajectories``, ``(table, poses)``.
+        One row per robot: ``arena`` (name), ``robot`` (index), the metrics
+        of DESIGN section 5 and ``goal_distance_cm``, the distance left to the
+        goal when the robot finished.  With ``keep_trajectories``, ``(table, poses)``.
     """
     arena_of = np.asarray(arena_of, dtype=np.int64)
     B = arena_of.shape[0]
@@ -58,6 +59,7 @@ def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors
     turn = np.zeros(B)
     min_clear = np.full(B, np.inf)
     end_step = np.zeros(B, dtype=np.int64)
+    goal_left = np.zeros(B)
     rng = np.random.default_rng(seed)
     poses = [state.copy()] if keep_trajectories else None
     for step in range(int(n_steps.max()) + 1):
@@ -71,6 +73,7 @@ def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors
         collided |= crash
         finished = hit_goal | crash | out_of_time
         end_step[finished] = step
+        goal_left[finished] = obs["goal_distance_cm"][finished]
         running &= ~finished
         if not running.any():
             break
@@ -91,6 +94,7 @@ def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors
         m = summary_metrics(arena, reached=bool(reached[b]), collided=bool(collided[b]), path_length_cm=length[b],
                             time_s=end_step[b] * dt_s, turn_rad=turn[b], min_clearance=float(min_clear[b]),
                             robot=robot)
-        rows.append({"arena": arena.name, "robot": b, **{k: m[k] for k in METRICS}})
+        rows.append({"arena": arena.name, "robot": b, **{k: m[k] for k in METRICS},
+                     "goal_distance_cm": float(goal_left[b])})
     table = pd.DataFrame(rows)
     return (table, np.stack(poses)) if keep_trajectories else table

@@ -1,0 +1,3 @@
+# Exact differential-drive kinematics (the backend tuning always uses).
+backend: kinematic
+profile: ideal

@@ -1,0 +1,50 @@
+"""Hydra callbacks: the parent MLflow run of a multirun.
+
+Hydra turns a callback's exceptions into warnings, so the jobs do their own
+logging and only look here for a parent: a job finds the parent run's id in
+the sweep directory and runs as its child.  The store is created here, once,
+before parallel jobs start (MLflow 3.18 races when parallel jobs create a new
+SQLite store at once).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from hydra.experimental.callback import Callback
+from omegaconf import DictConfig
+
+
+class ParentRun(Callback):
+    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        from . import tracking
+
+        uri = tracking.tracking_uri(config.tracking.uri)
+        sweep_dir = Path(config.hydra.sweep.dir)
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        mlflow_client = tracking.client(uri)
+        exp = tracking.experiment_id(mlflow_client, config.tracking.experiment, uri)
+        overrides = " ".join(config.hydra.overrides.task)
+        run = mlflow_client.create_run(exp, run_name=f"sweep {sweep_dir.name}", tags={
+            "kind": "sweep", "sweep_id": sweep_dir.name, "overrides": overrides,
+            **({"table": config.table} if config.get("table") else {})})
+        (sweep_dir / tracking.PARENT_FILE).write_text(run.info.run_id)
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        from . import tracking
+
+        sweep_dir = Path(config.hydra.sweep.dir)
+        marker = sweep_dir / tracking.PARENT_FILE
+        if not marker.exists():
+            return
+        uri = tracking.tracking_uri(config.tracking.uri)
+        mlflow_client = tracking.client(uri)
+        parent = marker.read_text().strip()
+        run = mlflow_client.get_run(parent)
+        children = mlflow_client.search_runs([run.info.experiment_id],
+                                             filter_string=f"tags.mlflow.parentRunId = '{parent}'")
+        failed = [c for c in children if c.info.status != "FINISHED"]
+        mlflow_client.set_tag(parent, "jobs", str(len(children)))
+        mlflow_client.set_tag(parent, "jobs_not_finished", str(len(failed)))
+        mlflow_client.set_terminated(parent, "FAILED" if failed or not children else "FINISHED")

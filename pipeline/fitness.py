@@ -1,0 +1,128 @@
+"""Fitness functions joining fuzzy and sim: (P, 30) parameter sets -> (P,) costs, lower is better.
+
+``RolloutFitness`` (the one that works, DESIGN section 2): every candidate
+drives every training (arena, start) pair in one batched kinematic rollout;
+a robot that reaches the goal costs the mean of its path and time over the
+optimum's, one that collides or times out costs ``failure_penalty`` plus
+the distance it left to the goal over the optimum.
+
+``CrmseFitness`` (the paper's equations 21-22, faithfully):
+``RMSE_m = (1/z) sum_i 1/2 (m_actual - m_FW)^2`` per wheel and
+``CRMSE = (RMSE_mr + RMSE_ml) / 4``, the "actual" speeds from ``ExpertPolicy``
+on the states along its own path, optionally aggregated with the states the
+candidates visit (DAgger-style rounds, labelled by the same expert).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fuzzy import Navigator
+from sim import KHEPERA3, ExpertPolicy, rollout
+from sim.kinematic import KinematicWorld
+from sim.sensors import sensor_model
+
+
+@dataclass
+class Task:
+    """Training (arena, start) pairs: ``arenas`` and, per pair, its arena index and start pose."""
+
+    arenas: list
+    arena_of: np.ndarray  # (R,)
+    starts: np.ndarray  # (R, 3) x, y, heading_rad
+
+    @property
+    def size(self) -> int:
+        return int(self.arena_of.shape[0])
+
+
+def episode_costs(table, failure_penalty: float) -> np.ndarray:
+    """Per-robot cost from a rollout table (see the module docstring)."""
+    opt = table["optimal_length_cm"].to_numpy()
+    ideal_time = opt / KHEPERA3.v_max_cm_s
+    reached = table["reached"].to_numpy() == 1
+    good = 0.5 * table["path_length_cm"].to_numpy() / opt + 0.5 * table["time_s"].to_numpy() / ideal_time
+    bad = failure_penalty + table["goal_distance_cm"].to_numpy() / opt
+    return np.where(reached, good, bad)
+
+
+class RolloutFitness:
+    def __init__(self, task: Task, *, sensors: str, failure_penalty: float, navigator_kw: dict, seed: int = 0):
+        self.task, self.sensors, self.failure_penalty = task, sensors, failure_penalty
+        self.navigator_kw, self.seed = navigator_kw, seed
+
+    def rollout(self, thetas: np.ndarray):
+        """The rollout table of P candidates x R pairs (robot index = p * R + r)."""
+        thetas = np.atleast_2d(thetas)
+        P, R = thetas.shape[0], self.task.size
+        policy = Navigator(np.repeat(thetas, R, axis=0), **self.navigator_kw)
+        return rollout(policy, self.task.arenas, np.tile(self.task.arena_of, P),
+                       starts=np.tile(self.task.starts, (P, 1)), sensors=self.sensors, seed=self.seed)
+
+    def __call__(self, thetas: np.ndarray) -> np.ndarray:
+        thetas = np.atleast_2d(thetas)
+        costs = episode_costs(self.rollout(thetas), self.failure_penalty)
+        return costs.reshape(thetas.shape[0], self.task.size).mean(axis=1)
+
+    def success(self, theta: np.ndarray) -> float:
+        """Share of the pairs one parameter set reaches."""
+        return float(self.rollout(theta)["reached"].mean())
+
+
+class CrmseFitness:
+    def __init__(self, task: Task, *, sensors: str, navigator_kw: dict, dagger_rounds: int = 0, seed: int = 0):
+        self.task, self.sensors, self.navigator_kw, self.seed = task, sensors, navigator_kw, seed
+        self.model = sensor_model(sensors)
+        self.experts = [ExpertPolicy(a) for a in task.arenas]
+        self.dagger_rounds = dagger_rounds
+        self.obs, self.labels = self._expert_states()
+
+    def _expert_states(self):
+        """Observations along the expert's own paths and its wheel speeds there."""
+        obs, labels = [], []
+        for r in range(self.task.size):
+            a = int(self.task.arena_of[r])
+            poses = rollout(self.experts[a], self.task.arenas, [a], starts=self.task.starts[r:r + 1],
+                            sensors=self.sensors, keep_trajectories=True)[1][:, 0]
+            poses = poses[~np.isnan(poses[:, 0])]
+            o, v = self._label(a, poses)
+            obs.append(o)
+            labels.append(v)
+        return self._stack(obs), np.concatenate(labels)
+
+    def _label(self, a: int, poses: np.ndarray):
+        world = KinematicWorld([self.task.arenas[a]])
+        world.update_moving(0.0)
+        o, _ = world.observe(poses, np.zeros(len(poses), dtype=np.int64), self.model, KHEPERA3.radius_cm)
+        v_r, v_l = self.experts[a](o)
+        return o, np.column_stack([v_r, v_l])
+
+    @staticmethod
+    def _stack(observations):
+        keys = ("d_f", "d_l", "d_r", "goal_bearing_rad", "goal_distance_cm")
+        return {k: np.concatenate([o[k] for o in observations]) for k in keys}
+
+    def aggregate(self, theta: np.ndarray) -> None:
+        """DAgger: add the states ``theta`` visits in closed loop, labelled by the expert."""
+        policy = Navigator(theta, **self.navigator_kw)
+        obs, labels = [self.obs], [self.labels]
+        for r in range(self.task.size):
+            a = int(self.task.arena_of[r])
+            poses = rollout(policy, self.task.arenas, [a], starts=self.task.starts[r:r + 1], sensors=self.sensors,
+                            keep_trajectories=True)[1][:, 0]
+            o, v = self._label(a, poses[~np.isnan(poses[:, 0])])
+            obs.append(o)
+            labels.append(v)
+        self.obs, self.labels = self._stack(obs), np.concatenate(labels)
+
+    def __call__(self, thetas: np.ndarray) -> np.ndarray:
+        thetas = np.atleast_2d(thetas)
+        P, N = thetas.shape[0], self.labels.shape[0]
+        policy = Navigator(np.repeat(thetas, N, axis=0), **self.navigator_kw)
+        tiled = {k: np.tile(v, P) for k, v in self.obs.items()}
+        v_r, v_l = policy(tiled)
+        err = np.column_stack([v_r, v_l]).reshape(P, N, 2) - self.labels[None]
+        rmse = 0.5 * (err ** 2).mean(axis=1)  # (P, 2): the paper's "RMSE" per wheel (half a mean square)
+        return rmse.sum(axis=1) / 4.0

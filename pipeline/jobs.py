@@ -1,0 +1,189 @@
+"""One Hydra job: check the config, open its MLflow run, tune or reuse, run the episodes, log everything."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from sim import METRICS, run_episode, sensor_model
+from sim.physics import PhysicsSettings
+
+from . import arenas as arena_pool
+from . import controllers, tracking, tuning
+from .checks import check_config
+from .errors import ConfigError
+
+SUMMARY = ("reached", "collided", "timeout", "path_length_cm", "time_s", "path_ratio", "spl", "min_clearance_cm")
+
+
+def git_commit() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=tracking.PROJECT_ROOT, capture_output=True,
+                             text=True, timeout=5)
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = None) -> dict:
+    """Run one job of a resolved config (the ``hydra`` node removed); returns the summary metrics.
+
+    Raises ConfigError for user errors before any run exists.
+    """
+    check_config(cfg)
+    arena = arena_pool.job_arena(cfg["env"])
+    if cfg["task"] == "report":
+        from .report import build_report
+
+        return build_report(cfg)
+    task = tuning.training_task(cfg["optimiser"]["training"], cfg["seed"]) if _needs_tuning(cfg) else None
+    uri = tracking.tracking_uri(cfg["tracking"]["uri"])
+    parent = None
+    if sweep_dir is not None and (Path(sweep_dir) / tracking.PARENT_FILE).exists():
+        parent = (Path(sweep_dir) / tracking.PARENT_FILE).read_text().strip()
+    c = cfg["controller"]
+    name = f"{cfg['task']} {c['name']} {arena.name}" + ("" if job_num is None else f" #{job_num}")
+    tags = {"kind": "tuning" if cfg["task"] == "tune" else "episodes", "controller": c["name"],
+            "controller_label": c["label"], "env": arena.name, "sim": cfg["sim"]["backend"],
+            "profile": cfg["sim"]["profile"], "sensors": cfg["sensors"], "git_commit": git_commit(),
+            "figure": arena.figure or "", "table": cfg.get("table") or "",
+            "sweep_id": Path(sweep_dir).name if sweep_dir else ""}
+    with tracking.JobRun(uri, cfg["tracking"]["experiment"], run_name=name, tags=tags, parent_run_id=parent) as run:
+        run.log_params(tracking.flatten(cfg))
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp)
+            (out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+            run.log_artifact(out / "config.yaml")
+            theta = _parameters(cfg, task, run, out, uri)
+            if cfg["task"] == "tune":
+                summary = {"tuned": 1.0}
+            else:
+                summary = _episodes(cfg, arena, theta, run, out)
+    return summary
+
+
+def _needs_tuning(cfg: dict) -> bool:
+    return cfg["task"] == "tune" or (cfg["controller"]["name"] == "fwdo" and not cfg["controller"]["params_from"])
+
+
+def _theta_file(theta: np.ndarray, path: Path, **info) -> Path:
+    from fuzzy.params import theta_to_dict
+
+    path.write_text(yaml.safe_dump({"theta": [float(v) for v in theta], "parameters": theta_to_dict(theta), **info},
+                                   sort_keys=False))
+    return path
+
+
+def _load_theta(path: Path) -> np.ndarray:
+    theta = np.array(yaml.safe_load(path.read_text())["theta"], dtype=np.float64)
+    if theta.shape != (30,) or not np.isfinite(theta).all():
+        raise ConfigError(f"{path.name}: expected 30 finite parameters")
+    return theta
+
+
+def _parameters(cfg: dict, task, run, out: Path, uri: str) -> np.ndarray | None:
+    """The fuzzy parameters this job uses: fixed, from a named run, reused from the cache, or tuned here."""
+    c = cfg["controller"]
+    if cfg["task"] != "tune" and c["name"] != "fwdo":
+        theta = controllers.fixed_theta(c)
+        return None if theta is None else np.asarray(theta, dtype=np.float64)
+    if cfg["task"] != "tune" and c["params_from"]:
+        try:
+            path = tracking.download(uri, c["params_from"], "tuned_theta.yaml", out)
+        except Exception as error:  # noqa: BLE001 - MLflow raises several kinds here
+            raise ConfigError(f"controller.params_from={c['params_from']}: no tuned parameters there ({error})")
+        run.set_tags({"params_from": c["params_from"]})
+        return _load_theta(path)
+    key = tuning.tune_key(cfg["optimiser"], c, cfg["sensors"], cfg["seed"], task)
+    if cfg["task"] != "tune":
+        found = tracking.newest_finished_run(uri, cfg["tracking"]["experiment"], f"tags.tune_key = '{key}'")
+        if found is not None:
+            theta = _load_theta(tracking.download(uri, found.info.run_id, "tuned_theta.yaml", out))
+            run.set_tags({"params_from": found.info.run_id, "tuned": "reused"})
+            return theta
+    validation = tuning.validation_task(cfg["optimiser"]["training"], cfg["seed"])
+    result = tuning.tune(cfg["optimiser"], c, cfg["sensors"], task, validation)
+    run.log_history("tune_best_cost", result.history)
+    run.log_metrics({"tune_evaluations": result.evaluations, "tune_best_cost": result.history[-1],
+                     "tune_winner_seed": result.seed, "tune_training_pairs": task.size})
+    for entry in result.per_seed:
+        run.log_metrics({f"tune_seed{entry['seed']}_{k}": v for k, v in entry.items() if k != "seed"})
+    run.set_tags({"tune_key": key, "tuned": "here", "tuner": cfg["optimiser"]["name"],
+                  "fitness": cfg["optimiser"]["fitness"]})
+    run.log_artifact(_theta_file(result.theta, out / "tuned_theta.yaml", key=key, seed=result.seed,
+                                 per_seed=result.per_seed))
+    pd.DataFrame(result.per_seed).to_csv(out / "tuning_seeds.csv", index=False)
+    run.log_artifact(out / "tuning_seeds.csv")
+    return result.theta
+
+
+def _episodes(cfg: dict, arena, theta, run, out: Path) -> dict:
+    """``episodes.count`` episodes from jittered starts with seeded noise; mean and spread logged."""
+    c, s, e = cfg["controller"], cfg["sim"], cfg["episodes"]
+    model = sensor_model(cfg["sensors"], noise_sd_cm=e["noise_sd_cm"])
+    physics = PhysicsSettings(physics_hz=s["physics_hz"], solver_iterations=s["solver_iterations"])
+    rng = np.random.default_rng(cfg["seed"])
+    starts = arena_pool.jittered_starts(arena, e["count"], e["jitter_cm"], e["jitter_deg"], rng)
+    policy = controllers.policy(c, arena, theta)
+    rows, episodes = [], []
+    for i, start in enumerate(starts):
+        ep = run_episode(policy, arena, backend=s["backend"], seed=cfg["seed"] + i, dt_s=s["dt_s"], sensors=model,
+                         profile=s["profile"], start=start, physics=physics)
+        episodes.append(ep)
+        rows.append(ep.metrics)
+        ep.trajectory.to_csv(out / f"trajectory_{i}.csv", index=False)
+        run.log_artifact(out / f"trajectory_{i}.csv", "trajectories")
+    table = pd.DataFrame(rows)
+    summary = {}
+    for key in METRICS:
+        values = table[key].to_numpy(dtype=float)
+        summary[key] = float(np.nanmean(values)) if np.isfinite(values).any() else math.nan
+        summary[f"{key}_std"] = float(np.nanstd(values)) if np.isfinite(values).any() else math.nan
+    summary["episodes"] = float(len(rows))
+    run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
+    for i, m in enumerate(rows):
+        run.log_metrics({f"episode_{k}": v for k, v in m.items() if math.isfinite(v)}, step=i)
+    table.to_csv(out / "episodes.csv", index=False)
+    run.log_artifact(out / "episodes.csv")
+    _figures(c, arena, episodes, theta, run, out)
+    _print_summary(c["label"], arena.name, s["backend"], summary)
+    return summary
+
+
+def _figures(controller: dict, arena, episodes, theta, run, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from sim import plot_episodes
+
+    fig = plot_episodes(arena, episodes, [controller["label"]] * len(episodes),
+                        colours=[controller["colour"]] * len(episodes))
+    fig.savefig(out / "trajectory.png", dpi=110)
+    plt.close(fig)
+    run.log_artifact(out / "trajectory.png")
+    if theta is not None:
+        from fuzzy import PAPER_INITIAL
+        from fuzzy.plots import plot_membership
+
+        tuned = controller["name"] != "t1sfls"  # before (Tables 2-3) and after
+        fig = plot_membership(PAPER_INITIAL, theta) if tuned else plot_membership(theta, labels=("T1-SFLS", ""))
+        fig.savefig(out / "membership.png", dpi=110)
+        plt.close(fig)
+        run.log_artifact(out / "membership.png")
+        run.log_artifact(_theta_file(theta, out / "theta.yaml"))
+
+
+def _print_summary(label: str, env: str, backend: str, summary: dict) -> None:
+    n = int(summary["episodes"])
+    print(f"{label} on {env} ({backend}, {n} episode{'s' if n > 1 else ''}):")
+    for key in SUMMARY:
+        spread = f" ± {summary[key + '_std']:.3g}" if n > 1 else ""
+        print(f"  {key:18s} {summary[key]:.4g}{spread}")
