@@ -9,7 +9,7 @@ from fuzzy.engine import AND_OPS, DEFUZZ_MODES
 from .errors import ConfigError
 from .tuning import FITNESSES, TUNERS
 
-TASKS = ("run", "tune", "report")
+TASKS = ("run", "tune", "suite", "report")
 CONTROLLERS = ("t1sfls", "fwdo", "fwdo_paper", "faisal2013", "cherroun2013", "expert")
 SENSORS = ("groups", "narrow", "paper_literal")
 BACKENDS = ("kinematic", "pybullet")
@@ -51,6 +51,9 @@ def check_config(cfg: dict) -> None:
         raise ConfigError(f"episodes.count must be >= 1, got {e['count']}")
     for key in ("jitter_cm", "jitter_deg", "noise_sd_cm"):
         _positive(f"episodes.{key}", e[key], zero_ok=True)
+    _choice("suite.level", cfg["suite"]["level"], ("sparse", "dense"))
+    if cfg["suite"]["count"] < 1:
+        raise ConfigError(f"suite.count must be >= 1, got {cfg['suite']['count']}")
     o = cfg["optimiser"]
     _choice("optimiser.name", o["name"], TUNERS)
     _choice("optimiser.fitness", o["fitness"], FITNESSES)

@@ -48,21 +48,32 @@ def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = No
     if sweep_dir is not None and (Path(sweep_dir) / tracking.PARENT_FILE).exists():
         parent = (Path(sweep_dir) / tracking.PARENT_FILE).read_text().strip()
     c = cfg["controller"]
-    name = f"{cfg['task']} {c['name']} {arena.name}" + ("" if job_num is None else f" #{job_num}")
-    tags = {"kind": "tuning" if cfg["task"] == "tune" else "episodes", "controller": c["name"],
+    where = f"{cfg['suite']['level']} suite" if cfg["task"] == "suite" else arena.name
+    name = f"{cfg['task']} {c['name']} {where}" + ("" if job_num is None else f" #{job_num}")
+    kind = {"tune": "tuning", "suite": "suite"}.get(cfg["task"], "episodes")
+    tags = {"kind": kind, "controller": c["name"], "suite_level": cfg["suite"]["level"] if kind == "suite" else "",
             "controller_label": c["label"], "env": arena.name, "sim": cfg["sim"]["backend"],
             "profile": cfg["sim"]["profile"], "sensors": cfg["sensors"], "git_commit": git_commit(),
             "figure": arena.figure or "", "table": cfg.get("table") or "",
             "sweep_id": Path(sweep_dir).name if sweep_dir else ""}
-    with tracking.JobRun(uri, cfg["tracking"]["experiment"], run_name=name, tags=tags, parent_run_id=parent) as run:
-        run.log_params(tracking.flatten(cfg))
-        with tempfile.TemporaryDirectory() as tmp:
-            out = Path(tmp)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp)
+        source = _source(cfg, task, uri, out)
+        with tracking.JobRun(uri, cfg["tracking"]["experiment"], run_name=name, tags=tags,
+                             parent_run_id=parent) as run:
+            run.log_params(tracking.flatten(cfg))
             (out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
             run.log_artifact(out / "config.yaml")
-            theta = _parameters(cfg, task, run, out, uri)
+            if "key" in source:
+                theta = _tune_here(cfg, task, source["key"], run, out)
+            else:
+                theta = source["theta"]
+                run.set_tags(source["tags"])
             if cfg["task"] == "tune":
                 summary = {"tuned": 1.0}
+                print(f"tuned: run {run.run_id} (key {source.get('key')})")
+            elif cfg["task"] == "suite":
+                summary = _suite(cfg, theta, run, out)
             else:
                 summary = _episodes(cfg, arena, theta, run, out)
     return summary
@@ -87,28 +98,38 @@ def _load_theta(path: Path) -> np.ndarray:
     return theta
 
 
-def _parameters(cfg: dict, task, run, out: Path, uri: str) -> np.ndarray | None:
-    """The fuzzy parameters this job uses: fixed, from a named run, reused from the cache, or tuned here."""
+def _source(cfg: dict, task, uri: str, out: Path) -> dict:
+    """Where this job's fuzzy parameters come from, decided before its run exists (user errors first).
+
+    Returns {"theta": ..., "tags": {...}} when they are known, or {"key": ...}
+    when they must be tuned in this job.
+    """
     c = cfg["controller"]
     if cfg["task"] != "tune" and c["name"] != "fwdo":
         theta = controllers.fixed_theta(c)
-        return None if theta is None else np.asarray(theta, dtype=np.float64)
+        return {"theta": None if theta is None else np.asarray(theta, dtype=np.float64), "tags": {}}
     if cfg["task"] != "tune" and c["params_from"]:
         try:
             path = tracking.download(uri, c["params_from"], "tuned_theta.yaml", out)
         except Exception as error:  # noqa: BLE001 - MLflow raises several kinds here
-            raise ConfigError(f"controller.params_from={c['params_from']}: no tuned parameters there ({error})")
-        run.set_tags({"params_from": c["params_from"]})
-        return _load_theta(path)
+            first = str(error).splitlines()[0] if str(error) else type(error).__name__
+            raise ConfigError(f"controller.params_from={c['params_from']}: no tuned parameters there ({first})") \
+                from None
+        return {"theta": _load_theta(path), "tags": {"params_from": c["params_from"], "tuned": "given"}}
     key = tuning.tune_key(cfg["optimiser"], c, cfg["sensors"], cfg["seed"], task)
     if cfg["task"] != "tune":
         found = tracking.newest_finished_run(uri, cfg["tracking"]["experiment"], f"tags.tune_key = '{key}'")
         if found is not None:
             theta = _load_theta(tracking.download(uri, found.info.run_id, "tuned_theta.yaml", out))
-            run.set_tags({"params_from": found.info.run_id, "tuned": "reused"})
-            return theta
+            return {"theta": theta, "tags": {"params_from": found.info.run_id, "tuned": "reused"}}
+    return {"key": key}
+
+
+def _tune_here(cfg: dict, task, key: str, run, out: Path) -> np.ndarray:
+    """Tune in this job's run: best cost per iteration as a metric history, the winner as an artifact."""
+    c = cfg["controller"]
     validation = tuning.validation_task(cfg["optimiser"]["training"], cfg["seed"])
-    result = tuning.tune(cfg["optimiser"], c, cfg["sensors"], task, validation)
+    result = tuning.tune(cfg["optimiser"], c, cfg["sensors"], task, validation, base_seed=cfg["seed"])
     run.log_history("tune_best_cost", result.history)
     run.log_metrics({"tune_evaluations": result.evaluations, "tune_best_cost": result.history[-1],
                      "tune_winner_seed": result.seed, "tune_training_pairs": task.size})
@@ -153,6 +174,48 @@ def _episodes(cfg: dict, arena, theta, run, out: Path) -> dict:
     run.log_artifact(out / "episodes.csv")
     _figures(c, arena, episodes, theta, run, out)
     _print_summary(c["label"], arena.name, s["backend"], summary)
+    return summary
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a rate."""
+    if n == 0:
+        return math.nan, math.nan
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
+def _suite(cfg: dict, theta, run, out: Path) -> dict:
+    """The controller over ``suite.count`` generated arenas of ``suite.level`` (kinematic, batched)."""
+    from sim import rollout
+
+    s = cfg["suite"]
+    suite = arena_pool.generated(s["level"], s["count"], arena_pool.SUITE_SEED + (0 if s["level"] == "sparse" else 1))
+    c = cfg["controller"]
+    if c["name"] == "expert":
+        rows = [dict(arena=a.name, robot=i, **run_episode(controllers.policy(c, a), a, sensors=cfg["sensors"]).metrics)
+                for i, a in enumerate(suite)]
+        table = pd.DataFrame(rows)
+    else:
+        table = rollout(controllers.policy(c, None, theta), suite, np.arange(len(suite)), sensors=cfg["sensors"],
+                        seed=cfg["seed"])
+    table.to_csv(out / "suite.csv", index=False)
+    run.log_artifact(out / "suite.csv")
+    n = len(table)
+    summary = {"arenas": float(n)}
+    for key in ("reached", "collided", "timeout"):
+        k = int(table[key].sum())
+        lo, hi = wilson(k, n)
+        summary.update({f"{key}_rate": k / n, f"{key}_rate_lo": lo, f"{key}_rate_hi": hi})
+    reached = table[table["reached"] == 1]
+    summary["median_path_ratio"] = float(reached["path_ratio"].median()) if len(reached) else math.nan
+    summary["spl"] = float(table["spl"].mean())
+    run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
+    print(f"{c['label']} on {n} {s['level']} arenas ({cfg['sensors']}): reached {summary['reached_rate']:.0%}, "
+          f"collided {summary['collided_rate']:.0%}, timeout {summary['timeout_rate']:.0%}, "
+          f"median path/optimal {summary['median_path_ratio']:.3f}, SPL {summary['spl']:.3f}")
     return summary
 
 

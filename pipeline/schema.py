@@ -128,6 +128,14 @@ class EpisodesConf:
 
 
 @dataclass
+class SuiteConf:
+    """``task=suite``: the controller over generated arenas held out from tuning and validation."""
+
+    level: str = "sparse"  # sparse | dense
+    count: int = 50
+
+
+@dataclass
 class ReportConf:
     out_dir: str = "outputs/report"
     sweep: Optional[str] = None  # report only this sweep id (default: the newest per table)
@@ -135,7 +143,7 @@ class ReportConf:
 
 @dataclass
 class Config:
-    task: str = "run"  # run | tune | report
+    task: str = "run"  # run | tune | suite | report
     seed: int = 0
     sensors: str = "groups"  # groups | narrow | paper_literal
     table: Optional[str] = None  # the paper table or figure a job contributes to (set by experiments)
@@ -145,6 +153,7 @@ class Config:
     optimiser: OptimiserConf = MISSING
     episodes: EpisodesConf = field(default_factory=EpisodesConf)
     tracking: TrackingConf = field(default_factory=TrackingConf)
+    suite: SuiteConf = field(default_factory=SuiteConf)
     report: ReportConf = field(default_factory=ReportConf)
 
 

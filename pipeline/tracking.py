@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
+os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")  # a bar per downloaded file floods logs
 PARENT_FILE = ".mlflow_parent_run"  # in a multirun's sweep dir: the parent run's id
 
 

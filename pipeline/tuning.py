@@ -195,13 +195,14 @@ def bounds(optimiser: dict) -> tuple[np.ndarray, np.ndarray]:
     return lower, upper
 
 
-def tune(optimiser: dict, controller: dict, sensors: str, task: Task, validation: Task | None) -> TuneResult:
-    """Tune with every seed of ``optimiser.seeds``; pick the winner (see the module docstring)."""
+def tune(optimiser: dict, controller: dict, sensors: str, task: Task, validation: Task | None,
+         base_seed: int = 0) -> TuneResult:
+    """Tune with every seed ``base_seed + s`` for s in ``optimiser.seeds``; pick the winner (see the module docstring)."""
     lower, upper = bounds(optimiser)
     x0 = np.clip(PAPER_INITIAL, lower, upper)
     runner = _run_wdo if optimiser["name"] == "wdo" else _run_pymoo
     runs = []
-    for seed in optimiser["seeds"]:
+    for seed in (base_seed + s for s in optimiser["seeds"]):
         fun = fitness_for(optimiser, controller, sensors, task, seed)
         x, cost, history, nfev = runner(fun, optimiser, seed, x0, lower, upper)
         for _ in range(optimiser["dagger_rounds"] if optimiser["fitness"] == "crmse" else 0):

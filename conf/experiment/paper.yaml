@@ -1,0 +1,19 @@
+# @package _global_
+# Every paper table (4-11) in one sweep: all paper arenas x the controllers they compare x
+# simulation (kinematic ideal) and 'experiment' (PyBullet khepera_real).  The report picks each
+# table's cells from these runs: python -m pipeline task=report.
+defaults:
+  - override /optimiser: wdo_tables
+table: paper
+episodes:
+  count: 5
+  jitter_cm: 5.0
+  jitter_deg: 10.0
+  noise_sd_cm: 1.0
+hydra:
+  mode: MULTIRUN
+  sweeper:
+    params:
+      env: obstacles,walls,dynamic,ref23_empty,ref23_four,ref24_many
+      controller: t1sfls,fwdo,fwdo_paper,faisal2013,cherroun2013
+      sim: kinematic,pybullet_real

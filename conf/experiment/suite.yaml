@@ -1,0 +1,25 @@
+# @package _global_
+# Beyond the paper: T1-SFLS against Fuzzy-WDO on 50 sparse and 50 dense generated arenas
+# (held out from tuning and validation), per sensor model, over three WDO seeds
+# (each seed its own tuning).  The report gives success, collision and timeout rates with 95 %
+# intervals, the median path ratio to T1-SFLS on arenas both reach, path / optimal and SPL.
+defaults:
+  - override /optimiser: wdo_tables
+  - override /sim: kinematic
+task: suite
+table: suite
+suite:
+  count: 50
+optimiser:
+  seeds: [0]  # the job's seed (0, 1, 2) is the WDO seed: one tuning each, for the spread
+  training:
+    validation_sparse: 0
+    validation_dense: 0
+hydra:
+  mode: MULTIRUN
+  sweeper:
+    params:
+      controller: t1sfls,fwdo
+      sensors: groups,narrow,paper_literal
+      suite.level: sparse,dense
+      seed: 0,1,2

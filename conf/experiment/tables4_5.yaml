@@ -1,0 +1,11 @@
+# @package _global_
+# Tables 4-5: the tuned parameters (tuned here) beside the published ones.
+defaults:
+  - override /optimiser: wdo_tables
+task: tune
+table: tables4_5
+hydra:
+  mode: MULTIRUN
+  sweeper:
+    params:
+      seed: 0

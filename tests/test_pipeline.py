@@ -1,0 +1,188 @@
+"""The pipeline end to end: `python -m pipeline ...` in subprocesses, each into its own temporary MLflow store."""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).parents[1]
+TINY = ["optimiser.pop_size=4", "optimiser.max_iter=2", "optimiser.training.arenas=[walls]",
+        "optimiser.training.sparse=0", "optimiser.training.starts_per_arena=1"]
+
+
+def pipeline(tmp_path, *overrides, uri=None, multirun=False):
+    uri = uri or f"sqlite:///{tmp_path / 'mlflow.db'}"
+    env = {**os.environ, "MLFLOW_TRACKING_URI": uri}
+    cmd = [sys.executable, "-m", "pipeline", *(["-m"] if multirun else []), *overrides,
+           f"hydra.run.dir={tmp_path / 'run'}", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
+    return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+
+
+def runs(uri, experiment="fuzzy-wdo"):
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(uri)
+    exp = client.get_experiment_by_name(experiment)
+    return [] if exp is None else client.search_runs([exp.experiment_id], order_by=["attributes.start_time ASC"])
+
+
+def test_a_job_leaves_one_finished_run_with_params_metrics_tags_and_artifacts(tmp_path):
+    done = pipeline(tmp_path, "env=walls", "controller=t1sfls", "sim=kinematic")
+    assert done.returncode == 0, done.stderr
+    assert "path_length_cm" in done.stdout
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    (run,) = runs(uri)
+    assert run.info.status == "FINISHED"
+    assert run.data.params["controller.name"] == "t1sfls" and run.data.params["env.name"] == "walls"
+    assert run.data.metrics["reached"] == 1.0 and run.data.metrics["path_length_cm"] > 0
+    assert run.data.tags["controller"] == "t1sfls" and run.data.tags["env"] == "walls"
+    assert run.data.tags["figure"].startswith("Figs 9 and 19") and run.data.tags["git_commit"]
+    from mlflow.tracking import MlflowClient
+
+    artifacts = {a.path for a in MlflowClient(uri).list_artifacts(run.info.run_id)}
+    assert {"config.yaml", "episodes.csv", "trajectory.png", "membership.png", "theta.yaml",
+            "trajectories"} <= artifacts
+
+
+def test_the_same_command_twice_gives_the_same_metrics(tmp_path):
+    args = ["env=dynamic", "controller=t1sfls", "sim=pybullet", "episodes.count=2", "episodes.jitter_cm=5",
+            "episodes.noise_sd_cm=1"]
+    for _ in range(2):
+        assert pipeline(tmp_path, *args).returncode == 0
+    first, second = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    assert first.data.metrics == second.data.metrics
+    assert first.data.metrics["episodes"] == 2.0
+
+
+def test_fwdo_tunes_once_then_reuses_and_params_from_loads_any_run(tmp_path):
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    args = ["env=walls", "controller=fwdo", "sim=kinematic", *TINY]
+    assert pipeline(tmp_path, *args).returncode == 0
+    assert pipeline(tmp_path, *args).returncode == 0
+    tuned, reused = runs(uri)
+    assert tuned.data.tags["tuned"] == "here" and reused.data.tags["tuned"] == "reused"
+    assert reused.data.tags["params_from"] == tuned.info.run_id
+    assert reused.data.metrics["path_length_cm"] == tuned.data.metrics["path_length_cm"]
+    from mlflow.tracking import MlflowClient
+
+    history = MlflowClient(uri).get_metric_history(tuned.info.run_id, "tune_best_cost")
+    assert len(history) == 3  # the initial population and two iterations
+    assert all(b.value <= a.value for a, b in zip(history, history[1:]))
+    given = pipeline(tmp_path, "env=obstacles", "controller=fwdo", "sim=kinematic",
+                     f"controller.params_from={tuned.info.run_id}")
+    assert given.returncode == 0, given.stderr
+    assert runs(uri)[-1].data.tags["params_from"] == tuned.info.run_id
+    # another seed is another tuning key: it tunes again
+    assert pipeline(tmp_path, *args, "seed=1").returncode == 0
+    assert runs(uri)[-1].data.tags["tuned"] == "here"
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["controller.gian=2"], "gian"),                                   # misspelt key
+    (["seed=abc"], "seed"),                                            # wrong type
+    (["optimiser.bounds.input_a=[65,30]"], "optimiser.bounds.input_a: low must be < high"),
+    (["optimiser.pop_size=1"], "optimiser.pop_size must be >= 2"),
+    (["sim.dt_s=0"], "sim.dt_s must be > 0"),
+    (["env=nowhere"], "nowhere"),                                      # unknown arena
+    (["controller.params_from=0123456789abcdef"], "controller.params_from"),
+    (["optimiser.training.arenas=[atlantis]"], "unknown arena 'atlantis'"),
+])
+def test_bad_configs_fail_with_one_clear_line_and_no_run(tmp_path, overrides, message):
+    done = pipeline(tmp_path, "controller=fwdo", "sim=kinematic", *overrides)
+    assert done.returncode != 0
+    assert message in done.stderr
+    assert "Traceback" not in done.stderr
+    assert not (tmp_path / "mlflow.db").exists() or runs(f"sqlite:///{tmp_path / 'mlflow.db'}") == []
+
+
+def test_a_bad_arena_file_names_file_entry_and_fault(tmp_path):
+    arenas = tmp_path / "extra" / "env"
+    arenas.mkdir(parents=True)
+    (arenas / "bad.yaml").write_text("name: bad\narena: {width: 200, height: 200}\nstart: {x: 20, y: 20}\n"
+                                     "goal: {x: 180, y: 180}\nobstacles:\n  - {type: circle, x: 100, y: 100, r: -3}\n")
+    done = pipeline(tmp_path, "env=bad", f"hydra.searchpath=[file://{tmp_path / 'extra'}]", "controller=t1sfls",
+                    "sim=kinematic")
+    assert done.returncode == 2
+    assert "env 'bad'" in done.stderr and "obstacles[0]" in done.stderr and "Traceback" not in done.stderr
+    assert not (tmp_path / "mlflow.db").exists() or runs(f"sqlite:///{tmp_path / 'mlflow.db'}") == []
+
+
+def test_a_user_arena_by_search_path_runs(tmp_path):
+    arenas = tmp_path / "extra" / "env"
+    arenas.mkdir(parents=True)
+    (arenas / "mine.yaml").write_text("name: mine\narena: {width: 200, height: 150}\nstart: {x: 20, y: 20}\n"
+                                      "goal: {x: 180, y: 120}\nobstacles:\n  - {type: circle, x: 60, y: 110, r: 8}\n")
+    done = pipeline(tmp_path, "env=mine", f"hydra.searchpath=[file://{tmp_path / 'extra'}]", "controller=t1sfls",
+                    "sim=kinematic")
+    assert done.returncode == 0, done.stderr
+    assert runs(f"sqlite:///{tmp_path / 'mlflow.db'}")[0].data.tags["env"] == "mine"
+
+
+def test_a_joblib_multirun_on_a_new_store_gives_a_parent_with_four_finished_children(tmp_path):
+    done = pipeline(tmp_path, "env=walls,obstacles", "controller=t1sfls,fwdo", "hydra/launcher=joblib",
+                    "sim=kinematic", *TINY, multirun=True)
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr
+    found = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    parents = [r for r in found if r.data.tags.get("kind") == "sweep"]
+    assert len(parents) == 1 and parents[0].info.status == "FINISHED"
+    children = [r for r in found if r.data.tags.get("mlflow.parentRunId") == parents[0].info.run_id]
+    assert len(children) == 4 and all(c.info.status == "FINISHED" for c in children)
+    assert {(c.data.tags["env"], c.data.tags["controller"]) for c in children} == {
+        ("walls", "t1sfls"), ("walls", "fwdo"), ("obstacles", "t1sfls"), ("obstacles", "fwdo")}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def mlflow_server(tmp_path):
+    port = free_port()
+    env = {**os.environ, "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false"}
+    env.pop("MLFLOW_TRACKING_URI", None)
+    server = subprocess.Popen(
+        [sys.executable, "-m", "mlflow", "server", "--host", "127.0.0.1", "--port", str(port), "--workers", "1",
+         "--backend-store-uri", f"sqlite:///{tmp_path / 'server.db'}",
+         "--artifacts-destination", (tmp_path / "server-artifacts").as_uri()],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    uri = f"http://127.0.0.1:{port}"
+    try:
+        import urllib.request
+
+        deadline = time.time() + 90
+        while True:
+            try:
+                with urllib.request.urlopen(f"{uri}/health", timeout=2) as reply:
+                    if reply.status == 200:
+                        break
+            except OSError:
+                if time.time() > deadline or server.poll() is not None:
+                    raise RuntimeError("mlflow server did not start")
+                time.sleep(0.5)
+        yield uri
+    finally:
+        server.terminate()
+        try:
+            server.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            server.kill()
+
+
+def test_runs_reach_a_real_mlflow_server_over_http(tmp_path, mlflow_server):
+    done = pipeline(tmp_path, "env=ref24_many", "controller=t1sfls", "sim=kinematic",
+                    f"tracking.uri={mlflow_server}")
+    assert done.returncode == 0, done.stderr
+    (run,) = runs(mlflow_server)
+    assert run.info.status == "FINISHED" and run.data.tags["env"] == "ref24_many"
+    from mlflow.tracking import MlflowClient
+
+    assert "episodes.csv" in {a.path for a in MlflowClient(mlflow_server).list_artifacts(run.info.run_id)}
