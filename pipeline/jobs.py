@@ -131,7 +131,7 @@ def _tune_here(cfg: dict, task, key: str, run, out: Path) -> np.ndarray:
     validation = tuning.validation_task(cfg["optimiser"]["training"], cfg["seed"])
     result = tuning.tune(cfg["optimiser"], c, cfg["sensors"], task, validation, base_seed=cfg["seed"])
     run.log_history("tune_best_cost", result.history)
-    run.log_metrics({"tune_evaluations": result.evaluations, "tune_best_cost": result.history[-1],
+    run.log_metrics({"tune_evaluations": result.evaluations,
                      "tune_winner_seed": result.seed, "tune_training_pairs": task.size})
     for entry in result.per_seed:
         run.log_metrics({f"tune_seed{entry['seed']}_{k}": v for k, v in entry.items() if k != "seed"})

@@ -10,6 +10,7 @@ from hydra.core.global_hydra import GlobalHydra
 from omegaconf import OmegaConf
 
 from pipeline.schema import register
+from pipeline.tuning import TUNERS
 
 CONF = Path(__file__).parents[1] / "conf"
 register()
@@ -31,8 +32,10 @@ def test_every_option_of_every_group_composes(group):
     for name in options(group):
         cfg = composed(f"{group}={name}")
         node = cfg[group]
-        if group in ("controller", "optimiser", "env"):
+        if group in ("controller", "env"):
             assert node.name == name
+        if group == "optimiser":
+            assert node.name in TUNERS and name.startswith(node.name)
         OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
 
 
@@ -40,7 +43,7 @@ def test_every_experiment_composes_as_a_multirun():
     assert options("experiment")
     for name in options("experiment"):
         cfg = composed(f"experiment={name}", hydra_config=True)
-        assert cfg.hydra.mode == "MULTIRUN", name
+        assert str(cfg.hydra.mode).endswith("MULTIRUN"), name
         assert cfg.hydra.sweeper.params, name
 
 
