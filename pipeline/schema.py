@@ -158,10 +158,5 @@ class Config:
 
 
 def register() -> None:
-    """Put the schemas in Hydra's ConfigStore (idempotent)."""
-    cs = ConfigStore.instance()
-    cs.store(name="schema", node=Config)
-    cs.store(group="controller", name="schema", node=ControllerConf)
-    cs.store(group="env", name="schema", node=EnvConf)
-    cs.store(group="sim", name="schema", node=SimConf)
-    cs.store(group="optimiser", name="schema", node=OptimiserConf)
+    """Put the root schema in Hydra's ConfigStore (idempotent); it types every group's node."""
+    ConfigStore.instance().store(name="schema", node=Config)

@@ -10,11 +10,8 @@ task: suite
 table: suite
 suite:
   count: 50
-optimiser:
-  seeds: [0]  # the job's seed (0, 1, 2) is the WDO seed: one tuning each, for the spread
-  training:
-    validation_sparse: 0
-    validation_dense: 0
+# Each job seed (0, 1, 2) is one tuning (WDO seeds seed + 0, 10, 20, the winner picked on the
+# validation pool): the spread over those three is the spread over WDO seeds.
 hydra:
   mode: MULTIRUN
   sweeper:
