@@ -32,7 +32,9 @@ def plot_membership(theta, compare=None, *, labels=("before", "after"), points: 
     from matplotlib.figure import Figure
 
     thetas = [validate_theta(theta)[0]] + ([validate_theta(compare)[0]] if compare is not None else [])
-    fig = Figure(figsize=(12, 6.5), layout="constrained")
+    fig = Figure(figsize=(12, 6.5))
+    # fixed margins: a layout engine would re-draw the ten legends several times (about 1.5 s here)
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.08, top=0.95, wspace=0.28, hspace=0.38)
     axes = fig.subplots(2, 3).ravel()
     colours = ("tab:blue", "tab:orange")
     for ax, (i, var) in zip(axes, enumerate(VARIABLES)):

@@ -75,7 +75,8 @@ def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = No
             elif cfg["task"] == "suite":
                 summary = _suite(cfg, theta, run, out)
             else:
-                summary = _episodes(cfg, arena, theta, run, out)
+                # the membership figure belongs to the run that made the parameters (a reused run links it)
+                summary = _episodes(cfg, arena, theta, run, out, membership="key" in source or not source["tags"])
     return summary
 
 
@@ -144,7 +145,7 @@ def _tune_here(cfg: dict, task, key: str, run, out: Path) -> np.ndarray:
     return result.theta
 
 
-def _episodes(cfg: dict, arena, theta, run, out: Path) -> dict:
+def _episodes(cfg: dict, arena, theta, run, out: Path, *, membership: bool = True) -> dict:
     """``episodes.count`` episodes from jittered starts with seeded noise; mean and spread logged."""
     c, s, e = cfg["controller"], cfg["sim"], cfg["episodes"]
     model = sensor_model(cfg["sensors"], noise_sd_cm=e["noise_sd_cm"])
@@ -172,7 +173,7 @@ def _episodes(cfg: dict, arena, theta, run, out: Path) -> dict:
         run.log_metrics({f"episode_{k}": v for k, v in m.items() if math.isfinite(v)}, step=i)
     table.to_csv(out / "episodes.csv", index=False)
     run.log_artifact(out / "episodes.csv")
-    _figures(c, arena, episodes, theta, run, out)
+    _figures(c, arena, episodes, theta, run, out, membership=membership)
     _print_summary(c["label"], arena.name, s["backend"], summary)
     return summary
 
@@ -219,29 +220,24 @@ def _suite(cfg: dict, theta, run, out: Path) -> dict:
     return summary
 
 
-def _figures(controller: dict, arena, episodes, theta, run, out: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def _figures(controller: dict, arena, episodes, theta, run, out: Path, *, membership: bool) -> None:
+    # Figure objects straight to Agg, no pyplot: nothing global, and a second faster
     from sim import plot_episodes
 
     fig = plot_episodes(arena, episodes, [controller["label"]] * len(episodes),
                         colours=[controller["colour"]] * len(episodes))
-    fig.savefig(out / "trajectory.png", dpi=110)
-    plt.close(fig)
+    fig.savefig(out / "trajectory.png", dpi=100)
     run.log_artifact(out / "trajectory.png")
     if theta is not None:
+        run.log_artifact(_theta_file(theta, out / "theta.yaml"))
+    if theta is not None and membership:
         from fuzzy import PAPER_INITIAL
         from fuzzy.plots import plot_membership
 
         tuned = controller["name"] != "t1sfls"  # before (Tables 2-3) and after
         fig = plot_membership(PAPER_INITIAL, theta) if tuned else plot_membership(theta, labels=("T1-SFLS", ""))
-        fig.savefig(out / "membership.png", dpi=110)
-        plt.close(fig)
+        fig.savefig(out / "membership.png", dpi=100)
         run.log_artifact(out / "membership.png")
-        run.log_artifact(_theta_file(theta, out / "theta.yaml"))
 
 
 def _print_summary(label: str, env: str, backend: str, summary: dict) -> None:

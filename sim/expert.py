@@ -17,8 +17,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from .arena import Arena, ArenaError
 from .geometry import static_clearances
@@ -83,6 +81,9 @@ class ExpertPolicy:
             rows += [a[ok], b[ok]]
             cols += [b[ok], a[ok]]
             vals += [cost[ok], cost[ok]]
+        from scipy.sparse import coo_matrix  # here, not at import: scipy.sparse costs 0.7 s to load
+        from scipy.sparse.csgraph import dijkstra
+
         graph = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                            shape=(nx_ * ny_,) * 2).tocsr()
         gxg, gyg, gr = self.env.goal
