@@ -10,7 +10,6 @@ from omegaconf import DictConfig, OmegaConf
 from .schema import register
 
 register()
-_HELPER = None  # the MLflow helper process of this invocation, started below before Hydra composes
 
 
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
@@ -26,21 +25,11 @@ def main(cfg: DictConfig):
     settings = OmegaConf.to_container(cfg, resolve=True)
     try:
         return run_job(settings, sweep_dir=hydra_cfg.sweep.dir if multirun else None,
-                       job_num=hydra_cfg.job.num if multirun else None, helper=_HELPER)
+                       job_num=hydra_cfg.job.num if multirun else None)
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)
 
 
 if __name__ == "__main__":
-    wants_help = any(a in ("--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "--shell-completion")
-                     or a.startswith("--cfg") for a in sys.argv[1:])
-    if not wants_help:
-        from .tracking import MlflowHelper
-
-        _HELPER = MlflowHelper()
-    try:
-        main()
-    finally:
-        if _HELPER is not None:
-            _HELPER.close()
+    main()

@@ -31,13 +31,10 @@ def git_commit() -> str:
         return "unknown"
 
 
-def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = None,
-            helper: tracking.MlflowHelper | None = None) -> dict:
+def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = None) -> dict:
     """Run one job of a resolved config (the ``hydra`` node removed); returns the summary metrics.
 
-    ``helper``: MLflow calls go through it (see ``tracking.MlflowHelper``);
-    without one they go to a client in this process.  Raises ConfigError for
-    user errors before any run exists.
+    Raises ConfigError for user errors before any run exists.
     """
     check_config(cfg)
     arena = arena_pool.job_arena(cfg["env"])
@@ -47,7 +44,6 @@ def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = No
         return build_report(cfg)
     task = tuning.training_task(cfg["optimiser"]["training"], cfg["seed"]) if _needs_tuning(cfg) else None
     uri = tracking.tracking_uri(cfg["tracking"]["uri"])
-    mlflow_client = helper.client(uri) if helper is not None else tracking.client(uri)
     parent = None
     if sweep_dir is not None and (Path(sweep_dir) / tracking.PARENT_FILE).exists():
         parent = (Path(sweep_dir) / tracking.PARENT_FILE).read_text().strip()
@@ -62,9 +58,9 @@ def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = No
             "sweep_id": Path(sweep_dir).name if sweep_dir else ""}
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
-        source = _source(cfg, task, uri, out, mlflow_client)
+        source = _source(cfg, task, uri, out)
         with tracking.JobRun(uri, cfg["tracking"]["experiment"], run_name=name, tags=tags,
-                             parent_run_id=parent, mlflow_client=mlflow_client) as run:
+                             parent_run_id=parent) as run:
             run.log_params(tracking.flatten(cfg))
             (out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
             run.log_artifact(out / "config.yaml")
@@ -103,7 +99,7 @@ def _load_theta(path: Path) -> np.ndarray:
     return theta
 
 
-def _source(cfg: dict, task, uri: str, out: Path, mlflow_client) -> dict:
+def _source(cfg: dict, task, uri: str, out: Path) -> dict:
     """Where this job's fuzzy parameters come from, decided before its run exists (user errors first).
 
     Returns {"theta": ..., "tags": {...}} when they are known, or {"key": ...}
@@ -115,7 +111,7 @@ def _source(cfg: dict, task, uri: str, out: Path, mlflow_client) -> dict:
         return {"theta": None if theta is None else np.asarray(theta, dtype=np.float64), "tags": {}}
     if cfg["task"] != "tune" and c["params_from"]:
         try:
-            path = tracking.download(uri, c["params_from"], "tuned_theta.yaml", out, mlflow_client)
+            path = tracking.download(uri, c["params_from"], "tuned_theta.yaml", out)
         except Exception as error:  # noqa: BLE001 - MLflow raises several kinds here
             first = str(error).splitlines()[0] if str(error) else type(error).__name__
             raise ConfigError(f"controller.params_from={c['params_from']}: no tuned parameters there ({first})") \
@@ -123,10 +119,9 @@ def _source(cfg: dict, task, uri: str, out: Path, mlflow_client) -> dict:
         return {"theta": _load_theta(path), "tags": {"params_from": c["params_from"], "tuned": "given"}}
     key = tuning.tune_key(cfg["optimiser"], c, cfg["sensors"], cfg["seed"], task)
     if cfg["task"] != "tune":
-        found = tracking.newest_finished_run(uri, cfg["tracking"]["experiment"], f"tags.tune_key = '{key}'",
-                                             mlflow_client)
+        found = tracking.newest_finished_run(uri, cfg["tracking"]["experiment"], f"tags.tune_key = '{key}'")
         if found is not None:
-            theta = _load_theta(tracking.download(uri, found.info.run_id, "tuned_theta.yaml", out, mlflow_client))
+            theta = _load_theta(tracking.download(uri, found.info.run_id, "tuned_theta.yaml", out))
             return {"theta": theta, "tags": {"params_from": found.info.run_id, "tuned": "reused"}}
     return {"key": key}
 

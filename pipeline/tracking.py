@@ -73,9 +73,9 @@ class JobRun:
     """
 
     def __init__(self, uri: str, experiment: str, *, run_name: str, tags: Mapping[str, str],
-                 parent_run_id: str | None = None, mlflow_client=None):
+                 parent_run_id: str | None = None):
         self.uri = uri
-        self.client = mlflow_client or client(uri)
+        self.client = client(uri)
         self.experiment_id = experiment_id(self.client, experiment, uri)
         all_tags = {"mlflow.runName": run_name, **tags}
         if parent_run_id:
@@ -84,20 +84,32 @@ class JobRun:
         self.run_id = self.run.info.run_id
 
     def log_params(self, params: Mapping[str, str]) -> None:
-        log_batch(self.client, self.run_id, params=[(k, str(v)) for k, v in params.items()])
+        from mlflow.entities import Param
+
+        items = [Param(k, str(v)) for k, v in params.items()]
+        for i in range(0, len(items), 100):
+            self.client.log_batch(self.run_id, params=items[i:i + 100])
 
     def log_metrics(self, metrics: Mapping[str, float], step: int = 0) -> None:
         import time
 
+        from mlflow.entities import Metric
+
         now = int(time.time() * 1000)
-        log_batch(self.client, self.run_id, metrics=[(k, float(v), now, step) for k, v in metrics.items()])
+        items = [Metric(k, float(v), now, step) for k, v in metrics.items()]
+        for i in range(0, len(items), 500):
+            self.client.log_batch(self.run_id, metrics=items[i:i + 500])
 
     def log_history(self, key: str, values) -> None:
         """A metric history: ``values[i]`` at step i."""
         import time
 
+        from mlflow.entities import Metric
+
         now = int(time.time() * 1000)
-        log_batch(self.client, self.run_id, metrics=[(key, float(v), now, i) for i, v in enumerate(values)])
+        items = [Metric(key, float(v), now, i) for i, v in enumerate(values)]
+        for i in range(0, len(items), 500):
+            self.client.log_batch(self.run_id, metrics=items[i:i + 500])
 
     def set_tags(self, tags: Mapping[str, str]) -> None:
         for k, v in tags.items():
@@ -121,30 +133,9 @@ class JobRun:
         return False
 
 
-def log_batch(mlflow_client, run_id: str, *, metrics=(), params=()) -> None:
-    """Log (key, value, timestamp, step) metrics and (key, value) params in batches.
-
-    Plain tuples, so that a :class:`MlflowHelper` proxy can carry them; the
-    MLflow entities are built where MLflow is imported.
-    """
-    if isinstance(mlflow_client, _Proxy):
-        mlflow_client.log_batch_plain(run_id, list(metrics), list(params))
-    else:
-        _log_batch_plain(mlflow_client, run_id, list(metrics), list(params))
-
-
-def _log_batch_plain(mlflow_client, run_id, metrics, params):
-    from mlflow.entities import Metric, Param
-
-    for i in range(0, len(params), 100):
-        mlflow_client.log_batch(run_id, params=[Param(k, v) for k, v in params[i:i + 100]])
-    for i in range(0, len(metrics), 500):
-        mlflow_client.log_batch(run_id, metrics=[Metric(*m) for m in metrics[i:i + 500]])
-
-
-def newest_finished_run(uri: str, experiment: str, filter_string: str, mlflow_client=None):
+def newest_finished_run(uri: str, experiment: str, filter_string: str):
     """The newest FINISHED run of the experiment matching the filter, or None."""
-    c = mlflow_client or client(uri)
+    c = client(uri)
     exp = c.get_experiment_by_name(experiment)
     if exp is None:
         return None
@@ -153,84 +144,6 @@ def newest_finished_run(uri: str, experiment: str, filter_string: str, mlflow_cl
     return runs[0] if runs else None
 
 
-def download(uri: str, run_id: str, artifact_path: str, dst: str | Path, mlflow_client=None) -> Path:
+def download(uri: str, run_id: str, artifact_path: str, dst: str | Path) -> Path:
     """Fetch one artifact of a run into ``dst``; returns the local path."""
-    return Path((mlflow_client or client(uri)).download_artifacts(run_id, artifact_path, str(dst)))
-
-
-class MlflowHelper:
-    """MlflowClient calls served by a child process that imports MLflow while this one works.
-
-    Importing MLflow and its SQLite store's modules takes about 5 s here, as
-    long as everything else in a short job; a forked child does it on the
-    other core while Hydra composes and the simulator loads.  Calls go over a
-    pipe; results and errors come back pickled.  The child ignores Ctrl-C, so
-    the job can still mark its run KILLED.
-    """
-
-    def __init__(self):
-        import multiprocessing
-
-        context = multiprocessing.get_context("fork")
-        self._conn, child = context.Pipe()
-        self._process = context.Process(target=_serve, args=(child,), daemon=True, name="mlflow-helper")
-        self._process.start()
-        child.close()
-
-    def client(self, uri: str) -> "_Proxy":
-        return _Proxy(self, uri)
-
-    def call(self, uri: str, name: str, args, kwargs):
-        self._conn.send((uri, name, args, kwargs))
-        ok, value = self._conn.recv()
-        if ok:
-            return value
-        raise value
-
-    def close(self) -> None:
-        try:
-            self._conn.send(None)
-        except OSError:
-            pass
-        self._process.join(timeout=10)
-
-
-class _Proxy:
-    def __init__(self, helper: MlflowHelper, uri: str):
-        self._helper, self._uri = helper, uri
-
-    def __getattr__(self, name):
-        def call(*args, **kwargs):
-            return self._helper.call(self._uri, name, args, kwargs)
-
-        return call
-
-
-def _serve(conn) -> None:
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    import mlflow.store.tracking.sqlalchemy_store  # noqa: F401  (the slow imports, done here in parallel)
-    from mlflow.tracking import MlflowClient  # noqa: F401
-
-    clients = {}
-    while True:
-        try:
-            message = conn.recv()
-        except EOFError:
-            return
-        if message is None:
-            return
-        uri, name, args, kwargs = message
-        try:
-            if uri not in clients:
-                clients[uri] = client(uri)
-            target = clients[uri]
-            result = _log_batch_plain(target, *args, **kwargs) if name == "log_batch_plain" else \
-                getattr(target, name)(*args, **kwargs)
-            conn.send((True, result))
-        except Exception as error:  # noqa: BLE001 - every error goes back to the caller
-            try:
-                conn.send((False, error))
-            except Exception:  # noqa: BLE001 - an error that does not pickle
-                conn.send((False, RuntimeError(f"{type(error).__name__}: {error}")))
+    return Path(client(uri).download_artifacts(run_id, artifact_path, str(dst)))
