@@ -116,7 +116,7 @@ def main():
     from sim import load_env
 
     walls = load_env(os.path.join(os.path.dirname(__file__), "..", "conf", "env", "walls.yaml"))
-    print(f"\nPyBullet, B = 1, real-time factor (median of 5 x 20 s; target >= 100x)")
+    print("\nPyBullet, B = 1, real-time factor (median of 5 x 20 s; target >= 100x)")
     for label, arena in (("bench arena (9 static, 2 moving)", bench_arena()), ("walls (paper arena, static)", walls)):
         print(f"  {label:34s} {real_time_factor(arena):6.0f}x")
 

@@ -87,27 +87,24 @@ class JobRun:
         from mlflow.entities import Param
 
         items = [Param(k, str(v)) for k, v in params.items()]
-        for i in range(0, len(items), 100):
+        for i in range(0, len(items), 100):  # MLflow takes at most 100 params per batch
             self.client.log_batch(self.run_id, params=items[i:i + 100])
 
     def log_metrics(self, metrics: Mapping[str, float], step: int = 0) -> None:
-        import time
-
-        from mlflow.entities import Metric
-
-        now = int(time.time() * 1000)
-        items = [Metric(k, float(v), now, step) for k, v in metrics.items()]
-        for i in range(0, len(items), 500):
-            self.client.log_batch(self.run_id, metrics=items[i:i + 500])
+        self._log_steps([(k, v, step) for k, v in metrics.items()])
 
     def log_history(self, key: str, values) -> None:
         """A metric history: ``values[i]`` at step i."""
+        self._log_steps([(key, v, i) for i, v in enumerate(values)])
+
+    def _log_steps(self, entries) -> None:
+        """(key, value, step) metrics, in batches of 500 (MLflow's limit per batch)."""
         import time
 
         from mlflow.entities import Metric
 
         now = int(time.time() * 1000)
-        items = [Metric(key, float(v), now, i) for i, v in enumerate(values)]
+        items = [Metric(k, float(v), now, step) for k, v, step in entries]
         for i in range(0, len(items), 500):
             self.client.log_batch(self.run_id, metrics=items[i:i + 500])
 

@@ -101,25 +101,27 @@ def test_bad_configs_fail_with_one_clear_line_and_no_run(tmp_path, overrides, me
     assert not (tmp_path / "mlflow.db").exists() or runs(f"sqlite:///{tmp_path / 'mlflow.db'}") == []
 
 
-def test_a_bad_arena_file_names_file_entry_and_fault(tmp_path):
+def user_arena(tmp_path, name: str, body: str) -> str:
+    """Write ``DIR/env/NAME.yaml`` and return the override that puts DIR on Hydra's search path."""
     arenas = tmp_path / "extra" / "env"
-    arenas.mkdir(parents=True)
-    (arenas / "bad.yaml").write_text("name: bad\narena: {width: 200, height: 200}\nstart: {x: 20, y: 20}\n"
-                                     "goal: {x: 180, y: 180}\nobstacles:\n  - {type: circle, x: 100, y: 100, r: -3}\n")
-    done = pipeline(tmp_path, "env=bad", f"hydra.searchpath=[file://{tmp_path / 'extra'}]", "controller=t1sfls",
-                    "sim=kinematic")
+    arenas.mkdir(parents=True, exist_ok=True)
+    (arenas / f"{name}.yaml").write_text(f"name: {name}\n{body}")
+    return f"hydra.searchpath=[file://{tmp_path / 'extra'}]"
+
+
+def test_a_bad_arena_file_names_file_entry_and_fault(tmp_path):
+    searchpath = user_arena(tmp_path, "bad", "arena: {width: 200, height: 200}\nstart: {x: 20, y: 20}\n"
+                            "goal: {x: 180, y: 180}\nobstacles:\n  - {type: circle, x: 100, y: 100, r: -3}\n")
+    done = pipeline(tmp_path, "env=bad", searchpath, "controller=t1sfls", "sim=kinematic")
     assert done.returncode == 2
     assert "env 'bad'" in done.stderr and "obstacles[0]" in done.stderr and "Traceback" not in done.stderr
     assert not (tmp_path / "mlflow.db").exists() or runs(f"sqlite:///{tmp_path / 'mlflow.db'}") == []
 
 
 def test_a_user_arena_by_search_path_runs(tmp_path):
-    arenas = tmp_path / "extra" / "env"
-    arenas.mkdir(parents=True)
-    (arenas / "mine.yaml").write_text("name: mine\narena: {width: 200, height: 150}\nstart: {x: 20, y: 20}\n"
-                                      "goal: {x: 180, y: 120}\nobstacles:\n  - {type: circle, x: 60, y: 110, r: 8}\n")
-    done = pipeline(tmp_path, "env=mine", f"hydra.searchpath=[file://{tmp_path / 'extra'}]", "controller=t1sfls",
-                    "sim=kinematic")
+    searchpath = user_arena(tmp_path, "mine", "arena: {width: 200, height: 150}\nstart: {x: 20, y: 20}\n"
+                            "goal: {x: 180, y: 120}\nobstacles:\n  - {type: circle, x: 60, y: 110, r: 8}\n")
+    done = pipeline(tmp_path, "env=mine", searchpath, "controller=t1sfls", "sim=kinematic")
     assert done.returncode == 0, done.stderr
     assert runs(f"sqlite:///{tmp_path / 'mlflow.db'}")[0].data.tags["env"] == "mine"
 
