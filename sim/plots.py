@@ -35,7 +35,8 @@ def plot_episodes(env: Arena, episodes=(), labels=(), *, colours=(), ax=None, sh
     from matplotlib.patches import Circle as CirclePatch, Polygon, Rectangle
 
     if ax is None:
-        fig = Figure(figsize=(6, 6 * env.height / env.width + 0.4), layout="constrained")
+        fig = Figure(figsize=(6, 6 * env.height / env.width + 0.4))
+        fig.subplots_adjust(left=0.12, right=0.97, bottom=0.1, top=0.93)  # fixed: a layout engine doubles the draw
         ax = fig.subplots()
     else:
         fig = ax.figure
