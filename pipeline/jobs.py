@@ -15,7 +15,7 @@ from sim import METRICS, run_episode, sensor_model
 from sim.physics import PhysicsSettings
 
 from . import arenas as arena_pool
-from . import controllers, tracking, tuning
+from . import controllers, tracking, tuning, warmup
 from .checks import check_config
 from .errors import ConfigError
 
@@ -31,10 +31,13 @@ def git_commit() -> str:
         return "unknown"
 
 
-def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = None) -> dict:
+def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = None,
+            warm: warmup.Helper | None = None, store: tracking.StoreHelper | None = None) -> dict:
     """Run one job of a resolved config (the ``hydra`` node removed); returns the summary metrics.
 
-    Raises ConfigError for user errors before any run exists.
+    ``warm``: a kernel warm-up helper to wait for before the first kernel call;
+    ``store``: where the MLflow calls go (default: this process).  Raises
+    ConfigError for user errors before any run exists.
     """
     check_config(cfg)
     arena = arena_pool.job_arena(cfg["env"])
@@ -44,6 +47,7 @@ def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = No
         return build_report(cfg)
     task = tuning.training_task(cfg["optimiser"]["training"], cfg["seed"]) if _needs_tuning(cfg) else None
     uri = tracking.tracking_uri(cfg["tracking"]["uri"])
+    store = store or tracking.LocalStore()
     parent = None
     if sweep_dir is not None and (Path(sweep_dir) / tracking.PARENT_FILE).exists():
         parent = (Path(sweep_dir) / tracking.PARENT_FILE).read_text().strip()
@@ -58,17 +62,21 @@ def run_job(cfg: dict, *, sweep_dir: str | None = None, job_num: int | None = No
             "sweep_id": Path(sweep_dir).name if sweep_dir else ""}
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
-        source = _source(cfg, task, uri, out)
+        source = _source(cfg, task, uri, out, store)
         with tracking.JobRun(uri, cfg["tracking"]["experiment"], run_name=name, tags=tags,
-                             parent_run_id=parent) as run:
+                             parent_run_id=parent, store=store) as run:
             run.log_params(tracking.flatten(cfg))
             (out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
             run.log_artifact(out / "config.yaml")
             if "key" in source:
+                if warm is not None:
+                    warm.wait(warmup.parts_for(cfg, tuning=True))
                 theta = _tune_here(cfg, task, source["key"], run, out)
             else:
                 theta = source["theta"]
                 run.set_tags(source["tags"])
+            if warm is not None:
+                warm.wait(warmup.parts_for(cfg))
             if cfg["task"] == "tune":
                 summary = {"tuned": 1.0}
                 print(f"tuned: run {run.run_id} (key {source.get('key')})")
@@ -99,7 +107,7 @@ def _load_theta(path: Path) -> np.ndarray:
     return theta
 
 
-def _source(cfg: dict, task, uri: str, out: Path) -> dict:
+def _source(cfg: dict, task, uri: str, out: Path, store) -> dict:
     """Where this job's fuzzy parameters come from, decided before its run exists (user errors first).
 
     Returns {"theta": ..., "tags": {...}} when they are known, or {"key": ...}
@@ -111,7 +119,7 @@ def _source(cfg: dict, task, uri: str, out: Path) -> dict:
         return {"theta": None if theta is None else np.asarray(theta, dtype=np.float64), "tags": {}}
     if cfg["task"] != "tune" and c["params_from"]:
         try:
-            path = tracking.download(uri, c["params_from"], "tuned_theta.yaml", out)
+            path = tracking.download(uri, c["params_from"], "tuned_theta.yaml", out, store)
         except Exception as error:  # noqa: BLE001 - MLflow raises several kinds here
             first = str(error).splitlines()[0] if str(error) else type(error).__name__
             raise ConfigError(f"controller.params_from={c['params_from']}: no tuned parameters there ({first})") \
@@ -119,10 +127,10 @@ def _source(cfg: dict, task, uri: str, out: Path) -> dict:
         return {"theta": _load_theta(path), "tags": {"params_from": c["params_from"], "tuned": "given"}}
     key = tuning.tune_key(cfg["optimiser"], c, cfg["sensors"], cfg["seed"], task)
     if cfg["task"] != "tune":
-        found = tracking.newest_finished_run(uri, cfg["tracking"]["experiment"], f"tags.tune_key = '{key}'")
+        found = tracking.newest_finished_run(uri, cfg["tracking"]["experiment"], f"tags.tune_key = '{key}'", store)
         if found is not None:
-            theta = _load_theta(tracking.download(uri, found.info.run_id, "tuned_theta.yaml", out))
-            return {"theta": theta, "tags": {"params_from": found.info.run_id, "tuned": "reused"}}
+            theta = _load_theta(tracking.download(uri, found, "tuned_theta.yaml", out, store))
+            return {"theta": theta, "tags": {"params_from": found, "tuned": "reused"}}
     return {"key": key}
 
 
