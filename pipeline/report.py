@@ -75,12 +75,17 @@ def _fmt(mean, std=None, digits=1):
 
 
 def comparison_table(runs: pd.DataFrame, table: str) -> pd.DataFrame:
+    """Per arena: the compared controller, Fuzzy-WDO tuned here and, where a sweep drove them (experiment=paper),
+    the published Tables 4-5 parameters (``fwdo_paper``, beside the paper's own Fuzzy-WDO numbers)."""
     envs, other, sim, profile = TABLES[table]
     rows = []
     for env in envs:
-        cells = {ctrl: _cell(runs, env, ctrl, sim, profile) for ctrl in (other, "fwdo")}
-        for ctrl, cell in cells.items():
-            paper = PAPER.get((table, env, ctrl), (None, None))
+        env_rows = []
+        for ctrl in (other, "fwdo", "fwdo_paper"):
+            cell = _cell(runs, env, ctrl, sim, profile)
+            if ctrl == "fwdo_paper" and cell is None:
+                continue
+            paper = PAPER.get((table, env, "fwdo" if ctrl == "fwdo_paper" else ctrl), (None, None))
             row = {"arena": env, "controller": ctrl, "episodes": None, "reached": None, "path_cm": None,
                    "path_std": None, "time_s": None, "time_std": None, "paper_path_cm": paper[0],
                    "paper_time_s": paper[1], "run_id": None}
@@ -88,13 +93,14 @@ def comparison_table(runs: pd.DataFrame, table: str) -> pd.DataFrame:
                 row.update(episodes=cell.get("episodes"), reached=cell.get("reached"),
                            path_cm=cell.get("path_length_cm"), path_std=cell.get("path_length_cm_std"),
                            time_s=cell.get("time_s"), time_std=cell.get("time_s_std"), run_id=cell["run_id"])
-            rows.append(row)
-        base, tuned = rows[-2], rows[-1]
-        for row in (base, tuned):
+            env_rows.append(row)
+        base = env_rows[0]
+        for row in env_rows:
             row["path_ratio_to_" + other] = (row["path_cm"] / base["path_cm"]) if row["path_cm"] and base["path_cm"] \
                 else None
             row["paper_path_ratio"] = (row["paper_path_cm"] / base["paper_path_cm"]) \
                 if row["paper_path_cm"] and base["paper_path_cm"] else None
+        rows.extend(env_rows)
     return pd.DataFrame(rows)
 
 

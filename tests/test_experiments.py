@@ -53,6 +53,13 @@ def test_the_report_builds_every_table_from_the_runs(store):
     assert done.returncode == 0, done.stderr[-3000:]
     for table in ("tables4_5", "table6", "fig10", "table7", "table8", "table9", "tables10_11", "tuners", "suite"):
         assert (out / f"{table}.csv").exists(), table
+    import pandas as pd
+
+    table6 = pd.read_csv(out / "table6.csv")  # the paper sweep also drove the published parameters
+    published = table6[table6["controller"] == "fwdo_paper"]
+    assert set(published["arena"]) == {"obstacles", "walls"} and published["path_cm"].notna().all()
+    ours = table6[table6["controller"] == "fwdo"].set_index("arena")["paper_path_cm"]
+    assert (published.set_index("arena")["paper_path_cm"] == ours).all()
     text = (out / "report.md").read_text()
     assert "Table 6" in text and "Tables 10-11" in text and "Suite" in text
     for figure in ("trajectories.png", "membership_before_after.png", "wdo_convergence.png"):
