@@ -6,8 +6,8 @@ one fuzzy job takes about 14 s of one core: longer than the job spends starting
 (``python -m pipeline.warmup PART ...``) compiles them into numba's cache
 meanwhile, by running the same calls in a tiny arena, and prints ``ready PART``
 as each part is done; the job waits for the parts it needs before its first
-kernel call and then loads them from the cache.  Parts already cached cost the
-helper a check, not a compile.  The helper is only a speed-up: if it fails, the
+kernel call and then loads them from the cache.  Only parts not yet cached go
+to the helper.  The helper is only a speed-up: if it fails, the
 job compiles what it needs itself.
 """
 
@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 
 PARTS = ("weighted_average", "rollout", "pybullet", "centroid")
-# What `controller=fwdo` on pybullet calls, in one helper, in the order the job needs them.  (Two helpers
-# side by side measured no faster here: with the job itself, three processes share two cores.)
-QUICK_START = (("weighted_average", "rollout", "pybullet"),)
+# What `controller=fwdo` on pybullet calls, in the order the job needs them.  (Two helpers side by
+# side measured no faster here: with the job itself, three processes share two cores.)
+QUICK_START = ("weighted_average", "rollout", "pybullet")
 
 # Hydra's flags that print and exit without running a job: no helper for them
 _NO_JOB_FLAGS = {"--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "--shell-completion", "-sc",
@@ -54,44 +54,37 @@ def parts_for(cfg: dict, *, tuning: bool = False) -> list[str]:
 
 
 class Helper:
-    """Helper processes compiling ``groups`` of parts side by side; ``wait(parts)`` returns once those are compiled.
+    """A helper process compiling ``parts`` in order; ``wait(parts)`` returns once those are compiled.
 
     A helper that ends (or fails) early counts as done: the job compiles whatever is missing itself.
     """
 
-    def __init__(self, groups):
+    def __init__(self, parts):
         root = str(Path(__file__).resolve().parent.parent)  # where this pipeline package imports from
         env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")]))}
-        self.owner = {}
-        self.processes = []
-        for group in groups:
-            process = subprocess.Popen([sys.executable, "-m", "pipeline.warmup", *group], env=env, text=True,
-                                       stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
-            self.processes.append(process)
-            self.owner.update({part: process for part in group})
+        self.parts = tuple(parts)
+        self.process = subprocess.Popen([sys.executable, "-m", "pipeline.warmup", *self.parts], env=env, text=True,
+                                        stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
         self.ready: set[str] = set()
 
     def wait(self, parts) -> None:
-        """Block until every one of ``parts`` is compiled (parts no helper compiles are not waited for)."""
-        for part in parts:
-            process = self.owner.get(part)
-            while process is not None and part not in self.ready:
-                line = process.stdout.readline()
-                if not line:
-                    self.ready.update(p for p, owner in self.owner.items() if owner is process)
-                elif line.startswith("ready "):
-                    self.ready.add(line.split()[1])
+        """Block until every one of ``parts`` is compiled (parts this helper does not compile are not waited for)."""
+        while not self.ready.issuperset(p for p in parts if p in self.parts):
+            line = self.process.stdout.readline()
+            if not line:
+                self.ready.update(self.parts)
+            elif line.startswith("ready "):
+                self.ready.add(line.split()[1])
 
     def __reduce__(self):
         # a launcher that pickles the job function (joblib) gets no helper: its processes compile for themselves
         return _no_helper, ()
 
     def stop(self) -> None:
-        for process in self.processes:
-            if process.poll() is None:
-                process.kill()  # numba writes each cache file whole: nothing is left half-written
-            process.wait()
-            process.stdout.close()
+        if self.process.poll() is None:
+            self.process.kill()  # numba writes each cache file whole: nothing is left half-written
+        self.process.wait()
+        self.process.stdout.close()
 
 
 def _no_helper() -> None:
@@ -99,13 +92,13 @@ def _no_helper() -> None:
 
 
 @contextlib.contextmanager
-def helper(argv, groups=QUICK_START):
-    """A ``Helper`` for the parts of ``groups`` not yet cached, or None (all cached, or ``argv`` runs no job).
+def helper(argv, parts=QUICK_START):
+    """A ``Helper`` for the ``parts`` not yet cached, or None (all cached, or ``argv`` runs no job).
 
     Stopped on leaving.  Checking the cache imports the kernels' modules, which the job needs anyway.
     """
-    cold = [[p for p in group if not cached(p)] for group in groups] if wanted(argv) else []
-    running = Helper([g for g in cold if g]) if any(cold) else None
+    cold = [p for p in parts if not cached(p)] if wanted(argv) else []
+    running = Helper(cold) if cold else None
     try:
         yield running
     finally:
@@ -161,8 +154,7 @@ def main(parts) -> None:
     if unknown:
         sys.exit(f"error: unknown warm-up parts {sorted(unknown)}; known: {', '.join(PARTS)}")
     for part in parts:
-        if not cached(part):
-            compile_part(part)
+        compile_part(part)  # a cached kernel is only loaded
         print("ready", part, flush=True)
 
 

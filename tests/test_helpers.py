@@ -70,15 +70,15 @@ def test_the_warm_up_compiles_every_kernel_the_jobs_call(tmp_path):
 
 
 def test_a_failing_warm_up_does_not_hold_the_job_up():
-    helper = warmup.Helper([("no-such-part",)])
+    helper = warmup.Helper(["no-such-part"])
     helper.wait(["no-such-part"])  # returns: the helper ended
     helper.stop()
-    assert helper.processes[0].returncode not in (0, None)
+    assert helper.process.returncode not in (0, None)
 
 
 def test_a_pickled_helper_becomes_none_and_a_pickled_store_an_in_process_one():
     # how a joblib worker sees them: no kernel helper, MLflow in its own process
-    helper = warmup.Helper([("no-such-part",)])
+    helper = warmup.Helper(["no-such-part"])
     try:
         assert pickle.loads(pickle.dumps(helper)) is None
     finally:
