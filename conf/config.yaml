@@ -1,21 +1,21 @@
 # The pipeline's root config: `python -m pipeline env=walls controller=fwdo`.
-# Groups: controller, env (every arena file in conf/env), sim, optimiser, experiment,
-# hydra/launcher.  Every key is typed by pipeline/schema.py.
+# Groups, one concern each: controller, env (every arena file in conf/env), sim (the backend),
+# optimiser (the tuner), tuning (its budget, fitness and training arenas), episodes,
+# experiment (a sweep that makes report tables), hydra/launcher.  Root keys are typed by
+# pipeline/config.py; the controller, sim and optimiser options by the class their _target_ names.
 defaults:
   - schema
   - controller: fwdo
   - env: walls
   - sim: pybullet
   - optimiser: wdo
+  - tuning: quick
+  - episodes: single
   - _self_
   - optional experiment: null
   - override hydra/launcher: basic
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none
-
-task: run
-seed: 0
-sensors: groups
 
 hydra:
   job:

@@ -3,7 +3,7 @@
 from .engine import DEFUZZ_MODES, FuzzyController, compile_controller, evaluate, output_universe
 from .membership import gbell
 from .params import (
-    INPUT_RANGE_CM, INPUTS, LOWER, OUTPUT_RANGE_CM_S, OUTPUTS, PAPER_INITIAL, PAPER_TUNED, PARAM_NAMES, UPPER,
+    INPUT_BOUNDS, INPUT_RANGE_CM, INPUTS, OUTPUT_BOUNDS, bounds, LOWER, OUTPUT_RANGE_CM_S, OUTPUTS, PAPER_INITIAL, PAPER_TUNED, PARAM_NAMES, UPPER,
     param_index, theta_from_dict, theta_from_table, theta_from_yaml, theta_to_dict, theta_to_table, theta_to_yaml,
     validate_theta,
 )
@@ -12,12 +12,13 @@ from .twin import SkfuzzyTwin, skfuzzy_twin
 from .navigator import Navigator, goal_command
 from .fis import FisController, export_fis, import_fis
 from .plots import plot_control_surface, plot_membership
+from .references import Cherroun2013, Faisal2013
 
 __all__ = [
     "DEFUZZ_MODES", "FuzzyController", "compile_controller", "evaluate", "output_universe", "gbell",
-    "INPUT_RANGE_CM", "INPUTS", "LOWER", "OUTPUT_RANGE_CM_S", "OUTPUTS", "PAPER_INITIAL", "PAPER_TUNED",
+    "INPUT_BOUNDS", "INPUT_RANGE_CM", "INPUTS", "OUTPUT_BOUNDS", "bounds", "LOWER", "OUTPUT_RANGE_CM_S", "OUTPUTS", "PAPER_INITIAL", "PAPER_TUNED",
     "PARAM_NAMES", "UPPER", "param_index", "theta_from_dict", "theta_from_table", "theta_from_yaml",
     "theta_to_dict", "theta_to_table", "theta_to_yaml", "validate_theta", "PAPER_RULES", "RuleBase",
     "parse_rules", "SkfuzzyTwin", "skfuzzy_twin", "Navigator", "goal_command", "FisController", "export_fis",
-    "import_fis", "plot_control_surface", "plot_membership",
+    "import_fis", "plot_control_surface", "plot_membership", "Cherroun2013", "Faisal2013",
 ]

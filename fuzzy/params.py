@@ -76,12 +76,38 @@ PAPER_TUNED = _from_rows(
     }
 )
 
-_IN_LO, _IN_HI = (30.0, 1.0, 20.0), (65.0, 3.5, 150.0)
-_OUT_LO, _OUT_HI = (2.0, 1.0, 6.7), (5.0, 3.5, 16.7)
-#: The paper's tuning bounds: inputs a in [30, 65], b in [1, 3.5], c in [20, 150];
-#: outputs a in [2, 5], b in [1, 3.5], c in [6.7, 16.7].
-LOWER = _from_rows({v: ((_IN_LO, _IN_LO) if v in INPUTS else (_OUT_LO, _OUT_LO)) for v in VARIABLES})
-UPPER = _from_rows({v: ((_IN_HI, _IN_HI) if v in INPUTS else (_OUT_HI, _OUT_HI)) for v in VARIABLES})
+#: The paper's tuning bounds per kind of variable, ((low a, b, c), (high a, b, c)): inputs a in
+#: [30, 65], b in [1, 3.5], c in [20, 150]; outputs a in [2, 5], b in [1, 3.5], c in [6.7, 16.7].
+INPUT_BOUNDS = ((30.0, 1.0, 20.0), (65.0, 3.5, 150.0))
+OUTPUT_BOUNDS = ((2.0, 1.0, 6.7), (5.0, 3.5, 16.7))
+
+
+def bounds(input_bounds=INPUT_BOUNDS, output_bounds=OUTPUT_BOUNDS) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper (30,) vectors from per-kind bounds, alike for every term of a kind.
+
+    Parameters
+    ----------
+    input_bounds, output_bounds : ((low a, b, c), (high a, b, c))
+        Bounds of the inputs' and of the outputs' membership functions.
+
+    Raises
+    ------
+    ValueError
+        A bound that is not finite, a low not below its high, or an ``a`` or ``b`` bound <= 0.
+    """
+    for kind, (low, high) in (("input", input_bounds), ("output", output_bounds)):
+        for k, lo, hi in zip(MF_PARAMS, low, high, strict=True):
+            if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+                raise ValueError(f"{kind} {k} bounds must be finite with low < high, got [{lo}, {hi}]")
+            if k in ("a", "b") and lo <= 0:
+                raise ValueError(f"{kind} {k} bounds must stay > 0, got [{lo}, {hi}]")
+    (in_lo, in_hi), (out_lo, out_hi) = input_bounds, output_bounds
+    lower = _from_rows({v: ((in_lo, in_lo) if v in INPUTS else (out_lo, out_lo)) for v in VARIABLES})
+    upper = _from_rows({v: ((in_hi, in_hi) if v in INPUTS else (out_hi, out_hi)) for v in VARIABLES})
+    return lower, upper
+
+
+LOWER, UPPER = bounds()
 
 for _preset in (PAPER_INITIAL, PAPER_TUNED, LOWER, UPPER):
     _preset.setflags(write=False)

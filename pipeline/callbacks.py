@@ -4,7 +4,9 @@ Hydra turns a callback's exceptions into warnings, so the jobs do their own
 logging and only look here for a parent: a job finds the parent run's id in
 the sweep directory and runs as its child.  The store is created here, once,
 before parallel jobs start (MLflow 3.18 races when parallel jobs create a new
-SQLite store at once).
+SQLite store at once).  The parent carries the experiment's name and the
+report tables it makes (its ``tables`` setting): the report builds each table
+from the newest finished sweep that makes it.
 """
 
 from __future__ import annotations
@@ -26,20 +28,19 @@ class ParentRun(Callback):
         mlflow_client = tracking.client(uri)
         exp = tracking.experiment_id(mlflow_client, config.tracking.experiment, uri)
         overrides = " ".join(config.hydra.overrides.task)
-        run = mlflow_client.create_run(exp, run_name=f"sweep {sweep_dir.name}", tags={
-            "kind": "sweep", "sweep_id": sweep_dir.name, "overrides": overrides,
-            **({"table": config.table} if config.get("table") else {})})
+        experiment = config.hydra.runtime.choices.get("experiment") or ""
+        run = mlflow_client.create_run(exp, run_name=f"sweep {experiment} {sweep_dir.name}".replace("  ", " "),
+                                       tags={"kind": "sweep", "sweep_id": sweep_dir.name, "overrides": overrides,
+                                             "experiment": experiment, "tables": ",".join(config.tables)})
         (sweep_dir / tracking.PARENT_FILE).write_text(run.info.run_id)
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         from . import tracking
 
-        sweep_dir = Path(config.hydra.sweep.dir)
-        marker = sweep_dir / tracking.PARENT_FILE
+        marker = Path(config.hydra.sweep.dir) / tracking.PARENT_FILE
         if not marker.exists():
             return
-        uri = tracking.tracking_uri(config.tracking.uri)
-        mlflow_client = tracking.client(uri)
+        mlflow_client = tracking.client(tracking.tracking_uri(config.tracking.uri))
         parent = marker.read_text().strip()
         run = mlflow_client.get_run(parent)
         children = mlflow_client.search_runs([run.info.experiment_id],

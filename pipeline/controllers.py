@@ -1,32 +1,109 @@
-"""Policies from the controller config group."""
+"""The ``controller`` group: one class per kind of controller, each built from its option's file.
+
+A controller has a ``name``, a ``label`` and a ``colour`` for tables and
+figures, and ``policy(arena, theta)``, a policy for ``sim`` (observations ->
+wheel speeds).  A fuzzy controller also says where its 30 parameters come from
+(``params``): the paper's untuned or published presets, or a tuning.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import ClassVar, Optional
+
 import numpy as np
+from omegaconf import MISSING
 
-from fuzzy import PAPER_INITIAL, PAPER_TUNED, Navigator
-from sim import ExpertPolicy
+from fuzzy import PAPER_INITIAL, PAPER_TUNED, Cherroun2013, Faisal2013, Navigator
+from fuzzy.engine import AND_OPS, DEFUZZ_MODES
 
-from .baselines import Cherroun2013, Faisal2013
+from .config import positive
+from .errors import ConfigError
 
-FUZZY = ("t1sfls", "fwdo", "fwdo_paper")
-
-
-def navigator(controller: dict, theta: np.ndarray) -> Navigator:
-    return Navigator(theta, gain_per_rad=controller["gain_per_rad"], defuzz=controller["defuzz"],
-                     and_op=controller["and_op"])
-
-
-def fixed_theta(controller: dict) -> np.ndarray | None:
-    """The parameters of a fuzzy controller that needs no tuning (None for fwdo and the others)."""
-    return {"t1sfls": PAPER_INITIAL, "fwdo_paper": PAPER_TUNED}.get(controller["name"])
+Defuzz = StrEnum("Defuzz", list(DEFUZZ_MODES))
+AndOp = StrEnum("AndOp", list(AND_OPS))
+Params = StrEnum("Params", ["initial", "published", "tuned"])
+PRESETS = {Params.initial: PAPER_INITIAL, Params.published: PAPER_TUNED}
 
 
-def policy(controller: dict, arena, theta: np.ndarray | None = None):
-    """The policy of the controller config; ``theta`` for the fuzzy ones (tuned, for fwdo)."""
-    name = controller["name"]
-    if name in FUZZY:
-        return navigator(controller, fixed_theta(controller) if theta is None else theta)
-    if name == "expert":
+@dataclass
+class Controller:
+    """What every controller has.  ``needs_map``: its policy is built per arena (it reads the map)."""
+
+    name: str = MISSING
+    label: str = MISSING
+    colour: str = "black"
+    needs_map: ClassVar[bool] = False
+
+    def policy(self, arena, theta: np.ndarray | None = None):
+        raise NotImplementedError
+
+
+@dataclass
+class FuzzyController(Controller):
+    """The T1-SFLS navigator (rule 1 seeks the goal; docs/controller.md).
+
+    ``params``: initial (Tables 2-3), published (Tables 4-5) or tuned (by the
+    ``optimiser`` group; reused when the same tuning exists), or the tuned
+    parameters of the MLflow run ``params_from``.
+    """
+
+    params: Params = Params.initial
+    params_from: Optional[str] = None
+    gain_per_rad: float = 2.0  # the goal tracker's gain
+    defuzz: Defuzz = Defuzz.weighted_average
+    and_op: AndOp = AndOp.min
+
+    def __post_init__(self):
+        positive("controller.gain_per_rad", self.gain_per_rad)
+        if self.params_from and self.params != Params.tuned:
+            raise ConfigError(f"controller.params_from is for tuned parameters; controller {self.name!r} "
+                              f"drives the {self.params} ones")
+
+    @property
+    def tuned(self) -> bool:
+        """Whether the parameters come from a tuning in this store (not a preset, not a given run)."""
+        return self.params == Params.tuned and not self.params_from
+
+    def preset(self) -> np.ndarray | None:
+        """The paper's parameters this controller drives, or None when they are tuned."""
+        theta = PRESETS.get(self.params)
+        return None if theta is None else np.array(theta)
+
+    def navigator_settings(self) -> dict:
+        """What a tuning of this controller depends on, besides its parameters."""
+        return {"gain_per_rad": self.gain_per_rad, "defuzz": str(self.defuzz), "and_op": str(self.and_op)}
+
+    def policy(self, arena, theta=None) -> Navigator:
+        return Navigator(self.preset() if theta is None else theta, **self.navigator_settings())
+
+
+@dataclass
+class Faisal2013Controller(Controller):
+    """Our re-implementation of the paper's reference [23] (``fuzzy.references``)."""
+
+    switch_cm: float = 45.0
+
+    def policy(self, arena, theta=None):
+        return Faisal2013(switch_cm=self.switch_cm)
+
+
+@dataclass
+class Cherroun2013Controller(Controller):
+    """Our re-implementation of the paper's reference [24] (``fuzzy.references``)."""
+
+    def policy(self, arena, theta=None):
+        return Cherroun2013()
+
+
+@dataclass
+class ExpertController(Controller):
+    """Knows the static map: ``sim.policies.ExpertPolicy``, the ceiling of every comparison."""
+
+    needs_map: ClassVar[bool] = True
+
+    def policy(self, arena, theta=None):
+        from sim.policies import ExpertPolicy
+
         return ExpertPolicy(arena)
-    return Faisal2013() if name == "faisal2013" else Cherroun2013()

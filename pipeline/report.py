@@ -1,9 +1,12 @@
-"""``task=report``: the paper's tables (4-11), the tuners and the suite, from the MLflow runs.
+"""``task=report``: the paper's tables (4-11), the tuners and the suite, from the MLflow runs of sweeps.
 
-Each cell is the newest finished run of its (arena, controller, backend,
-profile): the mean over its episodes with the spread.  The paper's numbers sit
-beside ours with ratio columns.  Markdown and CSV go to ``report.out_dir``
-(default outputs/report/) with figures, and into a ``report`` MLflow run.
+Each table comes from one sweep: the newest finished sweep of an experiment
+that makes it (an experiment lists its tables in its ``tables`` setting, and
+its sweep's parent run carries them), or the sweep ``report.sweep``.  Ad-hoc
+jobs and other experiments' runs never enter a table.  Each cell is the mean
+over its run's episodes with the spread; the paper's numbers sit beside ours
+with ratio columns.  Markdown and CSV go to ``report.out_dir`` (default
+outputs/report/) with figures, and into a ``report`` MLflow run.
 """
 
 from __future__ import annotations
@@ -15,9 +18,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from fuzzy import theta_from_yaml
+
 from . import tracking
 
-# The paper's published numbers (DESIGN section 2): (path cm, time s) per (table, arena, controller).
+# The paper's published numbers (docs/paper.md): (path cm, time s) per (table, arena, controller).
 PAPER = {
     ("table6", "obstacles", "t1sfls"): (78.6, 7.2), ("table6", "obstacles", "fwdo"): (74.4, 6.9),
     ("table6", "walls", "t1sfls"): (103.7, 9.1), ("table6", "walls", "fwdo"): (98.2, 8.7),
@@ -27,55 +32,78 @@ PAPER = {
     ("table9", "obstacles", "t1sfls"): (83.9, 7.7), ("table9", "obstacles", "fwdo"): (78.2, 7.3),
     ("table9", "walls", "t1sfls"): (111.3, 9.7), ("table9", "walls", "fwdo"): (103.4, 9.2),
 }
-# Which runs make each table: arenas, the controller compared with Fuzzy-WDO, backend, profile.
+# What each comparison table is: its arenas, the controller compared with Fuzzy-WDO, its backend and
+# profile (None: any).  Which sweep it comes from is the experiments' business (their `tables`).
 TABLES = {
     "table6": (("obstacles", "walls"), "t1sfls", "kinematic", "ideal"),
-    "fig10": (("dynamic",), "t1sfls", None, None),
+    "fig10": (("dynamic",), "t1sfls", "pybullet", None),
     "table7": (("ref23_empty", "ref23_four"), "faisal2013", "kinematic", "ideal"),
     "table8": (("ref24_many",), "cherroun2013", "kinematic", "ideal"),
     "table9": (("obstacles", "walls"), "t1sfls", "pybullet", "khepera_real"),
 }
 TITLES = {
     "table6": "Table 6 — simulation (kinematic, ideal robot): T1-SFLS against Fuzzy-WDO",
-    "fig10": "Fig 10 — two moving obstacles",
+    "fig10": "Fig 10 — two moving obstacles (PyBullet)",
     "table7": "Table 7 — Fuzzy-WDO against reference [23] (our re-implementation)",
     "table8": "Table 8 — Fuzzy-WDO against reference [24] (our re-implementation)",
     "table9": "Table 9 — 'experiment' (PyBullet, khepera_real profile): T1-SFLS against Fuzzy-WDO",
 }
+RUN_TAGS = ("kind", "controller", "controller_label", "env", "sim", "profile", "sensors", "suite_level", "tuner",
+            "tune_key", "tuned", "params_from")
 
 
-def _runs(uri: str, experiment: str, sweep: str | None) -> pd.DataFrame:
-    c = tracking.client(uri)
-    exp = c.get_experiment_by_name(experiment)
-    if exp is None:
-        return pd.DataFrame()
-    rows = []
-    for r in c.search_runs([exp.experiment_id], filter_string="attributes.status = 'FINISHED'",
-                           order_by=["attributes.start_time DESC"], max_results=50000):
-        tags = r.data.tags
-        if tags.get("kind") not in ("episodes", "tuning", "suite") or (sweep and tags.get("sweep_id") != sweep):
-            continue
-        rows.append({"run_id": r.info.run_id, "start": r.info.start_time, **{k: tags.get(k, "") for k in (
-            "kind", "controller", "controller_label", "env", "sim", "profile", "sensors", "table", "suite_level",
-            "tuner", "tune_key", "tuned")}, "seed": r.data.params.get("seed"), **r.data.metrics})
-    return pd.DataFrame(rows)
+class Runs:
+    """The finished sweeps of a store and, on demand, each sweep's finished jobs."""
+
+    def __init__(self, uri: str, experiment: str, sweep: str | None):
+        self.uri, self.client = uri, tracking.client(uri)
+        exp = self.client.get_experiment_by_name(experiment)
+        self.experiment_id = None if exp is None else exp.experiment_id
+        self.sweeps = []  # (parent run, its tables), newest first
+        if exp is not None:
+            found = self.client.search_runs(
+                [exp.experiment_id], filter_string="tags.kind = 'sweep' and attributes.status = 'FINISHED'",
+                order_by=["attributes.start_time DESC"], max_results=10000)
+            for parent in found:
+                if sweep is None or parent.data.tags.get("sweep_id") == sweep:
+                    tables = set(filter(None, parent.data.tags.get("tables", "").split(",")))
+                    self.sweeps.append((parent, tables))
+        self._jobs = {}
+
+    def source(self, table: str):
+        """The parent run of the sweep a table comes from, or None."""
+        return next((parent for parent, tables in self.sweeps if table in tables), None)
+
+    def of(self, table: str) -> pd.DataFrame:
+        """The finished jobs of the sweep ``table`` comes from (empty if none makes it)."""
+        parent = self.source(table)
+        if parent is None:
+            return pd.DataFrame(columns=["run_id", "start", *RUN_TAGS])
+        run_id = parent.info.run_id
+        if run_id not in self._jobs:
+            rows = []
+            for r in self.client.search_runs(
+                    [self.experiment_id], max_results=50000, order_by=["attributes.start_time DESC"],
+                    filter_string=f"tags.mlflow.parentRunId = '{run_id}' and attributes.status = 'FINISHED'"):
+                tags = r.data.tags
+                rows.append({"run_id": r.info.run_id, "start": r.info.start_time,
+                             **{k: tags.get(k, "") for k in RUN_TAGS}, "seed": r.data.params.get("seed"),
+                             **r.data.metrics})
+            self._jobs[run_id] = pd.DataFrame(rows, columns=None if rows else ["run_id", "start", *RUN_TAGS])
+        return self._jobs[run_id]
 
 
 def _cell(runs: pd.DataFrame, env: str, controller: str, sim: str | None, profile: str | None):
     pick = runs[(runs["kind"] == "episodes") & (runs["env"] == env) & (runs["controller"] == controller)]
     if sim is not None:
-        pick = pick[(pick["sim"] == sim) & (pick["profile"] == profile)]
+        pick = pick[pick["sim"] == sim]
+    if profile is not None:
+        pick = pick[pick["profile"] == profile]
     return None if pick.empty else pick.sort_values("start").iloc[-1]
 
 
-def _fmt(mean, std=None, digits=1):
-    if mean is None or (isinstance(mean, float) and math.isnan(mean)):
-        return "—"
-    return f"{mean:.{digits}f}" + (f" ± {std:.{digits}f}" if std is not None and not math.isnan(std) else "")
-
-
 def comparison_table(runs: pd.DataFrame, table: str) -> pd.DataFrame:
-    """Per arena: the compared controller, Fuzzy-WDO tuned here and, where a sweep drove them (experiment=paper),
+    """Per arena: the compared controller, Fuzzy-WDO tuned here and, where the sweep drove them (experiment=paper),
     the published Tables 4-5 parameters (``fwdo_paper``, beside the paper's own Fuzzy-WDO numbers)."""
     envs, other, sim, profile = TABLES[table]
     rows = []
@@ -121,17 +149,24 @@ def gap_table(runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def parameters_table(runs: pd.DataFrame, uri: str, tmp: Path):
+def wdo_tuning(runs: Runs, tmp: Path):
+    """The WDO tuning behind the tables4_5 sweep: (run id, theta (30,)) or None.
+
+    Its jobs tuned (``tuned=here``) or reused one (``params_from``); tunings by other tuners are left out.
+    """
+    jobs = runs.of("tables4_5")
+    jobs = jobs[jobs["tuned"].isin(["here", "reused"])].sort_values("start", ascending=False)
+    for _, job in jobs.iterrows():
+        run_id = job["run_id"] if job["tuned"] == "here" else job["params_from"]
+        if runs.client.get_run(run_id).data.tags.get("tuner") == "wdo":
+            return run_id, theta_from_yaml(tracking.download(runs.uri, run_id, "tuned_theta.yaml", tmp / run_id))
+    return None
+
+
+def parameters_table(theta: np.ndarray) -> pd.DataFrame:
     from fuzzy import PAPER_INITIAL, PAPER_TUNED
     from fuzzy.params import theta_to_table
 
-    tuned = runs[(runs["tuned"] == "here")].sort_values("start") if "tuned" in runs else runs.iloc[0:0]
-    if tuned.empty:
-        return None, None
-    run_id = tuned.iloc[-1]["run_id"]
-    import yaml
-
-    theta = np.array(yaml.safe_load(tracking.download(uri, run_id, "tuned_theta.yaml", tmp).read_text())["theta"])
     table = theta_to_table(theta).rename(columns={"a": "a_tuned", "b": "b_tuned", "c": "c_tuned"})
     published = theta_to_table(PAPER_TUNED)
     initial = theta_to_table(PAPER_INITIAL)
@@ -140,11 +175,11 @@ def parameters_table(runs: pd.DataFrame, uri: str, tmp: Path):
         table[f"{k}_untuned"] = initial[k].to_numpy()
     order = ["a_tuned", "a_published", "a_untuned", "b_tuned", "b_published", "b_untuned", "c_tuned", "c_published",
              "c_untuned"]
-    return table[order].reset_index(), (run_id, theta)
+    return table[order].reset_index()
 
 
-def suite_table(runs: pd.DataFrame, uri: str, tmp: Path) -> pd.DataFrame | None:
-    suite = runs[runs["kind"] == "suite"] if "kind" in runs else runs.iloc[0:0]
+def suite_table(suite: pd.DataFrame, uri: str, tmp: Path) -> pd.DataFrame | None:
+    suite = suite[suite["kind"] == "suite"]
     if suite.empty:
         return None
     frames = {}
@@ -176,8 +211,8 @@ def suite_table(runs: pd.DataFrame, uri: str, tmp: Path) -> pd.DataFrame | None:
     return pd.DataFrame(rows)
 
 
-def tuners_table(runs: pd.DataFrame) -> pd.DataFrame | None:
-    tuning = runs[(runs["kind"] == "tuning") & (runs["table"] == "tuners")] if "kind" in runs else runs.iloc[0:0]
+def tuners_table(tuning: pd.DataFrame) -> pd.DataFrame | None:
+    tuning = tuning[tuning["kind"] == "tuning"]
     if tuning.empty:
         return None
     rows = []
@@ -185,133 +220,136 @@ def tuners_table(runs: pd.DataFrame) -> pd.DataFrame | None:
         r = group.iloc[-1]
         seeds = sorted({int(k.split("_")[1][4:]) for k in r.index if k.startswith("tune_seed") and
                         k.endswith("_train_cost") and not pd.isna(r[k])})
-        get = lambda name: [r.get(f"tune_seed{s}_{name}") for s in seeds]  # noqa: E731
+
+        def per_seed(name, r=r, seeds=seeds):
+            return [r.get(f"tune_seed{s}_{name}") for s in seeds]
+
+        def mean(name):
+            values = [v for v in per_seed(name) if v is not None and not pd.isna(v)]
+            return float(np.mean(values)) if values else None
+
         rows.append({"tuner": tuner, "evaluations": r.get("tune_evaluations"),
-                     "train_cost_best": np.nanmin(get("train_cost")), "train_cost_mean": np.nanmean(get("train_cost")),
-                     "validation_cost_mean": np.nanmean(get("validation_cost")) if any(
-                         v is not None for v in get("validation_cost")) else None,
-                     "validation_success_mean": np.nanmean(get("validation_success")) if any(
-                         v is not None for v in get("validation_success")) else None, "seeds": len(seeds)})
+                     "train_cost_best": np.nanmin(per_seed("train_cost")), "train_cost_mean": mean("train_cost"),
+                     "validation_cost_mean": mean("validation_cost"),
+                     "validation_success_mean": mean("validation_success"), "seeds": len(seeds)})
     return pd.DataFrame(rows)
 
 
 def _markdown(title: str, table: pd.DataFrame, note: str = "") -> str:
     shown = table.drop(columns=[c for c in table.columns if c == "run_id"])
-    text = shown.to_markdown(index=False, floatfmt=".3g") if _has_tabulate() else shown.to_string(index=False)
+    text = shown.to_markdown(index=False, floatfmt=".3g")
     return f"## {title}\n\n{note}\n\n{text}\n" if note else f"## {title}\n\n{text}\n"
 
 
-def _has_tabulate() -> bool:
-    try:
-        import tabulate  # noqa: F401
-
-        return True
-    except ImportError:
-        return False
-
-
-def _trajectory_figure(runs, uri, tmp: Path, out: Path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def _trajectory_figure(runs: Runs, tmp: Path, out: Path) -> bool:
+    """The first episode of each controller on each paper arena, from the sweep of that arena's table."""
+    from matplotlib.figure import Figure
 
     from sim import plot_episodes
     from sim.episode import Episode
 
     from .arenas import named_arena
 
-    envs = ["obstacles", "walls", "dynamic", "ref23_empty", "ref23_four", "ref24_many"]
-    fig, axes = plt.subplots(2, 3, figsize=(15, 10))
-    for ax, env in zip(axes.ravel(), envs):
+    controllers = (("t1sfls", "T1-SFLS", "green"), ("fwdo", "Fuzzy-WDO", "red"),
+                   ("faisal2013", "[23] re-impl.", "tab:blue"), ("cherroun2013", "[24] re-impl.", "tab:purple"))
+    fig = Figure(figsize=(15, 10))
+    axes = fig.subplots(2, 3)
+    drawn = False
+    panels = [(env, table) for table in ("table6", "fig10", "table7", "table8") for env in TABLES[table][0]]
+    for ax, (env, table) in zip(axes.ravel(), panels):
+        _, _, sim, profile = TABLES[table]
         eps, labels, colours = [], [], []
-        for ctrl, label, colour in (("t1sfls", "T1-SFLS", "green"), ("fwdo", "Fuzzy-WDO", "red"),
-                                    ("faisal2013", "[23] re-impl.", "tab:blue"),
-                                    ("cherroun2013", "[24] re-impl.", "tab:purple")):
-            cell = _cell(runs, env, ctrl, None, None)
+        for ctrl, label, colour in controllers:
+            cell = _cell(runs.of(table), env, ctrl, sim, profile)
             if cell is None:
                 continue
-            path = tracking.download(uri, cell["run_id"], "trajectories/trajectory_0.csv", tmp / cell["run_id"])
+            path = tracking.download(runs.uri, cell["run_id"], "trajectories/trajectory_0.csv", tmp / cell["run_id"])
             eps.append(Episode(pd.read_csv(path), {}))
             labels.append(label)
             colours.append(colour)
         plot_episodes(named_arena(env), eps, labels, colours=colours, ax=ax)
-        ax.set_title(env)
-    fig.tight_layout()
-    fig.savefig(out / "trajectories.png", dpi=100)
-    plt.close(fig)
+        ax.set_title(f"{env} ({sim}{'' if profile is None else ', ' + profile})")
+        drawn = drawn or bool(eps)
+    if drawn:
+        fig.tight_layout()
+        fig.savefig(out / "trajectories.png", dpi=100)
+    return drawn
 
 
-def build_report(cfg: dict) -> dict:
+def _tuning_figures(runs: Runs, run_id: str, theta: np.ndarray, out: Path) -> list[str]:
+    from matplotlib.figure import Figure
+
+    from fuzzy import PAPER_INITIAL
+    from fuzzy.plots import plot_membership
+
+    plot_membership(PAPER_INITIAL, theta).savefig(out / "membership_before_after.png", dpi=100)
+    history = runs.client.get_metric_history(run_id, "tune_best_cost")
+    fig = Figure(figsize=(6, 4))
+    ax = fig.subplots()
+    ax.plot([m.step for m in history], [m.value for m in history], "o-")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("best training cost")
+    ax.set_title(f"WDO convergence (tuning run {run_id[:8]})")
+    fig.savefig(out / "wdo_convergence.png", dpi=100)
+    return ["membership_before_after.png", "wdo_convergence.png"]
+
+
+def build_report(conf) -> dict:
     """Write the report; returns {"tables": number written}."""
-    uri = tracking.tracking_uri(cfg["tracking"]["uri"])
-    out = Path(cfg["report"]["out_dir"])
+    uri = tracking.tracking_uri(conf.tracking.uri)
+    out = Path(conf.report.out_dir)
     if not out.is_absolute():
         out = tracking.PROJECT_ROOT / out
     out.mkdir(parents=True, exist_ok=True)
-    runs = _runs(uri, cfg["tracking"]["experiment"], cfg["report"]["sweep"])
-    if runs.empty:
-        print(f"no finished runs in {uri} (experiment {cfg['tracking']['experiment']!r}): run an experiment first")
+    runs = Runs(uri, conf.tracking.experiment, conf.report.sweep)
+    if not runs.sweeps:
+        which = f"sweep {conf.report.sweep!r}" if conf.report.sweep else "finished sweeps"
+        print(f"no {which} in {uri} (experiment {conf.tracking.experiment!r}): run an experiment first, "
+              "e.g. python -m pipeline experiment=paper")
         return {"tables": 0}
-    parts = ["# Report\n", f"Runs from `{uri}`; each cell is the newest finished run of its kind, the mean over its "
-             "episodes (jittered starts, sensor noise) ± the standard deviation. The paper's numbers are single "
-             "runs on its own layouts (ours are published as YAML in conf/env); compare ratios, not absolutes.\n"]
+    parts = ["# Report\n", f"Runs from `{uri}`. Each table comes from one sweep (named under it): the newest "
+             "finished sweep of an experiment that makes it. Each cell is the mean over its run's episodes (jittered "
+             "starts, sensor noise) ± the standard deviation. The paper's numbers are single runs on its own layouts "
+             "(ours are published as YAML in conf/env); compare ratios, not absolutes.\n"]
+
+    def add(name: str, frame: pd.DataFrame, title: str, note: str = "") -> None:
+        frame.to_csv(out / f"{name}.csv", index=False)
+        source = runs.source(name).data.tags
+        where = f"Sweep `{source.get('sweep_id')}` (experiment={source.get('experiment') or '?'})."
+        parts.append(_markdown(title, frame, f"{where} {note}".strip()))
+
     written = 0
+    figures = []
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
-        params, tuned = parameters_table(runs, uri, tmp)
-        if params is not None:
-            params.to_csv(out / "tables4_5.csv", index=False)
-            parts.append(_markdown("Tables 4-5 — tuned parameters (ours) beside the published and untuned ones",
-                                   params, f"Tuning run `{tuned[0]}`. In weighted-average mode the outputs' a and b "
-                                   "do not change the output. Published m_r/m_l Low c lie outside their own bounds."))
+        tuned = wdo_tuning(runs, tmp)
+        if tuned is not None:
+            add("tables4_5", parameters_table(tuned[1]), "Tables 4-5 — parameters tuned here by WDO beside the "
+                "published and untuned ones", f"Tuning run `{tuned[0]}`. In weighted-average mode the outputs' a and "
+                "b do not change the output. Published m_r/m_l Low c lie outside their own bounds.")
+            figures += _tuning_figures(runs, *tuned, out)
             written += 1
         for table in TABLES:
-            frame = comparison_table(runs, table)
-            if frame[["path_cm"]].notna().any().any():
-                frame.to_csv(out / f"{table}.csv", index=False)
-                parts.append(_markdown(TITLES[table], frame))
+            frame = comparison_table(runs.of(table), table)
+            if frame["path_cm"].notna().any():
+                add(table, frame, TITLES[table])
                 written += 1
-        gaps = gap_table(runs)
+        gaps = gap_table(runs.of("tables10_11"))
         if gaps[["sim_path", "real_path"]].notna().all(axis=1).any():
-            gaps.to_csv(out / "tables10_11.csv", index=False)
-            parts.append(_markdown("Tables 10-11 — simulation (kinematic ideal) against 'experiment' (PyBullet "
-                                   "khepera_real)", gaps, "Paper: 4.86-6.82 % in path length, 5.43-6.49 % in time."))
+            add("tables10_11", gaps, "Tables 10-11 — simulation (kinematic ideal) against 'experiment' (PyBullet "
+                "khepera_real)", "Paper: 4.86-6.82 % in path length, 5.43-6.49 % in time.")
             written += 1
-        for name, frame, title in (("tuners", tuners_table(runs), "Tuners at equal budgets"),
-                                   ("suite", suite_table(runs, uri, tmp), "Suite — generated arenas held out")):
+        for name, frame, title in (("tuners", tuners_table(runs.of("tuners")), "Tuners at equal budgets"),
+                                   ("suite", suite_table(runs.of("suite"), uri, tmp),
+                                    "Suite — generated arenas held out")):
             if frame is not None:
-                frame.to_csv(out / f"{name}.csv", index=False)
-                parts.append(_markdown(title, frame))
+                add(name, frame, title)
                 written += 1
-        figures = []
-        if not runs[runs["kind"] == "episodes"].empty:
-            _trajectory_figure(runs, uri, tmp, out)
-            figures.append("trajectories.png")
-        if tuned is not None:
-            import matplotlib
-
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
-
-            from fuzzy import PAPER_INITIAL
-            from fuzzy.plots import plot_membership
-
-            fig = plot_membership(PAPER_INITIAL, tuned[1])
-            fig.savefig(out / "membership_before_after.png", dpi=100)
-            plt.close(fig)
-            history = tracking.client(uri).get_metric_history(tuned[0], "tune_best_cost")
-            fig, ax = plt.subplots(figsize=(6, 4))
-            ax.plot([m.step for m in history], [m.value for m in history], "o-")
-            ax.set_xlabel("iteration")
-            ax.set_ylabel("best training cost")
-            ax.set_title("WDO convergence")
-            fig.savefig(out / "wdo_convergence.png", dpi=100)
-            plt.close(fig)
-            figures += ["membership_before_after.png", "wdo_convergence.png"]
-        parts += [f"![{f}]({f})\n" for f in figures]
+        if _trajectory_figure(runs, tmp, out):
+            figures.insert(0, "trajectories.png")
+    parts += [f"![{f}]({f})\n" for f in figures]
     (out / "report.md").write_text("\n".join(parts))
-    with tracking.JobRun(uri, cfg["tracking"]["experiment"], run_name="report", tags={"kind": "report"}) as run:
+    with tracking.JobRun(uri, conf.tracking.experiment, run_name="report", tags={"kind": "report"}) as run:
         for path in sorted(out.iterdir()):
             run.log_artifact(path, "report")
         run.log_metrics({"tables": written})

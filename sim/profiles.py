@@ -74,6 +74,9 @@ class RobotProfile:
         return v_r_now, v_l_now, v_r_now * self.wheel_scale_right, v_l_now * self.wheel_scale_left
 
 
+PROFILES = ("ideal", "khepera_real")
+
+
 def robot_profile(name: str = "ideal", *, seed: int = 0, **overrides) -> RobotProfile:
     """``ideal`` or ``khepera_real`` (its wheel mismatch drawn from ``seed``); fields overridable."""
     if name == "ideal":

@@ -108,6 +108,9 @@ class SensorModel:
         return noise
 
 
+SENSOR_MODELS = ("groups", "narrow", "paper_literal")
+
+
 def sensor_model(name: str = "groups", robot: Robot = KHEPERA3, *, rays_us: int = 5, rays_ir: int = 3,
                  goal_angle_deg: float | None = None, noise_sd_cm: float = 0.0, dropout: float = 0.0) -> SensorModel:
     """Build one of the sensor models ``groups``, ``narrow`` or ``paper_literal``.
@@ -119,8 +122,8 @@ def sensor_model(name: str = "groups", robot: Robot = KHEPERA3, *, rays_us: int 
     and 2 / 10 / 10 (``narrow``); a tolerance narrower than the cone leaves its
     edge rays reading the walls beside the goal as obstacles.
     """
-    if name not in ("groups", "narrow", "paper_literal"):
-        raise ValueError(f"sensor model must be 'groups', 'narrow' or 'paper_literal', got {name!r}")
+    if name not in SENSOR_MODELS:
+        raise ValueError(f"sensor model must be one of {', '.join(SENSOR_MODELS)}, got {name!r}")
     us_half_deg = 15.0 if name == "groups" else 7.5
     us_half = math.radians(us_half_deg)
     if goal_angle_deg is None:

@@ -1,4 +1,5 @@
-"""Every config option composes against the schemas, and a job's run ends FAILED or KILLED when it must."""
+"""Every config option composes and builds, bad settings fail in-process with one line, and a job's run ends
+FAILED or KILLED when it must."""
 
 from __future__ import annotations
 
@@ -9,8 +10,11 @@ from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import OmegaConf
 
-from pipeline.schema import register
-from pipeline.tuning import TUNERS
+from pipeline import controllers, optimisers, simulators
+from hydra.errors import ConfigCompositionException
+
+from pipeline.config import build, load, register
+from pipeline.errors import ConfigError
 
 CONF = Path(__file__).parents[1] / "conf"
 register()
@@ -26,17 +30,59 @@ def composed(*overrides, hydra_config=False):
         return compose("config", overrides=list(overrides), return_hydra_config=hydra_config)
 
 
-@pytest.mark.parametrize("group", ["controller", "env", "sim", "optimiser"])
-def test_every_option_of_every_group_composes(group):
+KINDS = {"controller": controllers.Controller, "sim": simulators.Kinematic, "optimiser": optimisers.Optimiser}
+
+
+@pytest.mark.parametrize("group", ["controller", "env", "sim", "optimiser", "tuning", "episodes"])
+def test_every_option_of_every_group_composes_and_builds(group):
     assert options(group)
     for name in options(group):
-        cfg = composed(f"{group}={name}")
-        node = cfg[group]
-        if group in ("controller", "env"):
+        conf = load(composed(f"{group}={name}"))
+        node = getattr(conf, group)
+        if group in ("controller", "env", "optimiser"):
             assert node.name == name
-        if group == "optimiser":
-            assert node.name in TUNERS and name.startswith(node.name)
-        OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
+        if group in KINDS:
+            assert isinstance(node, KINDS[group])
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["+controller.gain=2"], "controller.gain: Key 'gain' not in 'FuzzyController'"),
+    (["controller.gain_per_rad=abc"], "controller.gain_per_rad"),
+    (["controller.defuzz=centre"], "expected one of [weighted_average, centroid]"),
+    (["controller=t1sfls", "controller.params_from=abc"], "controller.params_from is for tuned parameters"),
+    (["+optimiser.RT=2", "optimiser=pso"], "optimiser.RT: Key 'RT' not in 'PSO'"),
+    (["optimiser.alpha=-1"], "optimiser.alpha must be >= 0"),
+    (["tuning.bounds.inputs=[[65,1,20],[30,3.5,150]]"], "tuning.bounds: input a bounds must be finite with low < high"),
+    (["tuning.bounds.outputs=[[0,1,6.7],[5,3.5,16.7]]"], "tuning.bounds: output a bounds must stay > 0"),
+    (["tuning.pop_size=1"], "tuning.pop_size must be >= 2"),
+    (["tuning.seeds=[]"], "tuning.seeds must list at least one seed"),
+    (["sim.dt_s=0"], "sim.dt_s must be > 0"),
+    (["sim.dt_s=0.013"], "whole number of physics steps"),
+    (["sim.profile=wobbly"], "expected one of [ideal, khepera_real]"),
+    (["sensors=sonar"], "expected one of [groups, narrow, paper_literal]"),
+    (["episodes.count=0"], "episodes.count must be >= 1"),
+    (["suite.level=hard"], "suite.level"),
+])
+def test_bad_settings_fail_naming_them(overrides, message):
+    """Types and choices fail as Hydra composes (its message names the key); the rest as one ConfigError line."""
+    try:
+        load(composed(*overrides))
+    except ConfigError as error:
+        assert message in str(error) and "\n" not in str(error)
+    except ConfigCompositionException as error:
+        chain = f"{error} {error.__cause__}"
+        assert message in chain
+    else:
+        pytest.fail(f"{overrides} was accepted")
+
+
+def test_a_class_outside_the_pipeline_is_built_by_target_with_typed_fields():
+    node = {"_target_": "pipeline.simulators.Kinematic", "dt_s": "0.2"}
+    assert build(node, "sim") == simulators.Kinematic(dt_s=0.2)
+    with pytest.raises(ConfigError, match="sim.dt: Key 'dt' not in 'Kinematic'"):
+        build({"_target_": "pipeline.simulators.Kinematic", "dt": 0.2}, "sim")
+    with pytest.raises(ConfigError, match="sim._target_: cannot import 'pipeline.nowhere.Thing'"):
+        build({"_target_": "pipeline.nowhere.Thing"}, "sim")
 
 
 def test_every_experiment_composes_as_a_multirun():
@@ -57,25 +103,26 @@ def test_every_launcher_preset_composes(launcher):
 def test_the_job_name_and_defaults():
     cfg = composed(hydra_config=True)
     assert cfg.hydra.job.name == "pipeline"
-    assert (cfg.controller.name, cfg.env.name, cfg.sim.backend, cfg.optimiser.name) == (
+    conf = load(cfg)
+    assert (conf.controller.name, conf.env.name, conf.sim.backend, conf.optimiser.name) == (
         "fwdo", "walls", "pybullet", "wdo")
+    assert conf.controller.tuned and conf.episodes.count == 1 and conf.tuning.pop_size == 10
 
 
 def job_config(tmp_path, *overrides):
-    cfg = composed(*overrides, f"tracking.uri=sqlite:///{tmp_path / 'mlflow.db'}")
-    return OmegaConf.to_container(cfg, resolve=True)
+    return load(composed(*overrides, f"tracking.uri=sqlite:///{tmp_path / 'mlflow.db'}"))
 
 
 @pytest.mark.parametrize("error, status", [(RuntimeError("boom"), "FAILED"), (KeyboardInterrupt(), "KILLED")])
 def test_a_job_that_fails_or_is_interrupted_ends_its_run_so(tmp_path, monkeypatch, error, status):
     from mlflow.tracking import MlflowClient
 
-    from pipeline import controllers, jobs
+    from pipeline import jobs
 
     def broken(*args, **kwargs):
         raise error
 
-    monkeypatch.setattr(controllers, "policy", broken)
+    monkeypatch.setattr(controllers.FuzzyController, "policy", broken)
     with pytest.raises(type(error)):
         jobs.run_job(job_config(tmp_path, "controller=t1sfls", "sim=kinematic"))
     client = MlflowClient(f"sqlite:///{tmp_path / 'mlflow.db'}")

@@ -11,10 +11,9 @@ import yaml
 from test_pipeline import pipeline, runs
 
 CONF = Path(__file__).parents[1] / "conf" / "experiment"
-TINY = ["optimiser.pop_size=4", "optimiser.max_iter=1", "optimiser.seeds=[0]", "optimiser.training.arenas=[walls]",
-        "optimiser.training.sparse=0", "optimiser.training.dense=0", "optimiser.training.validation_sparse=1",
-        "optimiser.training.validation_dense=0", "optimiser.training.starts_per_arena=1", "episodes.count=2",
-        "suite.count=3"]
+TINY = ["tuning.pop_size=4", "tuning.max_iter=1", "tuning.seeds=[0]", "tuning.training.arenas=[walls]",
+        "tuning.training.sparse=0", "tuning.training.dense=0", "tuning.training.validation_sparse=1",
+        "tuning.training.validation_dense=0", "tuning.training.starts_per_arena=1", "episodes.count=2", "suite.count=3"]
 EXPERIMENTS = ["table6", "fig10", "table7", "table8", "table9", "table10_11", "tables4_5", "tuners", "suite", "paper"]
 
 
@@ -43,7 +42,8 @@ def test_the_experiment_runs_as_one_sweep_of_finished_jobs(store, name):
     children = [r for r in new if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
     assert parent.info.status == "FINISHED"
     assert len(children) == sweep_size(name) and all(c.info.status == "FINISHED" for c in children)
-    assert all(c.data.tags["table"] == name for c in children)
+    assert parent.data.tags["experiment"] == name and parent.data.tags["tables"]
+    assert all(c.data.tags["experiment"] == name and c.data.tags["sweep_id"] == name for c in children)
 
 
 def test_the_report_builds_every_table_from_the_runs(store):
@@ -65,3 +65,27 @@ def test_the_report_builds_every_table_from_the_runs(store):
     for figure in ("trajectories.png", "membership_before_after.png", "wdo_convergence.png"):
         assert (out / figure).stat().st_size > 10_000
     assert any(r.data.tags.get("kind") == "report" and r.info.status == "FINISHED" for r in runs(uri))
+    # each table names the sweep it came from: the newest that makes it (paper ran last, so most are its)
+    assert "Sweep `paper` (experiment=paper)" in text and "Sweep `tuners` (experiment=tuners)" in text
+
+
+def test_an_ad_hoc_job_after_a_sweep_changes_no_table(store):
+    uri = f"sqlite:///{store / 'mlflow.db'}"
+    before, after = store / "report_before", store / "report_after"
+    assert pipeline(store, "task=report", f"report.out_dir={before}", uri=uri).returncode == 0
+    for job in (["env=obstacles", "controller=t1sfls", "sim=kinematic"], ["env=walls", "controller=fwdo",
+                                                                           "sim=kinematic", *TINY]):
+        done = pipeline(store, *job, uri=uri)
+        assert done.returncode == 0, done.stderr[-3000:]
+    assert pipeline(store, "task=report", f"report.out_dir={after}", uri=uri).returncode == 0
+    tables = sorted(p.name for p in before.glob("*.csv"))
+    assert len(tables) == 9 and tables == sorted(p.name for p in after.glob("*.csv"))
+    for name in tables:
+        assert (before / name).read_bytes() == (after / name).read_bytes(), name
+
+
+def test_report_sweep_builds_every_table_from_that_sweep_only(store):
+    uri, out = f"sqlite:///{store / 'mlflow.db'}", store / "report_table6"
+    assert pipeline(store, "task=report", "report.sweep=table6", f"report.out_dir={out}", uri=uri).returncode == 0
+    assert sorted(p.name for p in out.glob("*.csv")) == ["table6.csv"]
+    assert "Sweep `table6` (experiment=table6)" in (out / "report.md").read_text()

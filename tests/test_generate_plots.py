@@ -48,7 +48,7 @@ def test_plot_episodes_draws_the_scene():
 
 
 def test_the_expert_reaches_every_goal_of_50_generated_arenas():
-    from sim.expert import ExpertPolicy
+    from sim.policies import ExpertPolicy
 
     suite = generate_suite("sparse", 25, seed=2) + generate_suite("dense", 25, seed=2)
     results = [run_episode(ExpertPolicy(a), a).metrics for a in suite]
@@ -62,7 +62,7 @@ def test_the_expert_acts_well_from_other_states():
 
     The misses are pockets where the robot, which can neither slow below
     6.7 cm/s nor turn on the spot, cannot follow the field's sharp turn."""
-    from sim.expert import ExpertPolicy
+    from sim.policies import ExpertPolicy
 
     rng = np.random.default_rng(5)
     reached = total = 0

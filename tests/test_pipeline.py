@@ -12,15 +12,19 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).parents[1]
-TINY = ["optimiser.pop_size=4", "optimiser.max_iter=2", "optimiser.training.arenas=[walls]",
-        "optimiser.training.sparse=0", "optimiser.training.starts_per_arena=1"]
+TINY = ["tuning.pop_size=4", "tuning.max_iter=2", "tuning.training.arenas=[walls]", "tuning.training.sparse=0",
+        "tuning.training.starts_per_arena=1"]
 
 
-def pipeline(tmp_path, *overrides, uri=None, multirun=False):
+def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None):
     uri = uri or f"sqlite:///{tmp_path / 'mlflow.db'}"
     env = {**os.environ, "MLFLOW_TRACKING_URI": uri}
+    if pythonpath:
+        env["PYTHONPATH"] = os.pathsep.join([str(pythonpath), env.get("PYTHONPATH", "")])
+    dirs = [f"hydra.run.dir={tmp_path / 'run'}", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
+    given = {o.split("=")[0] for o in overrides}
     cmd = [sys.executable, "-m", "pipeline", *(["-m"] if multirun else []), *overrides,
-           f"hydra.run.dir={tmp_path / 'run'}", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
+           *(d for d in dirs if d.split("=")[0] not in given)]
     return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
 
 
@@ -84,14 +88,13 @@ def test_fwdo_tunes_once_then_reuses_and_params_from_loads_any_run(tmp_path):
 
 
 @pytest.mark.parametrize("overrides, message", [
-    (["controller.gian=2"], "gian"),                                   # misspelt key
-    (["seed=abc"], "seed"),                                            # wrong type
-    (["optimiser.bounds.input_a=[65,30]"], "optimiser.bounds.input_a: low must be < high"),
-    (["optimiser.pop_size=1"], "optimiser.pop_size must be >= 2"),
-    (["sim.dt_s=0"], "sim.dt_s must be > 0"),
-    (["env=nowhere"], "nowhere"),                                      # unknown arena
+    (["controller.gian=2"], "gian"),                                   # misspelt key (Hydra)
+    (["+controller.gain=2"], "controller.gain: Key 'gain' not in 'FuzzyController'"),  # a key no option has
+    (["seed=abc"], "seed"),                                            # wrong type (Hydra)
+    (["tuning.pop_size=1"], "tuning.pop_size must be >= 2"),
+    (["env=nowhere"], "nowhere"),                                      # unknown arena (Hydra)
     (["controller.params_from=0123456789abcdef"], "controller.params_from"),
-    (["optimiser.training.arenas=[atlantis]"], "unknown arena 'atlantis'"),
+    (["tuning.training.arenas=[atlantis]"], "unknown arena 'atlantis'"),
 ])
 def test_bad_configs_fail_with_one_clear_line_and_no_run(tmp_path, overrides, message):
     done = pipeline(tmp_path, "controller=fwdo", "sim=kinematic", *overrides)
@@ -118,12 +121,52 @@ def test_a_bad_arena_file_names_file_entry_and_fault(tmp_path):
     assert not (tmp_path / "mlflow.db").exists() or runs(f"sqlite:///{tmp_path / 'mlflow.db'}") == []
 
 
-def test_a_user_arena_by_search_path_runs(tmp_path):
+def test_a_user_arena_by_search_path_runs_and_trains(tmp_path):
     searchpath = user_arena(tmp_path, "mine", "arena: {width: 200, height: 150}\nstart: {x: 20, y: 20}\n"
                             "goal: {x: 180, y: 120}\nobstacles:\n  - {type: circle, x: 60, y: 110, r: 8}\n")
     done = pipeline(tmp_path, "env=mine", searchpath, "controller=t1sfls", "sim=kinematic")
     assert done.returncode == 0, done.stderr
     assert runs(f"sqlite:///{tmp_path / 'mlflow.db'}")[0].data.tags["env"] == "mine"
+    trained = pipeline(tmp_path, "task=tune", searchpath, *TINY, "tuning.training.arenas=[mine,walls]")
+    assert trained.returncode == 0, trained.stderr
+    assert runs(f"sqlite:///{tmp_path / 'mlflow.db'}")[-1].data.metrics["tune_training_pairs"] == 2
+
+
+TOY = '''
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.controllers import Controller
+
+
+@dataclass
+class Spinner(Controller):
+    """Drives a circle: the right wheel faster than the left by ``turn_cm_s``."""
+
+    turn_cm_s: float = 2.0
+
+    def policy(self, arena, theta=None):
+        def spin(obs):
+            n = len(obs["d_f"])
+            return np.full(n, 12.7 + self.turn_cm_s / 2), np.full(n, 12.7 - self.turn_cm_s / 2)
+        return spin
+'''
+
+
+def test_a_new_controller_is_a_config_file_and_a_class(tmp_path):
+    (tmp_path / "toy_controllers.py").write_text(TOY)
+    options = tmp_path / "extra" / "controller"
+    options.mkdir(parents=True)
+    (options / "spinner.yaml").write_text("_target_: toy_controllers.Spinner\nname: spinner\nlabel: Spinner\n"
+                                          "turn_cm_s: -8.0\n")
+    done = pipeline(tmp_path, "controller=spinner", f"hydra.searchpath=[file://{tmp_path / 'extra'}]",
+                    "sim=kinematic", "env=ref23_empty", pythonpath=tmp_path)
+    assert done.returncode == 0, done.stderr
+    (run,) = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    assert run.data.tags["controller"] == "spinner" and run.data.params["controller.turn_cm_s"] == "-8.0"
+    assert run.data.params["controller._target_"] == "toy_controllers.Spinner"
+    assert run.data.metrics["timeout"] == 1 and run.data.metrics["time_s"] == pytest.approx(60.0)  # it circles
 
 
 def test_a_joblib_multirun_on_a_new_store_gives_a_parent_with_four_finished_children(tmp_path):

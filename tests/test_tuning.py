@@ -1,31 +1,31 @@
-"""Tuning pieces: the fitnesses, the cache key, every tuner at its budget, the re-implemented baselines."""
+"""Tuning pieces: the fitnesses, the cache key, every tuner at its budget through pymoo, the re-implemented baselines."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from fuzzy import PAPER_INITIAL, PAPER_TUNED, Navigator
-from pipeline import tuning
-from pipeline.baselines import Cherroun2013, Faisal2013
+import wdo
+from fuzzy import LOWER, PAPER_INITIAL, PAPER_TUNED, UPPER, Navigator
+from fuzzy.references import Cherroun2013, Faisal2013
+from pipeline import optimisers, tuning
+from pipeline.config import TrainingConf, TuningConf
 from pipeline.fitness import CrmseFitness, RolloutFitness, episode_costs
 from sim import load_env, run_episode
 
 ENV_DIR = Path(__file__).parents[1] / "conf" / "env"
 NAV = {"gain_per_rad": 2.0, "defuzz": "weighted_average", "and_op": "min"}
-TRAINING = {"arenas": ["walls"], "sparse": 1, "dense": 0, "starts_per_arena": 2, "jitter_cm": 5.0,
-            "jitter_deg": 10.0, "max_time_s": 40.0, "validation_sparse": 1, "validation_dense": 0}
-BOUNDS = {"input_a": [30, 65], "input_b": [1, 3.5], "input_c": [20, 150], "output_a": [2, 5], "output_b": [1, 3.5],
-          "output_c": [6.7, 16.7]}
+TRAINING = TrainingConf(arenas=["walls"], sparse=1, dense=0, starts_per_arena=2, jitter_cm=5.0, jitter_deg=10.0,
+                        max_time_s=40.0, validation_sparse=1, validation_dense=0)
+TUNERS = [optimisers.WDO(name="wdo"), optimisers.PSO(name="pso"), optimisers.GA(name="ga"), optimisers.DE(name="de"),
+          optimisers.CMAES(name="cmaes")]
 
 
-def optimiser(**overrides):
-    base = {"name": "wdo", "pop_size": 4, "max_iter": 2, "seeds": [0], "fitness": "rollout", "failure_penalty": 20.0,
-            "dagger_rounds": 0, "RT": 3.0, "g": 0.2, "alpha": 0.4, "c": 0.4, "u_max": 0.3, "bounds": BOUNDS,
-            "training": TRAINING}
-    return {**base, **overrides}
+def budget(**overrides) -> TuningConf:
+    return replace(TuningConf(pop_size=4, max_iter=2, seeds=[0], training=TRAINING), **overrides)
 
 
 @pytest.fixture(scope="module")
@@ -65,21 +65,28 @@ def test_crmse_is_the_papers_equations_21_and_22(task):
 
 
 def test_the_cache_key_changes_with_what_changes_the_result(task):
-    key = tuning.tune_key(optimiser(), NAV, "groups", 0, task)
-    assert key == tuning.tune_key(optimiser(), NAV, "groups", 0, task)
-    assert key != tuning.tune_key(optimiser(), NAV, "groups", 1, task)
-    assert key != tuning.tune_key(optimiser(pop_size=5), NAV, "groups", 0, task)
-    assert key != tuning.tune_key(optimiser(), NAV, "narrow", 0, task)
-    assert key != tuning.tune_key(optimiser(), {**NAV, "gain_per_rad": 3.0}, "groups", 0, task)
-    assert key != tuning.tune_key(optimiser(), NAV, "groups", 0, tuning.training_task({**TRAINING, "sparse": 2}, 0))
+    wdo_ = TUNERS[0]
+    key = tuning.tune_key(budget(), wdo_, NAV, "groups", 0, task)
+    assert key == tuning.tune_key(budget(), wdo_, NAV, "groups", 0, task)
+    assert key != tuning.tune_key(budget(), wdo_, NAV, "groups", 1, task)
+    assert key != tuning.tune_key(budget(pop_size=5), wdo_, NAV, "groups", 0, task)
+    assert key != tuning.tune_key(budget(), replace(wdo_, alpha=0.5), NAV, "groups", 0, task)
+    assert key != tuning.tune_key(budget(), TUNERS[1], NAV, "groups", 0, task)
+    assert key != tuning.tune_key(budget(), wdo_, NAV, "narrow", 0, task)
+    assert key != tuning.tune_key(budget(), wdo_, {**NAV, "gain_per_rad": 3.0}, "groups", 0, task)
+    assert key != tuning.tune_key(budget(), wdo_, NAV, "groups", 0,
+                                  tuning.training_task(replace(TRAINING, sparse=2), 0))
 
 
-@pytest.mark.parametrize("name", tuning.TUNERS)
-def test_every_tuner_spends_its_budget_from_the_untuned_controller(task, name):
-    opt = optimiser(name=name)
-    result = tuning.tune(opt, NAV, "groups", task, tuning.validation_task(TRAINING, 0))
-    assert result.evaluations == pytest.approx(4 * 3, abs=4 if name == "cmaes" else 0)
-    lower, upper = tuning.bounds(opt)
+@pytest.mark.parametrize("tuner", TUNERS, ids=[t.name for t in TUNERS])
+def test_every_tuner_spends_the_same_budget_from_the_untuned_controller(task, tuner):
+    result = tuning.tune(budget(), tuner, NAV, "groups", task, tuning.validation_task(TRAINING, 0))
+    assert result.evaluations == 4 * 3 and result.per_seed[0]["nfev"] == 4 * 3
+    # one best cost per iteration, the initial population included (CMA-ES first evaluates its start alone)
+    assert len(result.history) == (4 if tuner.name == "cmaes" else 3)
+    assert all(b <= a for a, b in zip(result.history, result.history[1:]))
+    lower, upper = budget().bounds.vectors()
+    assert np.array_equal(lower, LOWER) and np.array_equal(upper, UPPER)
     assert (result.theta >= lower - 1e-9).all() and (result.theta <= upper + 1e-9).all()
     untuned = RolloutFitness(task, sensors="groups", failure_penalty=20.0, navigator_kw=NAV)(
         np.clip(PAPER_INITIAL, lower, upper))[0]
@@ -88,7 +95,7 @@ def test_every_tuner_spends_its_budget_from_the_untuned_controller(task, name):
 
 
 def test_several_seeds_pick_the_lowest_validation_cost(task):
-    result = tuning.tune(optimiser(seeds=[0, 1]), NAV, "groups", task, tuning.validation_task(TRAINING, 0))
+    result = tuning.tune(budget(seeds=[0, 1]), TUNERS[0], NAV, "groups", task, tuning.validation_task(TRAINING, 0))
     costs = {e["seed"]: e["validation_cost"] for e in result.per_seed}
     assert result.seed == min(costs, key=costs.get)
 
@@ -99,3 +106,15 @@ def test_the_re_implemented_baselines_reach_their_arenas(policy, name):
     arena = load_env(ENV_DIR / f"{name}.yaml")
     m = run_episode(policy, arena).metrics
     assert m["reached"] == 1 and m["collided"] == 0
+
+
+def test_wdo_through_pymoo_is_wdo_minimize_bit_for_bit(task):
+    fitness = RolloutFitness(task, sensors="groups", failure_penalty=20.0, navigator_kw=NAV)
+    result = tuning.tune(budget(), TUNERS[0], NAV, "groups", task, None)
+    direct = wdo.minimize(fitness, LOWER, UPPER, pop_size=4, max_iter=2, seed=0, x0=PAPER_INITIAL)
+    assert np.array_equal(result.theta, direct.x) and result.history == list(direct.history)
+
+
+def test_wdo_defaults_come_from_wdo():
+    assert (TUNERS[0].RT, TUNERS[0].g, TUNERS[0].alpha, TUNERS[0].c, TUNERS[0].u_max) == (
+        wdo.WDOSettings.RT, wdo.WDOSettings.g, wdo.WDOSettings.alpha, wdo.WDOSettings.c, wdo.WDOSettings.u_max)

@@ -9,7 +9,7 @@ from typing import Callable
 
 import numpy as np
 
-from .optimizer import WindDrivenOptimizer, load_state, save_state
+from .optimizer import WDOSettings, WindDrivenOptimizer, load_state, save_state
 
 
 @dataclass(frozen=True)
@@ -55,8 +55,9 @@ class OptimizeResult:
 
 
 def minimize(
-    fun: Callable[[np.ndarray], np.ndarray], lower, upper, *, pop_size: int = 20, max_iter: int = 100,
-    RT: float = 3.0, g: float = 0.2, alpha: float = 0.4, c: float = 0.4, u_max: float = 0.3, seed=None, x0=None,
+    fun: Callable[[np.ndarray], np.ndarray], lower, upper, *, pop_size: int = WDOSettings.pop_size,
+    max_iter: int = 100, RT: float = WDOSettings.RT, g: float = WDOSettings.g, alpha: float = WDOSettings.alpha,
+    c: float = WDOSettings.c, u_max: float = WDOSettings.u_max, seed=None, x0=None,
     callback: Callable[[IterationState], bool | None] | None = None, checkpoint: str | os.PathLike | None = None,
     checkpoint_every: int = 10, resume_from: str | os.PathLike | None = None, keep_population: bool = False,
 ) -> OptimizeResult:

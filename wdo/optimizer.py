@@ -98,7 +98,8 @@ class WindDrivenOptimizer:
     True
     """
 
-    def __init__(self, lower, upper, *, pop_size=20, RT=3.0, g=0.2, alpha=0.4, c=0.4, u_max=0.3, seed=None, x0=None):
+    def __init__(self, lower, upper, *, pop_size=WDOSettings.pop_size, RT=WDOSettings.RT, g=WDOSettings.g,
+                 alpha=WDOSettings.alpha, c=WDOSettings.c, u_max=WDOSettings.u_max, seed=None, x0=None):
         self.lower, self.upper = check_bounds(lower, upper)
         self.settings = WDOSettings(pop_size=pop_size, RT=RT, g=g, alpha=alpha, c=c, u_max=u_max)
         self.rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)

@@ -18,7 +18,7 @@ from pymoo.core.population import Population
 from pymoo.termination.default import DefaultSingleObjectiveTermination
 from pymoo.util.display.single import SingleObjectiveOutput
 
-from .optimizer import WindDrivenOptimizer
+from .optimizer import WDOSettings, WindDrivenOptimizer
 
 
 class WDO(Algorithm):
@@ -29,8 +29,8 @@ class WDO(Algorithm):
     pop_size, RT, g, alpha, c, u_max, x0 : as in :func:`wdo.minimize`.
     """
 
-    def __init__(self, pop_size=20, RT=3.0, g=0.2, alpha=0.4, c=0.4, u_max=0.3, x0=None,
-                 output=SingleObjectiveOutput(), **kwargs):
+    def __init__(self, pop_size=WDOSettings.pop_size, RT=WDOSettings.RT, g=WDOSettings.g, alpha=WDOSettings.alpha,
+                 c=WDOSettings.c, u_max=WDOSettings.u_max, x0=None, output=SingleObjectiveOutput(), **kwargs):
         super().__init__(output=output, **kwargs)
         if self.termination is None:
             self.termination = DefaultSingleObjectiveTermination()

@@ -3,13 +3,9 @@
 # simulation (kinematic ideal) and 'experiment' (PyBullet khepera_real).  The report picks each
 # table's cells from these runs: python -m pipeline task=report.
 defaults:
-  - override /optimiser: wdo_tables
-table: paper
-episodes:
-  count: 5
-  jitter_cm: 5.0
-  jitter_deg: 10.0
-  noise_sd_cm: 1.0
+  - override /tuning: tables
+  - override /episodes: paper
+tables: [tables4_5, table6, fig10, table7, table8, table9, tables10_11]
 hydra:
   mode: MULTIRUN
   sweeper:

@@ -4,10 +4,10 @@
 # (each seed its own tuning).  The report gives success, collision and timeout rates with 95 %
 # intervals, the median path ratio to T1-SFLS on arenas both reach, path / optimal and SPL.
 defaults:
-  - override /optimiser: wdo_tables
+  - override /tuning: tables
   - override /sim: kinematic
 task: suite
-table: suite
+tables: [suite]
 suite:
   count: 50
 # Each job seed (0, 1, 2) is one tuning (WDO seeds seed + 0, 10, 20, the winner picked on the

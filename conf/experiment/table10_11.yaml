@@ -2,13 +2,9 @@
 # Tables 10-11: simulation against experiment on the same arenas: kinematic ideal
 # against PyBullet khepera_real, path length (10) and time (11), per controller.
 defaults:
-  - override /optimiser: wdo_tables
-table: table10_11
-episodes:
-  count: 5
-  jitter_cm: 5.0
-  jitter_deg: 10.0
-  noise_sd_cm: 1.0
+  - override /tuning: tables
+  - override /episodes: paper
+tables: [tables10_11]
 hydra:
   mode: MULTIRUN
   sweeper:

@@ -1,9 +1,9 @@
 # @package _global_
 # Tables 4-5: the tuned parameters (tuned here) beside the published ones.
 defaults:
-  - override /optimiser: wdo_tables
+  - override /tuning: tables
 task: tune
-table: tables4_5
+tables: [tables4_5]
 hydra:
   mode: MULTIRUN
   sweeper:

@@ -2,11 +2,11 @@
 # WDO against pymoo's PSO, GA, DE and CMA-ES at equal budgets (same training task,
 # same seeds, same validation pool, each population seeded with the untuned controller).
 defaults:
-  - override /optimiser: wdo_tables
+  - override /tuning: tables
 task: tune
-table: tuners
+tables: [tuners]
 hydra:
   mode: MULTIRUN
   sweeper:
     params:
-      optimiser.name: wdo,pso,ga,de,cmaes
+      optimiser: wdo,pso,ga,de,cmaes

@@ -1,6 +1,6 @@
-# pymoo's CMAES at the same budget as WDO (pop_size x (max_iter + 1) evaluations per seed),
-# its population seeded with the untuned controller too.
+# pymoo's CMAES, at the tuning group's budget like every tuner, its population seeded with the
+# untuned controller too.
+defaults:
+  - /schema/optimiser@_here_: CMAES
+  - _self_
 name: cmaes
-pop_size: 10
-max_iter: 8
-fitness: rollout

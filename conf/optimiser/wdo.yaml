@@ -1,11 +1,6 @@
-# Wind Driven Optimization (Bayraktar's reference algorithm), coefficients as the paper.
-# The default budget is sized for the quick start; experiments set larger ones.
+# Wind Driven Optimization (Bayraktar's reference algorithm); coefficients default to the
+# reference's (wdo.WDOSettings): RT 3, g 0.2, alpha 0.4, c 0.4, u_max 0.3 (the paper's).
+defaults:
+  - /schema/optimiser@_here_: WDO
+  - _self_
 name: wdo
-pop_size: 10
-max_iter: 8
-RT: 3.0
-g: 0.2
-alpha: 0.4
-c: 0.4
-u_max: 0.3
-fitness: rollout

@@ -1,3 +1,5 @@
 # Exact differential-drive kinematics (the backend tuning always uses).
-backend: kinematic
+defaults:
+  - /schema/sim@_here_: Kinematic
+  - _self_
 profile: ideal

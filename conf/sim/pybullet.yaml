@@ -1,3 +1,5 @@
 # PyBullet physics, the nominal robot: 240 Hz physics under the 10 Hz control step.
-backend: pybullet
+defaults:
+  - /schema/sim@_here_: PyBullet
+  - _self_
 profile: ideal

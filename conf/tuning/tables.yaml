@@ -1,8 +1,7 @@
-# WDO with the budget the paper's tables use: 3 seeds, the winner picked on a validation pool,
-# training on the two paper-scale arenas plus 15 generated ones (10 sparse, 5 dense).
+# The budget the paper's tables use: 3 seeds, the winner picked on a validation pool, training on
+# the two paper-scale arenas plus 15 generated ones (10 sparse, 5 dense).
 # Measured here: with 4 + 2 generated arenas from 2 starts each, the tuned controller lost
 # 20 points of success on the held-out sparse suite (overfitting); with 10 + 5 it held.
-name: wdo
 pop_size: 12
 max_iter: 15
 seeds: [0, 10, 20]  # offsets to the job's seed

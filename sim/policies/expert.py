@@ -18,9 +18,9 @@ import math
 
 import numpy as np
 
-from .arena import Arena, ArenaError
-from .geometry import static_clearances
-from .robot import KHEPERA3, Robot
+from ..arena import Arena, ArenaError
+from ..geometry import static_clearances
+from ..robot import KHEPERA3, Robot
 
 
 class ExpertPolicy:

@@ -1,0 +1,271 @@
+"""The job's typed config: the root schema, the groups with one schema, and :func:`build` for the rest.
+
+Hydra composes ``conf/``; :func:`load` turns the result into these dataclasses
+with ``OmegaConf.to_object``.  The ``controller``, ``sim`` and ``optimiser``
+groups have one class per kind of option: an option's file starts from its
+class's schema (see :func:`register`) and comes out as an instance of it, so an
+option carries only its own fields and adding one is a config file plus a
+class.  A file may instead name any dataclass by ``_target_`` (a class outside
+the pipeline); :func:`build` types its fields against that class.  Choices are ``StrEnum``s made from the core packages' own tuples.
+Every check raises :class:`ConfigError` with one line naming the setting.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, is_dataclass
+from enum import StrEnum
+from typing import Any, List, Optional
+
+from hydra.utils import get_class
+from omegaconf import MISSING, DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from fuzzy.params import INPUT_BOUNDS, OUTPUT_BOUNDS
+from sim import LEVELS, SENSOR_MODELS
+
+from .errors import ConfigError
+
+Task = StrEnum("Task", ["run", "tune", "suite", "report"])
+Sensors = StrEnum("Sensors", list(SENSOR_MODELS))
+Fitness = StrEnum("Fitness", ["rollout", "crmse"])
+Level = StrEnum("Level", sorted(LEVELS))
+
+
+def positive(name: str, value, *, zero_ok: bool = False) -> None:
+    """Raise ConfigError unless ``value`` is a finite number > 0 (>= 0 with ``zero_ok``)."""
+    ok = isinstance(value, (int, float)) and math.isfinite(value) and (value >= 0 if zero_ok else value > 0)
+    if not ok:
+        raise ConfigError(f"{name} must be {'>= 0' if zero_ok else '> 0'} and finite, got {value!r}")
+
+
+def at_least(name: str, value: int, low: int) -> None:
+    if value < low:
+        raise ConfigError(f"{name} must be >= {low}, got {value}")
+
+
+@dataclass
+class EnvConf:
+    """An arena in the format of docs/simulation.md (cm, s, degrees); ``sim.load_env`` checks it."""
+
+    name: str = MISSING
+    figure: Optional[str] = None
+    arena: Any = MISSING
+    start: Any = MISSING
+    goal: Any = MISSING
+    obstacles: List[Any] = field(default_factory=list)
+    moving: List[Any] = field(default_factory=list)
+    max_time_s: float = 60.0
+
+
+@dataclass
+class EpisodesConf:
+    """The evaluation episodes of one job: ``count`` seeds from ``seed``, jittered starts, sensor noise."""
+
+    count: int = 1
+    jitter_cm: float = 0.0
+    jitter_deg: float = 0.0
+    noise_sd_cm: float = 0.0
+
+    def __post_init__(self):
+        at_least("episodes.count", self.count, 1)
+        for key in ("jitter_cm", "jitter_deg", "noise_sd_cm"):
+            positive(f"episodes.{key}", getattr(self, key), zero_ok=True)
+
+
+@dataclass
+class TrainingConf:
+    """Where candidates are scored: named arenas plus generated ones, each from jittered starts."""
+
+    arenas: List[str] = field(default_factory=lambda: ["walls", "obstacles"])
+    sparse: int = 2  # generated arenas per level
+    dense: int = 0
+    starts_per_arena: int = 2
+    jitter_cm: float = 5.0
+    jitter_deg: float = 15.0
+    max_time_s: float = 40.0
+    validation_sparse: int = 0  # the validation pool that picks among the tuner's seeds
+    validation_dense: int = 0
+
+    def __post_init__(self):
+        for key in ("sparse", "dense", "validation_sparse", "validation_dense"):
+            at_least(f"tuning.training.{key}", getattr(self, key), 0)
+        at_least("tuning.training.starts_per_arena", self.starts_per_arena, 1)
+        for key in ("jitter_cm", "jitter_deg"):
+            positive(f"tuning.training.{key}", getattr(self, key), zero_ok=True)
+        positive("tuning.training.max_time_s", self.max_time_s)
+
+
+@dataclass
+class BoundsConf:
+    """Search bounds [[low a, b, c], [high a, b, c]] of the inputs' and the outputs' membership functions."""
+
+    inputs: List[Any] = field(default_factory=lambda: [list(b) for b in INPUT_BOUNDS])
+    outputs: List[Any] = field(default_factory=lambda: [list(b) for b in OUTPUT_BOUNDS])
+
+    def __post_init__(self):
+        self.vectors()  # bad bounds fail here, before any run exists
+
+    def vectors(self):
+        """(lower, upper), each (30,), in the parameter layout of ``fuzzy.params``."""
+        from fuzzy.params import bounds
+
+        pairs = {}
+        for kind in ("inputs", "outputs"):
+            pair = getattr(self, kind)
+            try:
+                pairs[kind] = [[float(v) for v in side] for side in pair]
+                if len(pair) != 2 or any(len(side) != 3 for side in pair):
+                    raise ValueError
+            except (TypeError, ValueError):
+                raise ConfigError(f"tuning.bounds.{kind} must be [[low a, b, c], [high a, b, c]], got {pair!r}") \
+                    from None
+        try:
+            return bounds(pairs["inputs"], pairs["outputs"])
+        except ValueError as error:
+            raise ConfigError(f"tuning.bounds: {error}") from None
+
+
+@dataclass
+class TuningConf:
+    """The budget, fitness and training task every tuner (the ``optimiser`` group) gets alike.
+
+    Budget: ``pop_size`` x (``max_iter`` + 1) evaluations per seed.  ``fitness``:
+    rollout (closed-loop episodes scored directly) or crmse (the paper's
+    equations 21-22 against expert labels).
+    """
+
+    pop_size: int = 10
+    max_iter: int = 8
+    seeds: List[int] = field(default_factory=lambda: [0])  # offsets to the job's seed
+    fitness: Fitness = Fitness.rollout
+    failure_penalty: float = 20.0
+    dagger_rounds: int = 0  # crmse only: label the states the candidates visit, this many times
+    bounds: BoundsConf = field(default_factory=BoundsConf)
+    training: TrainingConf = field(default_factory=TrainingConf)
+
+    def __post_init__(self):
+        at_least("tuning.pop_size", self.pop_size, 2)
+        at_least("tuning.max_iter", self.max_iter, 1)
+        at_least("tuning.dagger_rounds", self.dagger_rounds, 0)
+        if not self.seeds:
+            raise ConfigError("tuning.seeds must list at least one seed")
+        positive("tuning.failure_penalty", self.failure_penalty)
+
+    @property
+    def evaluations_per_seed(self) -> int:
+        return self.pop_size * (self.max_iter + 1)
+
+
+@dataclass
+class TrackingConf:
+    uri: Optional[str] = None  # default: MLFLOW_TRACKING_URI, else sqlite:///<project>/outputs/mlflow.db
+    experiment: str = "fuzzy-wdo"
+
+
+@dataclass
+class SuiteConf:
+    """``task=suite``: the controller over generated arenas held out from tuning and validation."""
+
+    level: Level = Level.sparse
+    count: int = 50
+
+    def __post_init__(self):
+        at_least("suite.count", self.count, 1)
+
+
+@dataclass
+class ReportConf:
+    out_dir: str = "outputs/report"
+    sweep: Optional[str] = None  # build every table from this sweep id (default: each table's newest sweep)
+
+
+@dataclass
+class Config:
+    task: Task = Task.run
+    seed: int = 0
+    sensors: Sensors = Sensors.groups
+    tables: List[str] = field(default_factory=list)  # the report tables an experiment's sweep makes
+    controller: Any = MISSING  # built by pipeline.config.build
+    env: EnvConf = MISSING
+    sim: Any = MISSING
+    optimiser: Any = MISSING
+    tuning: TuningConf = MISSING
+    episodes: EpisodesConf = MISSING
+    tracking: TrackingConf = field(default_factory=TrackingConf)
+    suite: SuiteConf = field(default_factory=SuiteConf)
+    report: ReportConf = field(default_factory=ReportConf)
+
+
+def register() -> None:
+    """Put the schemas in Hydra's ConfigStore (idempotent): the root's, and each component class's.
+
+    A component class ``C`` of group ``G`` (a dataclass in ``pipeline.controllers``, ``pipeline.simulators`` or
+    ``pipeline.optimisers`` deriving from that module's base) is ``/schema/G: C``; an option's file starts
+    from it (``defaults: [/schema/G@_here_: C, _self_]``), so every field of the class is in the composed
+    config, typed, with its default, and overridable.
+    """
+    from hydra.core.config_store import ConfigStore
+
+    from . import controllers, optimisers, simulators
+
+    store = ConfigStore.instance()
+    store.store(name="schema", node=Config)
+    for group, module, base in (("controller", controllers, controllers.Controller),
+                                ("sim", simulators, simulators.Kinematic),
+                                ("optimiser", optimisers, optimisers.Optimiser)):
+        for cls in vars(module).values():
+            if isinstance(cls, type) and issubclass(cls, base):
+                store.store(group=f"schema/{group}", name=cls.__name__, node=cls)
+
+
+def _one_line(error: OmegaConfBaseException, where: str) -> str:
+    message = str(error).splitlines()[0]
+    key = getattr(error, "full_key", None)
+    return f"{where}.{key}: {message}" if key else f"{where}: {message}"
+
+
+def build(node, where: str):
+    """The component a config node names by ``_target_``: an instance of that dataclass, its fields typed.
+
+    Raises ConfigError for an unknown class, an unknown key or a value of the wrong type.
+    """
+    data = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else dict(node)
+    target = data.pop("_target_", None)
+    if target is None:
+        raise ConfigError(f"{where} needs a _target_ naming its class")
+    try:
+        cls = get_class(target)
+    except Exception as error:  # noqa: BLE001 - Hydra raises several kinds for a bad path
+        raise ConfigError(f"{where}._target_: cannot import {target!r} ({str(error).splitlines()[0]})") from None
+    try:
+        return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), data))
+    except OmegaConfBaseException as error:
+        raise ConfigError(_one_line(error, where)) from None
+
+
+def _check_known_keys(node, where: str) -> None:
+    """Hydra's ``+key=value`` adds a key even to a typed node, and ``to_object`` then drops it: refuse it."""
+    if not isinstance(node, DictConfig):
+        return
+    cls = OmegaConf.get_type(node)
+    known = {f.name for f in fields(cls)} if is_dataclass(cls) else None
+    for key in node.keys():
+        if known is not None and key not in known:
+            raise ConfigError(f"{where}{key}: Key '{key}' not in '{cls.__name__}'")
+        _check_known_keys(node._get_node(key), f"{where}{key}.")
+
+
+def load(cfg: DictConfig) -> Config:
+    """The composed config (the ``hydra`` node left out) as a :class:`Config` with built components."""
+    plain = {k: v for k, v in cfg.items() if k != "hydra"}
+    for key, node in plain.items():
+        _check_known_keys(node, f"{key}.")
+    try:
+        conf = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(Config), plain))
+    except OmegaConfBaseException as error:
+        raise ConfigError(_one_line(error, "config")) from None
+    for group in ("controller", "sim", "optimiser"):
+        if isinstance(getattr(conf, group), dict):  # an option of a class with no schema here, by _target_
+            setattr(conf, group, build(getattr(conf, group), group))
+    return conf
