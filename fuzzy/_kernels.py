@@ -28,6 +28,8 @@ numba's on-disk cache tracks this file only: after editing
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
@@ -279,22 +281,70 @@ def _strengths(mu, antecedents, product, w):
                 row[n] = s if s < m2[n] else m2[n]
 
 
+class Firing(NamedTuple):
+    """What gives the rule strengths of M candidates: their input terms, the rules' antecedents, the AND.
+
+    in_params : (P, 3, 2, 3) a, b, c per input and term; P is 1 or M.
+    fast_pow : bool, every input b >= 0.5 (use the vectorized pow).
+    antecedents : (R, 3) int64 term indices.
+    product : bool, the AND operator (else min).
+    """
+
+    in_params: np.ndarray
+    fast_pow: bool
+    antecedents: np.ndarray
+    product: bool
+
+
+class Goal(NamedTuple):
+    """``rule`` (-1: none) whose consequent is replaced by the crisp command ``cmd`` (G, N, 2), G in {1, M}."""
+
+    rule: int
+    cmd: np.ndarray
+
+
+class CentroidTables(NamedTuple):
+    """The sampled output sets of P candidates, for the centroid.
+
+    out_mf : (P, 2, 2, K) sampled output terms.
+    out_peak : (P, 2, 2) index of each sampled term's maximum.
+    out_shape : (P, 2, 2, 5) per sampled term: a, 1 / (2 b), c, universe[0], 1 / spacing.
+    prefix : (P, 2, K + 1, 4, 2, 2) prefix sums along the universe of the pieces
+        [weights, weights * L, weights * H, weights * min(L, H)] x [area, moment], as double-double (hi, lo).
+    universe : (K,) output universe.
+    """
+
+    out_mf: np.ndarray
+    out_peak: np.ndarray
+    out_shape: np.ndarray
+    prefix: np.ndarray
+    universe: np.ndarray
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _candidate(m, x, firing, goal, mu, w):
+    """Rule strengths ``w`` (R, N) of candidate m (recomputed only when its inputs or terms differ from the last
+    one's); returns the row of its terms and of its goal command."""
+    p = m if firing.in_params.shape[0] > 1 else 0
+    q = m if x.shape[0] > 1 else 0
+    if m == 0 or firing.in_params.shape[0] > 1 or x.shape[0] > 1:
+        _memberships(x, q, firing.in_params, p, firing.fast_pow, mu)
+        _strengths(mu, firing.antecedents, firing.product, w)
+    return p, (m if goal.cmd.shape[0] > 1 else 0)
+
+
 # FMA contraction (no reassociation): halves the polynomial work of exp/log.
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def infer_weighted_average(x, in_params, fast_pow, antecedents, consequents, centres, product, goal_rule, goal_cmd,
-                           mid, out):
+def infer_weighted_average(x, firing, consequents, centres, goal, mid, out):
     """Evaluate M controllers on their inputs, weighted-average defuzzification (equation 8).
 
     Parameters
     ----------
     x : (Q, 3, N) float64, clipped inputs by column; Q is 1 or M.
-    in_params : (P, 3, 2, 3) a, b, c per input and term; P is 1 or M.
-    fast_pow : bool, every input b >= 0.5 (use the vectorized pow).
-    antecedents, consequents : (R, 3), (R, 2) int64 term indices.
+    firing : :class:`Firing`.
+    consequents : (R, 2) int64 term indices.
     centres : (P, 2, 2) output term centres.
-    product : bool, the AND operator.
-    goal_rule : int, rule whose consequent is replaced by ``goal_cmd`` (-1: none).
-    goal_cmd : (G, N, 2) crisp consequent of ``goal_rule``; G is 1 or M.
+    goal : :class:`Goal`.
     mid : float, output when no rule fires.
     out : (M, N, 2) result, written in place.
 
@@ -302,7 +352,7 @@ def infer_weighted_average(x, in_params, fast_pow, antecedents, consequents, cen
     only the one it uses (the centroid's is several times bigger).
     """
     M, N = out.shape[0], out.shape[1]
-    R = antecedents.shape[0]
+    R = firing.antecedents.shape[0]
     mu = np.empty((3, 2, N))
     w = np.empty((R, N))
     num = np.empty(N)
@@ -310,13 +360,8 @@ def infer_weighted_average(x, in_params, fast_pow, antecedents, consequents, cen
     w_lo = np.empty(N)
     w_hi = np.empty(N)
     for m in range(M):
-        p = m if in_params.shape[0] > 1 else 0
-        q = m if x.shape[0] > 1 else 0
-        g = m if goal_cmd.shape[0] > 1 else 0
-        if m == 0 or in_params.shape[0] > 1 or x.shape[0] > 1:
-            _memberships(x, q, in_params, p, fast_pow, mu)
-            _strengths(mu, antecedents, product, w)
-        # Equation 8 with two centres per output: num = c_lo W_lo + c_hi W_hi,
+        p, g = _candidate(m, x, firing, goal, mu, w)
+    # Equation 8 with two centres per output: num = c_lo W_lo + c_hi W_hi,
         # den = the sum of all strengths (shared by both outputs).
         den[:] = 0.0
         for r in range(R):
@@ -329,9 +374,9 @@ def infer_weighted_average(x, in_params, fast_pow, antecedents, consequents, cen
             num[:] = 0.0
             for r in range(R):
                 row = w[r]
-                if r == goal_rule:
+                if r == goal.rule:
                     for n in range(N):
-                        num[n] += row[n] * goal_cmd[g, n, o]
+                        num[n] += row[n] * goal.cmd[g, n, o]
                 else:
                     acc = w_hi if consequents[r, o] else w_lo
                     for n in range(N):
@@ -344,21 +389,13 @@ def infer_weighted_average(x, in_params, fast_pow, antecedents, consequents, cen
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def infer_centroid(x, in_params, fast_pow, antecedents, consequents, product, out_mf, out_peak, out_shape, prefix,
-                   universe, goal_rule, goal_cmd, mid, out):
+def infer_centroid(x, firing, consequents, tables, goal, mid, out):
     """Evaluate M controllers on their inputs, centroid defuzzification.
 
-    Arguments as :func:`infer_weighted_average`, and for the output sets:
-    out_mf : (P, 2, 2, K) sampled output terms.
-    out_peak : (P, 2, 2) index of each sampled term's maximum.
-    out_shape : (P, 2, 2, 5) per sampled term: a, 1 / (2 b), c, universe[0], 1 / spacing.
-    prefix : (P, 2, K + 1, 4, 2, 2) prefix sums along the universe of the pieces
-        [weights, weights * L, weights * H, weights * min(L, H)] x [area, moment],
-        as double-double (hi, lo).
-    universe : (K,) output universe.
+    Arguments as :func:`infer_weighted_average`, the output sets in ``tables`` (:class:`CentroidTables`).
     """
     M, N = out.shape[0], out.shape[1]
-    R = antecedents.shape[0]
+    R = firing.antecedents.shape[0]
     mu = np.empty((3, 2, N))
     w = np.empty((R, N))
     w_lo = np.empty(N)
@@ -366,13 +403,9 @@ def infer_centroid(x, in_params, fast_pow, antecedents, consequents, product, ou
     dist = np.empty((4, N))
     dist_n = np.empty(4)
     flips = np.empty(4, dtype=np.int64)
+    out_mf, out_peak, out_shape, prefix, universe = tables
     for m in range(M):
-        p = m if in_params.shape[0] > 1 else 0
-        q = m if x.shape[0] > 1 else 0
-        g = m if goal_cmd.shape[0] > 1 else 0
-        if m == 0 or in_params.shape[0] > 1 or x.shape[0] > 1:
-            _memberships(x, q, in_params, p, fast_pow, mu)
-            _strengths(mu, antecedents, product, w)
+        p, g = _candidate(m, x, firing, goal, mu, w)
         for o in range(2):
             lo_mf = out_mf[p, o, 0]
             hi_mf = out_mf[p, o, 1]
@@ -382,7 +415,7 @@ def infer_centroid(x, in_params, fast_pow, antecedents, consequents, product, ou
             w_lo[:] = 0.0
             w_hi[:] = 0.0
             for r in range(R):
-                if r == goal_rule:
+                if r == goal.rule:
                     continue
                 row = w[r]
                 cut = w_hi if consequents[r, o] else w_lo
@@ -397,13 +430,13 @@ def infer_centroid(x, in_params, fast_pow, antecedents, consequents, product, ou
                     dist_n, universe, prefix_po, flips,
                 )
                 y_obs = moment / area if area > 0.0 else mid
-                if goal_rule < 0:
+                if goal.rule < 0:
                     out[m, n, o] = y_obs
                     continue
-                w_goal = w[goal_rule, n]
+                w_goal = w[goal.rule, n]
                 w_obs = max(w_lo[n], w_hi[n]) if area > 0.0 else 0.0
                 total = w_goal + w_obs
-                out[m, n, o] = (w_goal * goal_cmd[g, n, o] + w_obs * y_obs) / total if total > 0.0 else mid
+                out[m, n, o] = (w_goal * goal.cmd[g, n, o] + w_obs * y_obs) / total if total > 0.0 else mid
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -193,19 +193,16 @@ class FuzzyController:
         bad = _kernels.clipped_columns(x, INPUT_RANGE_CM[0], INPUT_RANGE_CM[1], columns)
         if bad >= 0:
             _raise_non_finite(x, bad)
-        goal_cmd = np.ascontiguousarray(goal_cmd, dtype=np.float64)
-        product = self.and_op == "product"
+        goal = _kernels.Goal(int(goal_rule), np.ascontiguousarray(goal_cmd, dtype=np.float64))
+        firing = _kernels.Firing(self.input_params, bool(self.fast_pow), self.rules.antecedents,
+                                 self.and_op == "product")
         if self.defuzz == "centroid":
-            _kernels.infer_centroid(
-                columns, self.input_params, self.fast_pow, self.rules.antecedents, self.rules.consequents, product,
-                self.output_mf, self.output_peak, self.output_shape, self.prefix, self.universe, int(goal_rule),
-                goal_cmd, OUTPUT_MID_CM_S, out,
-            )
+            tables = _kernels.CentroidTables(self.output_mf, self.output_peak, self.output_shape, self.prefix,
+                                             self.universe)
+            _kernels.infer_centroid(columns, firing, self.rules.consequents, tables, goal, OUTPUT_MID_CM_S, out)
         else:
-            _kernels.infer_weighted_average(
-                columns, self.input_params, self.fast_pow, self.rules.antecedents, self.rules.consequents,
-                self.output_centres, product, int(goal_rule), goal_cmd, OUTPUT_MID_CM_S, out,
-            )
+            _kernels.infer_weighted_average(columns, firing, self.rules.consequents, self.output_centres, goal,
+                                            OUTPUT_MID_CM_S, out)
         return out
 
 

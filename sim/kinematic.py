@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .raycast import clearance, extend_boxes
+from .raycast import ArenaArrays, clearance, extend_boxes
 from .sensors import SensorModel, observation, sense
 
 
@@ -38,41 +38,35 @@ def advance(state, v_r, v_l, dt, axle):
 
 
 @njit(cache=True, error_model="numpy")
-def sense_all(state, arena_of, goals, radius, origin_dir, ray_dir, n_rays, cone, min_range, max_range, group,
-              goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, sizes, noise, ranges, d, clear):
-    """Sensing and clearance of B robots; arena geometry padded per arena index."""
-    circle_idx = np.empty(circles.shape[1], dtype=np.int64)
-    box_idx = np.empty(boxes.shape[1], dtype=np.int64)
+def sense_all(state, arena_of, radius, sensors, world, noise, ranges, d, clear):
+    """Sensing (``sim.sensors.sense``) and clearance (B,) cm of B robots, robot b in arena ``arena_of[b]``."""
+    circle_idx = np.empty(world.circles.shape[1], dtype=np.int64)
+    box_idx = np.empty(world.boxes.shape[1], dtype=np.int64)
     for b in range(state.shape[0]):
         a = arena_of[b]
-        sense(state[b, 0], state[b, 1], state[b, 2], goals[a, 0], goals[a, 1], goals[a, 2], radius, origin_dir,
-              ray_dir, n_rays, cone, min_range, max_range, group, goal_aware, cos_goal_angle, circles[a],
-              n_circles[a], boxes[a], n_boxes[a], sizes[a, 0], sizes[a, 1], noise[b], ranges[b], d[b], circle_idx,
-              box_idx)
-        clear[b] = clearance(state[b, 0], state[b, 1], circles[a], n_circles[a], boxes[a], n_boxes[a],
-                             sizes[a, 0], sizes[a, 1]) - radius
+        sense(state[b, 0], state[b, 1], state[b, 2], a, radius, sensors, world, noise[b], ranges[b], d[b],
+              circle_idx, box_idx)
+        clear[b] = clearance(state[b, 0], state[b, 1], world.circles[a], world.n_circles[a], world.boxes[a],
+                             world.n_boxes[a], world.sizes[a, 0], world.sizes[a, 1]) - radius
 
 
 @njit(cache=True, error_model="numpy")
-def drive_kernel(state, arena_of, wheel, dt, axle, track, n_static, goals, radius, origin_dir, ray_dir, n_rays, cone,
-                 min_range, max_range, group, goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, sizes,
-                 poses, clear, d):
+def drive_kernel(state, arena_of, wheel, dt, axle, track, n_static, radius, sensors, world, poses, clear, d):
     """T open-loop steps of B robots, each sensing then advancing; see :meth:`KinematicWorld.drive`.
 
     ``track`` (T + 1, A, M, 2): the moving circles' centres per step, written
-    into ``circles`` after each arena's ``n_static`` static ones.
+    into ``world.circles`` after each arena's ``n_static`` static ones.
     """
-    B, S = state.shape[0], origin_dir.shape[0]
+    B, S = state.shape[0], sensors.origin_dir.shape[0]
     noise = np.zeros((B, S))
     ranges = np.empty((B, S))
+    circles = world.circles
     for t in range(wheel.shape[0] + 1):
         for a in range(track.shape[1]):
-            for k in range(n_circles[a] - n_static[a]):
+            for k in range(world.n_circles[a] - n_static[a]):
                 circles[a, n_static[a] + k, 0] = track[t, a, k, 0]
                 circles[a, n_static[a] + k, 1] = track[t, a, k, 1]
-        sense_all(state, arena_of, goals, radius, origin_dir, ray_dir, n_rays, cone, min_range, max_range, group,
-                  goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, sizes, noise, ranges, d[t],
-                  clear[t])
+        sense_all(state, arena_of, radius, sensors, world, noise, ranges, d[t], clear[t])
         poses[t] = state
         if t < wheel.shape[0]:
             advance(state, wheel[t, :, 0], wheel[t, :, 1], dt, axle)
@@ -102,7 +96,7 @@ class KinematicWorld:
             self.circles[i, : n_static[i]] = a.circle_array()
             self.boxes[i, : n_boxes[i]] = extend_boxes(a.box_array())
         self._n_static = n_static
-        self._model_args = {}  # sensor model -> its kernel arrays, derived once
+        self.packed = ArenaArrays(self.circles, self.n_circles, self.boxes, self.n_boxes, self.sizes, self.goals)
 
     def update_moving(self, t_s: float) -> None:
         """Place every moving obstacle at its position at time ``t_s``."""
@@ -110,14 +104,6 @@ class KinematicWorld:
             for k, mover in enumerate(a.moving):
                 self.circles[i, self._n_static[i] + k, :2] = mover.position(t_s)
                 self.circles[i, self._n_static[i] + k, 2] = mover.r
-
-    def _kernel_args(self, model: SensorModel) -> tuple:
-        kernel_args = self._model_args.get(id(model))
-        if kernel_args is None or kernel_args[0] is not model:
-            kernel_args = (model, model.origin_dir, model.ray_dir, model.n_rays, model.cone, model.min_range,
-                           model.max_range, model.group, model.goal_aware, math.cos(model.goal_angle_rad))
-            self._model_args[id(model)] = kernel_args
-        return kernel_args[1:]
 
     def drive(self, state, arena_of, wheel_speeds, model: SensorModel, *, dt_s: float, radius_cm: float,
               axle_cm: float, t0_s: float = 0.0):
@@ -149,8 +135,8 @@ class KinematicWorld:
                 self.circles[i, self._n_static[i] + k, 2] = mover.r
         poses, clear, d = np.empty((T + 1, B, 3)), np.empty((T + 1, B)), np.empty((T + 1, B, 3))
         drive_kernel(state, np.asarray(arena_of, dtype=np.int64), wheel, float(dt_s), float(axle_cm), track,
-                     np.array(self._n_static, dtype=np.int64), self.goals, float(radius_cm), *self._kernel_args(model),
-                     self.circles, self.n_circles, self.boxes, self.n_boxes, self.sizes, poses, clear, d)
+                     np.array(self._n_static, dtype=np.int64), float(radius_cm), model.arrays, self.packed, poses,
+                     clear, d)
         return poses, clear, d
 
     def observe(self, state, arena_of, model: SensorModel, radius_cm: float, rng: np.random.Generator | None = None):
@@ -165,6 +151,5 @@ class KinematicWorld:
         ranges = np.empty((B, S))
         d = np.empty((B, 3))
         clear = np.empty(B)
-        sense_all(state, arena_of, self.goals, radius_cm, *self._kernel_args(model), self.circles, self.n_circles,
-                  self.boxes, self.n_boxes, self.sizes, noise, ranges, d, clear)
+        sense_all(state, arena_of, float(radius_cm), model.arrays, self.packed, noise, ranges, d, clear)
         return observation(state, self.goals[arena_of], d, ranges), clear

@@ -15,11 +15,28 @@ obstacles that :func:`in_cone` finds inside its cone (bounding circles).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 INF = math.inf
+
+
+class ArenaArrays(NamedTuple):
+    """A arenas' geometry packed for the kernels (cm).
+
+    circles : (A, C, 3) x, y, r, static ones first, then the moving ones; n_circles : (A,) used rows.
+    boxes : (A, X, 8) extended boxes (:func:`extend_boxes`); n_boxes : (A,) used rows.
+    sizes : (A, 2) width, height.  goals : (A, 3) x, y, radius.
+    """
+
+    circles: np.ndarray
+    n_circles: np.ndarray
+    boxes: np.ndarray
+    n_boxes: np.ndarray
+    sizes: np.ndarray
+    goals: np.ndarray
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -43,6 +44,26 @@ _GROUPS = {  # sensor name -> 0 front, 1 left, 2 right
     "us_front_right": 2, "ir_front_right": 2, "ir_right": 2,
 }
 _NARROW = {"us_front": 0, "us_front_left": 1, "us_front_right": 2}
+
+
+class SensorArrays(NamedTuple):
+    """A sensor model as the kernels take it (S sensors, up to K rays each).
+
+    origin_dir : (S, 2) sensor directions in the robot frame; ray_dir : (S, K, 2) ray directions;
+    n_rays : (S,) rays used per sensor; cone : (S, 2) cos and sin of each cone's half angle;
+    min_range, max_range : (S,) cm; group : (S,) 0 front, 1 left, 2 right, -1 none;
+    goal_aware : read echoes at or beyond the goal, near its bearing, as far; cos_goal_angle : that angle's cosine.
+    """
+
+    origin_dir: np.ndarray
+    ray_dir: np.ndarray
+    n_rays: np.ndarray
+    cone: np.ndarray
+    min_range: np.ndarray
+    max_range: np.ndarray
+    group: np.ndarray
+    goal_aware: bool
+    cos_goal_angle: float
 
 
 @dataclass(frozen=True)
@@ -66,6 +87,12 @@ class SensorModel:
     goal_angle_rad: float
     noise_sd_cm: float = 0.0
     dropout: float = 0.0
+
+    @cached_property
+    def arrays(self) -> SensorArrays:
+        """The model as the kernels take it."""
+        return SensorArrays(self.origin_dir, self.ray_dir, self.n_rays, self.cone, self.min_range, self.max_range,
+                            self.group, bool(self.goal_aware), math.cos(self.goal_angle_rad))
 
     @cached_property
     def origin_dir(self) -> np.ndarray:
@@ -183,18 +210,20 @@ def _clip_inputs(d):
 
 
 @njit(cache=True, error_model="numpy")
-def sense(x, y, heading, goal_x, goal_y, goal_r, radius, origin_dir, ray_dir, n_rays, cone, min_range, max_range,
-          group, goal_aware, cos_goal_angle, circles, n_circles, boxes, n_boxes, width, height, noise, ranges, d,
-          circle_idx, box_idx):
-    """Readings of one robot: ``ranges`` (S,) per sensor and ``d`` (3,) = d_f, d_l, d_r (clipped).
+def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, circle_idx, box_idx):
+    """Readings of one robot in arena ``a``: ``ranges`` (S,) per sensor and ``d`` (3,) = d_f, d_l, d_r (clipped).
 
-    Directions come precomputed (:class:`SensorModel`) and are turned by the
-    robot's heading, so there is one sine and cosine per robot, not per ray.
-    Each sensor's rays are cast only at the obstacles that meet its cone
-    (``cone`` (S, 2): cos and sin of its half angle).  ``noise`` (S,) is added
+    ``sensors``: :class:`SensorArrays`; ``world``: ``sim.raycast.ArenaArrays``.
+    Directions come precomputed and are turned by the robot's heading, so
+    there is one sine and cosine per robot, not per ray.  Each sensor's rays
+    are cast only at the obstacles that meet its cone.  ``noise`` (S,) is added
     to each sensor's echo (cm; NaN marks a dropped echo); ``circle_idx`` and
-    ``box_idx`` are scratch space of at least n_circles and n_boxes.
+    ``box_idx`` are scratch space of at least as many circles and boxes as the arena has.
     """
+    circles, n_circles, boxes, n_boxes = world.circles[a], world.n_circles[a], world.boxes[a], world.n_boxes[a]
+    width, height = world.sizes[a, 0], world.sizes[a, 1]
+    goal_x, goal_y, goal_r = world.goals[a, 0], world.goals[a, 1], world.goals[a, 2]
+    origin_dir, ray_dir, cone = sensors.origin_dir, sensors.ray_dir, sensors.cone
     ch = math.cos(heading)
     sh = math.sin(heading)
     goal_dist, gux, guy = _goal_direction(x, y, goal_x, goal_y)
@@ -205,16 +234,16 @@ def sense(x, y, heading, goal_x, goal_y, goal_r, radius, origin_dir, ray_dir, n_
         ay = sh * origin_dir[s, 0] + ch * origin_dir[s, 1]
         ox = x + radius * ax
         oy = y + radius * ay
-        n_ci, n_bi = in_cone(ox, oy, ax, ay, cone[s, 0], cone[s, 1], max_range[s], circles, n_circles, boxes,
+        n_ci, n_bi = in_cone(ox, oy, ax, ay, cone[s, 0], cone[s, 1], sensors.max_range[s], circles, n_circles, boxes,
                              n_boxes, circle_idx, box_idx)
         nearest = math.inf
-        for k in range(n_rays[s]):
+        for k in range(sensors.n_rays[s]):
             dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]
             dy = sh * ray_dir[s, k, 0] + ch * ray_dir[s, k, 1]
             t = cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height)
-            nearest = min(nearest, _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, goal_aware,
-                                                cos_goal_angle))
-        _record(s, nearest, noise, min_range, max_range, group, ranges, d)
+            nearest = min(nearest, _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, sensors.goal_aware,
+                                                sensors.cos_goal_angle))
+        _record(s, nearest, noise, sensors.min_range, sensors.max_range, sensors.group, ranges, d)
     _clip_inputs(d)
 
 
