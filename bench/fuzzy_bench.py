@@ -44,16 +44,24 @@ def main() -> None:
     args = parser.parse_args()
     warnings.filterwarnings("ignore")
     rng = np.random.default_rng(0)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"python {platform.python_version()}, numpy {np.__version__}; median of {args.repeats} repeats\n")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"python {platform.python_version()}, numpy {np.__version__}; median of {args.repeats} repeats\n"
+    )
     rows = []
     twin = skfuzzy_twin(PAPER_TUNED)
     x_sk = rng.uniform(20, 150, (20, 3))
     sk_one = median_rate(lambda: twin(x_sk, one_at_a_time=True), len(x_sk), args.repeats)
     rows.append(("skfuzzy.control, one compute() per input", "centroid", "1 x 20", sk_one))
     x_sk_arr = rng.uniform(20, 150, (200, 3))
-    rows.append(("skfuzzy.control, array inputs", "centroid", "1 x 200",
-                 median_rate(lambda: twin(x_sk_arr), len(x_sk_arr), args.repeats)))
+    rows.append(
+        (
+            "skfuzzy.control, array inputs",
+            "centroid",
+            "1 x 200",
+            median_rate(lambda: twin(x_sk_arr), len(x_sk_arr), args.repeats),
+        )
+    )
     for defuzz in ("weighted_average", "centroid"):
         ctrl = compile_controller(PAPER_TUNED, defuzz=defuzz)
         inputs = [tuple(v) for v in rng.uniform(20, 150, (2_000, 3))]
@@ -62,12 +70,21 @@ def main() -> None:
             for d_f, d_l, d_r in inputs:
                 ctrl.evaluate_one(d_f, d_l, d_r)
 
-        rows.append(("this engine, one input (evaluate_one)", defuzz, "1 x 1", median_rate(one_at_a_time, len(inputs), args.repeats)))
+        rows.append(
+            (
+                "this engine, one input (evaluate_one)",
+                defuzz,
+                "1 x 1",
+                median_rate(one_at_a_time, len(inputs), args.repeats),
+            )
+        )
         for p, n in ((1, 10_000), (50, 200), (50, 2_000)):
             thetas = LOWER + rng.random((p, 30)) * (UPPER - LOWER)
             batch = compile_controller(thetas, defuzz=defuzz)
             x = rng.uniform(20, 150, (p, n, 3))
-            rows.append((f"this engine, batched", defuzz, f"{p} x {n}", median_rate(lambda: batch(x), p * n, args.repeats)))
+            rows.append(
+                ("this engine, batched", defuzz, f"{p} x {n}", median_rate(lambda: batch(x), p * n, args.repeats))
+            )
     print(f"{'what':45s} {'defuzz':17s} {'P x N':>10s} {'evals/s':>14s} {'x skfuzzy':>10s} {'us/eval':>9s}")
     for what, defuzz, shape, rate in rows:
         print(f"{what:45s} {defuzz:17s} {shape:>10s} {rate:14,.0f} {rate / sk_one:10.0f} {1e6 / rate:9.3f}")

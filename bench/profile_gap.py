@@ -30,8 +30,9 @@ def variants(seed: int) -> dict:
     ideal = robot_profile("ideal")
     return {
         "PyBullet ideal": ideal,
-        "wheel radii only": replace(ideal, wheel_scale_right=real.wheel_scale_right,
-                                    wheel_scale_left=real.wheel_scale_left),
+        "wheel radii only": replace(
+            ideal, wheel_scale_right=real.wheel_scale_right, wheel_scale_left=real.wheel_scale_left
+        ),
         "axle +5 % only": replace(ideal, axle_scale=real.axle_scale),
         "motor lag only": replace(ideal, motor_tau_s=real.motor_tau_s),
         "US noise + dropout only": replace(ideal, us_noise_sd_cm=real.us_noise_sd_cm, us_dropout=real.us_dropout),

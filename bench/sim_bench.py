@@ -33,14 +33,28 @@ from sim.sensors import sensor_model  # noqa: E402
 
 def bench_arena():
     rng = np.random.default_rng(0)
-    obstacles = [{"type": "circle", "x": float(x), "y": float(y), "r": float(r)}
-                 for x, y, r in zip(rng.uniform(40, 210, 6), rng.uniform(40, 210, 6), rng.uniform(5, 15, 6))]
-    obstacles += [{"type": "box", "x": float(x), "y": float(y), "w": 20.0, "h": 10.0, "angle_deg": float(a)}
-                  for x, y, a in zip(rng.uniform(40, 210, 3), rng.uniform(40, 210, 3), rng.uniform(0, 90, 3))]
-    moving = [{"r": 8, "waypoints": [[40, 125], [210, 125]], "speed": 6},
-              {"r": 8, "waypoints": [[125, 40], [125, 210]], "speed": 6, "mode": "loop"}]
-    return parse_arena({"name": "bench", "arena": {"width": 250, "height": 250}, "start": {"x": 20, "y": 20},
-                        "goal": {"x": 230, "y": 230}, "obstacles": obstacles, "moving": moving})
+    obstacles = [
+        {"type": "circle", "x": float(x), "y": float(y), "r": float(r)}
+        for x, y, r in zip(rng.uniform(40, 210, 6), rng.uniform(40, 210, 6), rng.uniform(5, 15, 6))
+    ]
+    obstacles += [
+        {"type": "box", "x": float(x), "y": float(y), "w": 20.0, "h": 10.0, "angle_deg": float(a)}
+        for x, y, a in zip(rng.uniform(40, 210, 3), rng.uniform(40, 210, 3), rng.uniform(0, 90, 3))
+    ]
+    moving = [
+        {"r": 8, "waypoints": [[40, 125], [210, 125]], "speed": 6},
+        {"r": 8, "waypoints": [[125, 40], [125, 210]], "speed": 6, "mode": "loop"},
+    ]
+    return parse_arena(
+        {
+            "name": "bench",
+            "arena": {"width": 250, "height": 250},
+            "start": {"x": 20, "y": 20},
+            "goal": {"x": 230, "y": 230},
+            "obstacles": obstacles,
+            "moving": moving,
+        }
+    )
 
 
 def steps_per_second(n_robots: int, n_steps: int) -> float:
@@ -48,8 +62,9 @@ def steps_per_second(n_robots: int, n_steps: int) -> float:
     world = KinematicWorld([arena])
     model = sensor_model("groups")
     rng = np.random.default_rng(1)
-    state = np.column_stack([rng.uniform(20, 230, n_robots), rng.uniform(20, 230, n_robots),
-                             rng.uniform(-np.pi, np.pi, n_robots)])
+    state = np.column_stack(
+        [rng.uniform(20, 230, n_robots), rng.uniform(20, 230, n_robots), rng.uniform(-np.pi, np.pi, n_robots)]
+    )
     arena_of = np.zeros(n_robots, dtype=np.int64)
     v_r, v_l = np.full(n_robots, 12.5), np.full(n_robots, 11.5)
 
@@ -77,10 +92,12 @@ def compiled_steps_per_second(n_robots: int, n_steps: int) -> float:
     arena_of = np.zeros(n_robots, dtype=np.int64)
 
     def run():
-        state = np.column_stack([rng.uniform(20, 230, n_robots), rng.uniform(20, 230, n_robots),
-                                 rng.uniform(-np.pi, np.pi, n_robots)])
-        world.drive(state, arena_of, wheel, model, dt_s=0.1, radius_cm=KHEPERA3.radius_cm,
-                    axle_cm=KHEPERA3.axle_length_cm)
+        state = np.column_stack(
+            [rng.uniform(20, 230, n_robots), rng.uniform(20, 230, n_robots), rng.uniform(-np.pi, np.pi, n_robots)]
+        )
+        world.drive(
+            state, arena_of, wheel, model, dt_s=0.1, radius_cm=KHEPERA3.radius_cm, axle_cm=KHEPERA3.axle_length_cm
+        )
 
     run()
     rates = []
@@ -111,8 +128,10 @@ def main():
     print("kinematic backend, robot-steps/s, median of 5 (target: >= 100 k at B = 1, >= 2 M at B >= 100)")
     print(f"{'robots':>8s} {'Python step loop':>17s} {'compiled loop':>15s}")
     for n_robots, n_steps in ((1, 2000), (100, 200), (1000, 30)):
-        print(f"{n_robots:8d} {steps_per_second(n_robots, n_steps):17,.0f} "
-              f"{compiled_steps_per_second(n_robots, max(n_steps, 200)):15,.0f}")
+        print(
+            f"{n_robots:8d} {steps_per_second(n_robots, n_steps):17,.0f} "
+            f"{compiled_steps_per_second(n_robots, max(n_steps, 200)):15,.0f}"
+        )
     from sim import load_env
 
     walls = load_env(os.path.join(os.path.dirname(__file__), "..", "conf", "env", "walls.yaml"))

@@ -44,7 +44,12 @@ def matlab_transcription(fun, lower, upper, seed, pop=POP, iters=ITERS, RT=3.0, 
         for i in range(1, pop + 1):
             a = np.argsort(draws[i - 1])
             velot = vel[i - 1, a]
-            vel[i - 1] = (1 - alp) * vel[i - 1] - g * pos[i - 1] + abs(1 - 1 / i) * ((globalpos - pos[i - 1]) * RT) + c * velot / i
+            vel[i - 1] = (
+                (1 - alp) * vel[i - 1]
+                - g * pos[i - 1]
+                + abs(1 - 1 / i) * ((globalpos - pos[i - 1]) * RT)
+                + c * velot / i
+            )
         vel = np.clip(vel, -max_v, max_v)
         pos = np.clip(pos + vel, -1, 1)
         pres = fun((upper - lower) * ((pos + 1) / 2) + lower)
@@ -113,7 +118,9 @@ def quality(seeds):
     print(f"2. quality, defaults, {POP} x {ITERS}, {DIM}-D Rastrigin on [-5.12, 5.12], {seeds} seeds")
     for shift in (0.0, 2.0):
         vals = [wdo.minimize(lambda x: f(x, shift), lower, upper, max_iter=ITERS, seed=s).fun for s in range(seeds)]
-        print(f"   optimum at {shift:g}: median {np.median(vals):7.2f}   [min {np.min(vals):.2f}, max {np.max(vals):.2f}]")
+        print(
+            f"   optimum at {shift:g}: median {np.median(vals):7.2f}   [min {np.min(vals):.2f}, max {np.max(vals):.2f}]"
+        )
     print()
 
 
@@ -137,8 +144,10 @@ def comparison(seeds, budget):
 
     algorithms = {"WDO": lambda: WDO(pop_size=POP), "PSO": PSO, "GA": GA, "DE": DE, "CMA-ES": CMAES}
     names = ["sphere", "rastrigin", "rosenbrock", "ackley", "griewank"]
-    print(f"3. best pressure at {budget:,} evaluations, {DIM}-D, optimum shifted off the centre, "
-          f"{seeds} seeds: median [min, max]")
+    print(
+        f"3. best pressure at {budget:,} evaluations, {DIM}-D, optimum shifted off the centre, "
+        f"{seeds} seeds: median [min, max]"
+    )
     print(f"   {'function':11s} (shift) " + "".join(f"{a:>27s}" for a in algorithms))
     for name in names:
         f = FUNCTIONS[name]

@@ -1,24 +1,75 @@
 """T1-SFLS: the paper's singleton type-1 Mamdani fuzzy controller, batched."""
 
 from .engine import DEFUZZ_MODES, FuzzyController, compile_controller, evaluate, output_universe
+from .fis import FisController, export_fis, import_fis
 from .membership import gbell
+from .navigator import Navigator, goal_command
 from .params import (
-    INPUT_BOUNDS, INPUT_RANGE_CM, INPUTS, OUTPUT_BOUNDS, bounds, LOWER, OUTPUT_RANGE_CM_S, OUTPUTS, PAPER_INITIAL, PAPER_TUNED, PARAM_NAMES, UPPER,
-    param_index, theta_from_dict, theta_from_table, theta_from_yaml, theta_to_dict, theta_to_table, theta_to_yaml,
+    INPUT_BOUNDS,
+    INPUT_RANGE_CM,
+    INPUTS,
+    LOWER,
+    OUTPUT_BOUNDS,
+    OUTPUT_RANGE_CM_S,
+    OUTPUTS,
+    PAPER_INITIAL,
+    PAPER_TUNED,
+    PARAM_NAMES,
+    UPPER,
+    bounds,
+    param_index,
+    theta_from_dict,
+    theta_from_table,
+    theta_from_yaml,
+    theta_to_dict,
+    theta_to_table,
+    theta_to_yaml,
     validate_theta,
 )
-from .rules import PAPER_RULES, RuleBase, parse_rules
-from .twin import SkfuzzyTwin, skfuzzy_twin
-from .navigator import Navigator, goal_command
-from .fis import FisController, export_fis, import_fis
 from .plots import plot_control_surface, plot_membership
 from .references import Cherroun2013, Faisal2013
+from .rules import PAPER_RULES, RuleBase, parse_rules
+from .twin import SkfuzzyTwin, skfuzzy_twin
 
 __all__ = [
-    "DEFUZZ_MODES", "FuzzyController", "compile_controller", "evaluate", "output_universe", "gbell",
-    "INPUT_BOUNDS", "INPUT_RANGE_CM", "INPUTS", "OUTPUT_BOUNDS", "bounds", "LOWER", "OUTPUT_RANGE_CM_S", "OUTPUTS", "PAPER_INITIAL", "PAPER_TUNED",
-    "PARAM_NAMES", "UPPER", "param_index", "theta_from_dict", "theta_from_table", "theta_from_yaml",
-    "theta_to_dict", "theta_to_table", "theta_to_yaml", "validate_theta", "PAPER_RULES", "RuleBase",
-    "parse_rules", "SkfuzzyTwin", "skfuzzy_twin", "Navigator", "goal_command", "FisController", "export_fis",
-    "import_fis", "plot_control_surface", "plot_membership", "Cherroun2013", "Faisal2013",
+    "DEFUZZ_MODES",
+    "FuzzyController",
+    "compile_controller",
+    "evaluate",
+    "output_universe",
+    "gbell",
+    "INPUT_BOUNDS",
+    "INPUT_RANGE_CM",
+    "INPUTS",
+    "OUTPUT_BOUNDS",
+    "bounds",
+    "LOWER",
+    "OUTPUT_RANGE_CM_S",
+    "OUTPUTS",
+    "PAPER_INITIAL",
+    "PAPER_TUNED",
+    "PARAM_NAMES",
+    "UPPER",
+    "param_index",
+    "theta_from_dict",
+    "theta_from_table",
+    "theta_from_yaml",
+    "theta_to_dict",
+    "theta_to_table",
+    "theta_to_yaml",
+    "validate_theta",
+    "PAPER_RULES",
+    "RuleBase",
+    "parse_rules",
+    "SkfuzzyTwin",
+    "skfuzzy_twin",
+    "Navigator",
+    "goal_command",
+    "FisController",
+    "export_fis",
+    "import_fis",
+    "plot_control_surface",
+    "plot_membership",
+    "Cherroun2013",
+    "Faisal2013",
 ]

@@ -30,22 +30,42 @@ def main(out_dir: str = "outputs/fuzzy") -> int:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     print("T1-SFLS of the paper (fuzzy/). The full pipeline, `python -m pipeline`, is not built yet.\n")
-    both = pd.concat({"before (Tables 2-3)": theta_to_table(PAPER_INITIAL),
-                      "after, published (Tables 4-5)": theta_to_table(PAPER_TUNED)}, axis=1)
+    both = pd.concat(
+        {
+            "before (Tables 2-3)": theta_to_table(PAPER_INITIAL),
+            "after, published (Tables 4-5)": theta_to_table(PAPER_TUNED),
+        },
+        axis=1,
+    )
     print(both.to_string(), "\n")
     rows = []
     x = np.array([s[:3] for s in SITUATIONS.values()], float)
     bearing = np.array([s[3] for s in SITUATIONS.values()])
-    obs = {"d_f": x[:, 0], "d_l": x[:, 1], "d_r": x[:, 2], "goal_bearing_rad": bearing,
-           "goal_distance_cm": np.full(len(x), 100.0)}
+    obs = {
+        "d_f": x[:, 0],
+        "d_l": x[:, 1],
+        "d_r": x[:, 2],
+        "goal_bearing_rad": bearing,
+        "goal_distance_cm": np.full(len(x), 100.0),
+    }
     for label, theta in (("T1-SFLS", PAPER_INITIAL), ("Fuzzy-WDO (published)", PAPER_TUNED)):
         plain = evaluate(theta, x)
         v_r, v_l = Navigator(theta)(obs)
-        for name, p, r, l in zip(SITUATIONS, plain, v_r, v_l):
-            rows.append({"controller": label, "situation": name, "Table 1 m_r": p[0], "Table 1 m_l": p[1],
-                         "navigator v_r": r, "navigator v_l": l})
+        for name, p, r, l in zip(SITUATIONS, plain, v_r, v_l):  # noqa: E741 - r, l: the wheels
+            rows.append(
+                {
+                    "controller": label,
+                    "situation": name,
+                    "Table 1 m_r": p[0],
+                    "Table 1 m_l": p[1],
+                    "navigator v_r": r,
+                    "navigator v_l": l,
+                }
+            )
     print(pd.DataFrame(rows).round(2).to_string(index=False), "\n")
-    plot_membership(PAPER_INITIAL, PAPER_TUNED, labels=("Tables 2-3", "Tables 4-5")).savefig(out / "membership.png", dpi=110)
+    plot_membership(PAPER_INITIAL, PAPER_TUNED, labels=("Tables 2-3", "Tables 4-5")).savefig(
+        out / "membership.png", dpi=110
+    )
     plot_control_surface(PAPER_INITIAL).savefig(out / "control_surface.png", dpi=110)
     export_fis(PAPER_INITIAL, out / "paper_initial.fis", name="paper_initial")
     export_fis(PAPER_TUNED, out / "paper_tuned.fis", name="paper_tuned")

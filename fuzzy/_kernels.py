@@ -84,7 +84,8 @@ def _range_sum(prefix, piece, kind, s, e):
     line; the last axis is the double-double (hi, lo).
     """
     return (prefix[e, piece, kind, 0] - prefix[s, piece, kind, 0]) + (
-        prefix[e, piece, kind, 1] - prefix[s, piece, kind, 1])
+        prefix[e, piece, kind, 1] - prefix[s, piece, kind, 1]
+    )
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -156,9 +157,11 @@ def _interval_ends(start, end, K, flips, n):
 def _clipped(prefix, piece, cut, start, end, total):
     """Trapezoid area and moment of min(cut, F) when F >= cut exactly on [start, end)."""
     area = cut * _range_sum(prefix, PIECE_CONST, 0, start, end) + (
-        _range_sum(prefix, piece, 0, 0, total) - _range_sum(prefix, piece, 0, start, end))
+        _range_sum(prefix, piece, 0, 0, total) - _range_sum(prefix, piece, 0, start, end)
+    )
     moment = cut * _range_sum(prefix, PIECE_CONST, 1, start, end) + (
-        _range_sum(prefix, piece, 1, 0, total) - _range_sum(prefix, piece, 1, start, end))
+        _range_sum(prefix, piece, 1, 0, total) - _range_sum(prefix, piece, 1, start, end)
+    )
     return area, moment
 
 
@@ -361,7 +364,7 @@ def infer_weighted_average(x, firing, consequents, centres, goal, mid, out):
     w_hi = np.empty(N)
     for m in range(M):
         p, g = _candidate(m, x, firing, goal, mu, w)
-    # Equation 8 with two centres per output: num = c_lo W_lo + c_hi W_hi,
+        # Equation 8 with two centres per output: num = c_lo W_lo + c_hi W_hi,
         # den = the sum of all strengths (shared by both outputs).
         den[:] = 0.0
         for r in range(R):
@@ -426,8 +429,18 @@ def infer_centroid(x, firing, consequents, tables, goal, mid, out):
                 for j in range(4):
                     dist_n[j] = dist[j, n]
                 area, moment = _centroid_sums(
-                    lo_mf, hi_mf, out_peak[p, o, 0], out_peak[p, o, 1], lo_shape, hi_shape, w_lo[n], w_hi[n],
-                    dist_n, universe, prefix_po, flips,
+                    lo_mf,
+                    hi_mf,
+                    out_peak[p, o, 0],
+                    out_peak[p, o, 1],
+                    lo_shape,
+                    hi_shape,
+                    w_lo[n],
+                    w_hi[n],
+                    dist_n,
+                    universe,
+                    prefix_po,
+                    flips,
                 )
                 y_obs = moment / area if area > 0.0 else mid
                 if goal.rule < 0:
@@ -505,8 +518,18 @@ def infer_one_centroid(d_f, d_l, d_r, theta, rule_table, product, out_mf, out_sh
             cut = w_lo if j == 0 or j == 3 else w_hi
             dist[j] = shape[0] * (1.0 / cut - 1.0) ** shape[1] if cut < 1.0 else 0.0
         area, moment = _centroid_sums(
-            out_mf[0, o, 0], out_mf[0, o, 1], int(out_shape[0, o, 0, 5]), int(out_shape[0, o, 1, 5]), out_shape[0, o, 0],
-            out_shape[0, o, 1], w_lo, w_hi, dist, universe, prefix[0, o], flips,
+            out_mf[0, o, 0],
+            out_mf[0, o, 1],
+            int(out_shape[0, o, 0, 5]),
+            int(out_shape[0, o, 1, 5]),
+            out_shape[0, o, 0],
+            out_shape[0, o, 1],
+            w_lo,
+            w_hi,
+            dist,
+            universe,
+            prefix[0, o],
+            flips,
         )
         result[o] = moment / area if area > 0.0 else mid
     return result[0], result[1]

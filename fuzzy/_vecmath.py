@@ -10,7 +10,6 @@ tested property), so memberships agree with NumPy to ~1e-15.
 
 from __future__ import annotations
 
-
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic

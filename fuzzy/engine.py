@@ -123,9 +123,14 @@ class FuzzyController:
         one = (self.theta[0], self.rules.antecedents, self.rules.consequents, product, OUTPUT_MID_CM_S)
         object.__setattr__(self, "_one_args", one)
         centroid = (
-            self.theta[0], np.hstack([self.rules.antecedents, self.rules.consequents]), product, self.output_mf,
-            np.concatenate([self.output_shape, self.output_peak[..., None]], axis=-1), self.prefix,
-            self.universe, OUTPUT_MID_CM_S,
+            self.theta[0],
+            np.hstack([self.rules.antecedents, self.rules.consequents]),
+            product,
+            self.output_mf,
+            np.concatenate([self.output_shape, self.output_peak[..., None]], axis=-1),
+            self.prefix,
+            self.universe,
+            OUTPUT_MID_CM_S,
         )
         object.__setattr__(self, "_one_centroid_args", centroid)
 
@@ -194,15 +199,18 @@ class FuzzyController:
         if bad >= 0:
             _raise_non_finite(x, bad)
         goal = _kernels.Goal(int(goal_rule), np.ascontiguousarray(goal_cmd, dtype=np.float64))
-        firing = _kernels.Firing(self.input_params, bool(self.fast_pow), self.rules.antecedents,
-                                 self.and_op == "product")
+        firing = _kernels.Firing(
+            self.input_params, bool(self.fast_pow), self.rules.antecedents, self.and_op == "product"
+        )
         if self.defuzz == "centroid":
-            tables = _kernels.CentroidTables(self.output_mf, self.output_peak, self.output_shape, self.prefix,
-                                             self.universe)
+            tables = _kernels.CentroidTables(
+                self.output_mf, self.output_peak, self.output_shape, self.prefix, self.universe
+            )
             _kernels.infer_centroid(columns, firing, self.rules.consequents, tables, goal, OUTPUT_MID_CM_S, out)
         else:
-            _kernels.infer_weighted_average(columns, firing, self.rules.consequents, self.output_centres, goal,
-                                            OUTPUT_MID_CM_S, out)
+            _kernels.infer_weighted_average(
+                columns, firing, self.rules.consequents, self.output_centres, goal, OUTPUT_MID_CM_S, out
+            )
         return out
 
 
@@ -230,8 +238,14 @@ def compile_controller(
     spacing = (universe[-1] - universe[0]) / (universe.size - 1)
     out_abc = params[:, 3:]  # (P, 2, 2, 3)
     output_shape = np.stack(
-        [out_abc[..., 0], 0.5 / out_abc[..., 1], out_abc[..., 2],
-         np.full(centres.shape, universe[0]), np.full(centres.shape, 1.0 / spacing)], axis=-1,
+        [
+            out_abc[..., 0],
+            0.5 / out_abc[..., 1],
+            out_abc[..., 2],
+            np.full(centres.shape, universe[0]),
+            np.full(centres.shape, 1.0 / spacing),
+        ],
+        axis=-1,
     )
     if output_mf.shape[-1]:
         # [weights, weights * L, weights * H, weights * min(L, H)] x [area, moment]
@@ -246,22 +260,39 @@ def compile_controller(
     else:
         prefix = np.zeros(centres.shape[:2] + (1, 4, 2, 2))
     arrays = dict(
-        theta=batch, input_params=np.ascontiguousarray(params[:, :3]), output_centres=centres,
-        universe=universe, output_mf=np.ascontiguousarray(output_mf), output_peak=peak.astype(np.int64),
+        theta=batch,
+        input_params=np.ascontiguousarray(params[:, :3]),
+        output_centres=centres,
+        universe=universe,
+        output_mf=np.ascontiguousarray(output_mf),
+        output_peak=peak.astype(np.int64),
         output_shape=output_shape,
-        area_w=area_w, moment_w=moment_w, prefix=prefix,
+        area_w=area_w,
+        moment_w=moment_w,
+        prefix=prefix,
     )
     for arr in arrays.values():
         arr.setflags(write=False)
     return FuzzyController(
-        rules=parse_rules(rules), defuzz=defuzz, and_op=and_op, resolution=int(resolution), single=single,
-        fast_pow=bool((params[:, :3, :, 1] >= 0.5).all()), **arrays,
+        rules=parse_rules(rules),
+        defuzz=defuzz,
+        and_op=and_op,
+        resolution=int(resolution),
+        single=single,
+        fast_pow=bool((params[:, :3, :, 1] >= 0.5).all()),
+        **arrays,
     )
 
 
 def evaluate(
-    theta, x, *, defuzz: str = "weighted_average", and_op: str = "min", resolution: int = 1001,
-    rules=PAPER_RULES, backend: str = "numba",
+    theta,
+    x,
+    *,
+    defuzz: str = "weighted_average",
+    and_op: str = "min",
+    resolution: int = 1001,
+    rules=PAPER_RULES,
+    backend: str = "numba",
 ) -> np.ndarray:
     """Evaluate the T1-SFLS controller(s) ``theta`` on inputs ``x``.
 
@@ -362,7 +393,7 @@ def _clipped_area_moment(ctrl: FuzzyController, o: int, w_terms: np.ndarray, chu
 
         def agg(at):
             t = (at - y0) / (y1 - y0)
-            terms = np.minimum(f0 + t[:, :, None] * (f1 - f0), cut)
+            terms = np.minimum(f0 + t[:, :, None] * (f1 - f0), cut)  # noqa: B023 - called within the iteration
             return terms.max(axis=2)
 
         pts = [np.broadcast_to(y0, s1.shape), s1, s2, np.broadcast_to(y1, s1.shape)]

@@ -44,17 +44,28 @@ def _num(value: float) -> str:
     return text[:-2] if text.endswith(".0") else text
 
 
-def export_fis(theta, path: str | os.PathLike | None = None, *, rules=PAPER_RULES, and_op="min",
-               defuzz="centroid", name="t1sfls") -> str:
+def export_fis(
+    theta, path: str | os.PathLike | None = None, *, rules=PAPER_RULES, and_op="min", defuzz="centroid", name="t1sfls"
+) -> str:
     """The controller as ``.fis`` text; also written to ``path`` if given."""
     params = validate_theta(theta)[0].reshape(5, 2, 3)
     rules = parse_rules(rules)
     if and_op not in _AND_TO_FIS or defuzz not in _DEFUZZ_TO_FIS:
         raise ValueError(f"unsupported and_op {and_op!r} or defuzz {defuzz!r}")
     lines = [
-        "[System]", f"Name='{name}'", "Type='mamdani'", "Version=2.0", "NumInputs=3", "NumOutputs=2",
-        f"NumRules={len(rules)}", f"AndMethod='{_AND_TO_FIS[and_op]}'", "OrMethod='max'", "ImpMethod='min'",
-        "AggMethod='max'", f"DefuzzMethod='{_DEFUZZ_TO_FIS[defuzz]}'", "",
+        "[System]",
+        f"Name='{name}'",
+        "Type='mamdani'",
+        "Version=2.0",
+        "NumInputs=3",
+        "NumOutputs=2",
+        f"NumRules={len(rules)}",
+        f"AndMethod='{_AND_TO_FIS[and_op]}'",
+        "OrMethod='max'",
+        "ImpMethod='min'",
+        "AggMethod='max'",
+        f"DefuzzMethod='{_DEFUZZ_TO_FIS[defuzz]}'",
+        "",
     ]
     for i, var in enumerate(INPUTS + OUTPUTS):
         is_input = var in INPUTS
@@ -115,7 +126,9 @@ def import_fis(source: str | os.PathLike) -> FisController:
     and_op = {v: k for k, v in _AND_TO_FIS.items()}.get(unquote(system.get("AndMethod", "'min'")))
     defuzz = {v: k for k, v in _DEFUZZ_TO_FIS.items()}.get(unquote(system.get("DefuzzMethod", "'centroid'")))
     if and_op is None or defuzz is None:
-        raise ValueError(f"unsupported AndMethod {system.get('AndMethod')} or DefuzzMethod {system.get('DefuzzMethod')}")
+        raise ValueError(
+            f"unsupported AndMethod {system.get('AndMethod')} or DefuzzMethod {system.get('DefuzzMethod')}"
+        )
     theta = np.empty(30)
     for i, var in enumerate(INPUTS + OUTPUTS):
         section = f"Input{i + 1}" if var in INPUTS else f"Output{i - 2}"
@@ -142,6 +155,9 @@ def import_fis(source: str | os.PathLike) -> FisController:
             raise ValueError(f"[Rules]: {line!r} needs terms 1 or 2, weight 1 and AND (connection 1)")
         rules.append("".join("NF"[v - 1] for v in idx[:3]) + "->" + "".join("LH"[v - 1] for v in idx[3:]))
     return FisController(
-        theta=validate_theta(theta)[0], rules=parse_rules(rules), and_op=and_op, defuzz=defuzz,
+        theta=validate_theta(theta)[0],
+        rules=parse_rules(rules),
+        and_op=and_op,
+        defuzz=defuzz,
         name=unquote(system.get("Name", "''")),
     )

@@ -59,13 +59,22 @@ class Navigator:
     """
 
     def __init__(
-        self, theta, *, gain_per_rad: float = 2.0, defuzz: str = "weighted_average", and_op: str = "min",
-        resolution: int = 1001, rules=PAPER_RULES, goal_rule: str = "FFF",
+        self,
+        theta,
+        *,
+        gain_per_rad: float = 2.0,
+        defuzz: str = "weighted_average",
+        and_op: str = "min",
+        resolution: int = 1001,
+        rules=PAPER_RULES,
+        goal_rule: str = "FFF",
     ):
         if not np.isfinite(gain_per_rad) or gain_per_rad <= 0:
             raise ValueError(f"gain_per_rad must be a positive number, got {gain_per_rad!r}")
         self.rules = parse_rules(rules)
-        self.controller = compile_controller(theta, rules=self.rules, defuzz=defuzz, and_op=and_op, resolution=resolution)
+        self.controller = compile_controller(
+            theta, rules=self.rules, defuzz=defuzz, and_op=and_op, resolution=resolution
+        )
         self.per_robot = np.asarray(theta).ndim == 2
         self.gain_per_rad = float(gain_per_rad)
         self.goal_rule = self.rules.index_of(goal_rule)

@@ -38,9 +38,7 @@ def param_index(variable: str, term: str, k: str) -> int:
     return 6 * v + 3 * t + MF_PARAMS.index(k)
 
 
-PARAM_NAMES: tuple[str, ...] = tuple(
-    f"{v}.{t}.{k}" for v in VARIABLES for t in terms_of(v) for k in MF_PARAMS
-)
+PARAM_NAMES: tuple[str, ...] = tuple(f"{v}.{t}.{k}" for v in VARIABLES for t in terms_of(v) for k in MF_PARAMS)
 
 
 def _from_rows(rows: Mapping[str, tuple[tuple[float, float, float], tuple[float, float, float]]]):
@@ -153,9 +151,7 @@ def theta_to_table(theta) -> pd.DataFrame:
     theta = validate_theta(theta)
     if theta.shape[0] != 1:
         raise ValueError("theta_to_table takes one parameter vector of shape (30,)")
-    index = pd.MultiIndex.from_tuples(
-        [(v, t) for v in VARIABLES for t in terms_of(v)], names=["variable", "term"]
-    )
+    index = pd.MultiIndex.from_tuples([(v, t) for v in VARIABLES for t in terms_of(v)], names=["variable", "term"])
     return pd.DataFrame(theta.reshape(10, 3), index=index, columns=list(MF_PARAMS))
 
 
@@ -171,9 +167,7 @@ def theta_from_table(table: pd.DataFrame) -> np.ndarray:
 def theta_to_dict(theta) -> dict:
     """A (30,) vector as a nested mapping ``{variable: {term: {a, b, c}}}``."""
     table = theta_to_table(theta)
-    return {
-        v: {t: {k: float(table.loc[(v, t), k]) for k in MF_PARAMS} for t in terms_of(v)} for v in VARIABLES
-    }
+    return {v: {t: {k: float(table.loc[(v, t), k]) for k in MF_PARAMS} for t in terms_of(v)} for v in VARIABLES}
 
 
 def theta_from_dict(mapping: Mapping) -> np.ndarray:
@@ -199,7 +193,9 @@ def theta_to_yaml(theta) -> str:
 def theta_from_yaml(source: str | os.PathLike) -> np.ndarray:
     """Read a parameter vector from YAML text or a ``.yaml`` file path."""
     text = source
-    if isinstance(source, os.PathLike) or (isinstance(source, str) and "\n" not in source and source.endswith((".yaml", ".yml"))):
+    if isinstance(source, os.PathLike) or (
+        isinstance(source, str) and "\n" not in source and source.endswith((".yaml", ".yml"))
+    ):
         with open(source, encoding="utf-8") as fh:
             text = fh.read()
     data = yaml.safe_load(text)

@@ -8,8 +8,13 @@ from .engine import evaluate
 from .membership import gbell
 from .params import INPUT_RANGE_CM, INPUTS, OUTPUT_RANGE_CM_S, VARIABLES, terms_of, validate_theta
 
-_TITLES = {"d_f": "front distance d_f", "d_l": "left distance d_l", "d_r": "right distance d_r",
-           "m_r": "right wheel m_r", "m_l": "left wheel m_l"}
+_TITLES = {
+    "d_f": "front distance d_f",
+    "d_l": "left distance d_l",
+    "d_r": "right distance d_r",
+    "m_r": "right wheel m_r",
+    "m_l": "left wheel m_l",
+}
 
 
 def plot_membership(theta, compare=None, *, labels=("before", "after"), points: int = 400):

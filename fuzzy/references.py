@@ -51,8 +51,13 @@ def goal_seeking(bearing_rad, distance_cm):
     """Turn toward the goal, slow down for sharp turns and near the goal: (turn, speed), each (B,)."""
     e = np.asarray(bearing_rad, dtype=np.float64)
     d = np.asarray(distance_cm, dtype=np.float64)
-    terms = [tri(e, -np.pi, -np.pi, -0.6), tri(e, -1.2, -0.5, 0.0), tri(e, -0.25, 0.0, 0.25),
-             tri(e, 0.0, 0.5, 1.2), tri(e, 0.6, np.pi, np.pi)]  # NB NS Z PS PB
+    terms = [
+        tri(e, -np.pi, -np.pi, -0.6),
+        tri(e, -1.2, -0.5, 0.0),
+        tri(e, -0.25, 0.0, 0.25),
+        tri(e, 0.0, 0.5, 1.2),
+        tri(e, 0.6, np.pi, np.pi),
+    ]  # NB NS Z PS PB
     turn = sugeno(np.stack(terms), [-1.0, -0.5, 0.0, 0.5, 1.0])
     near, far = tri(d, 0.0, 0.0, 40.0), tri(d, 20.0, 100.0, 100.0) + (d > 100)
     straight = terms[2]
@@ -62,24 +67,28 @@ def goal_seeking(bearing_rad, distance_cm):
 
 def obstacle_avoidance(d_l, d_f, d_r, *, near_cm=25.0, far_cm=80.0):
     """Turn away from the nearer side, slow when the front is Near: (turn, speed), each (B,)."""
+
     def near(d):
         return tri(d, 0.0, near_cm, far_cm) * (d >= near_cm) + (d < near_cm)
 
     n_l, n_f, n_r = near(d_l), near(d_f), near(d_r)
     f_l, f_f, f_r = 1 - n_l, 1 - n_f, 1 - n_r
-    rules = np.stack([  # (l, f, r) -> turn, speed
-        np.minimum.reduce([f_l, f_f, f_r]),  # all clear: straight, fast
-        np.minimum.reduce([f_l, f_f, n_r]),  # right near: turn left
-        np.minimum.reduce([n_l, f_f, f_r]),  # left near: turn right
-        np.minimum.reduce([f_l, n_f, f_r]),  # front near: turn toward the more open side (left here)
-        np.minimum.reduce([n_l, n_f, f_r]),  # left and front: hard right
-        np.minimum.reduce([f_l, n_f, n_r]),  # right and front: hard left
-        np.minimum.reduce([n_l, f_f, n_r]),  # corridor: straight, slow
-        np.minimum.reduce([n_l, n_f, n_r]),  # boxed in: hard left
-    ])
+    rules = np.stack(
+        [  # (l, f, r) -> turn, speed
+            np.minimum.reduce([f_l, f_f, f_r]),  # all clear: straight, fast
+            np.minimum.reduce([f_l, f_f, n_r]),  # right near: turn left
+            np.minimum.reduce([n_l, f_f, f_r]),  # left near: turn right
+            np.minimum.reduce([f_l, n_f, f_r]),  # front near: turn toward the more open side (left here)
+            np.minimum.reduce([n_l, n_f, f_r]),  # left and front: hard right
+            np.minimum.reduce([f_l, n_f, n_r]),  # right and front: hard left
+            np.minimum.reduce([n_l, f_f, n_r]),  # corridor: straight, slow
+            np.minimum.reduce([n_l, n_f, n_r]),  # boxed in: hard left
+        ]
+    )
     open_side = np.where(np.asarray(d_l) >= np.asarray(d_r), 1.0, -1.0)
     turn = sugeno(rules, [0.0, 0.6, -0.6, 0.0, -1.0, 1.0, 0.0, 1.0]) + rules[3] * open_side / np.maximum(
-        rules.sum(axis=0), 1e-12)
+        rules.sum(axis=0), 1e-12
+    )
     speed = sugeno(rules, [1.0, 0.6, 0.6, 0.1, 0.0, 0.0, 0.3, 0.0])
     return np.clip(turn, -1, 1), speed
 

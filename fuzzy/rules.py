@@ -46,7 +46,9 @@ class RuleBase:
         ante = np.ascontiguousarray(self.antecedents, dtype=np.int64)
         cons = np.ascontiguousarray(self.consequents, dtype=np.int64)
         if ante.ndim != 2 or ante.shape[1] != 3 or cons.shape != (ante.shape[0], 2) or ante.shape[0] == 0:
-            raise ValueError(f"a rule base needs (R, 3) antecedents and (R, 2) consequents, R >= 1; got {ante.shape}, {cons.shape}")
+            raise ValueError(
+                f"a rule base needs (R, 3) antecedents and (R, 2) consequents, R >= 1; got {ante.shape}, {cons.shape}"
+            )
         if not (np.isin(ante, (0, 1)).all() and np.isin(cons, (0, 1)).all()):
             raise ValueError("rule term indices must be 0 or 1")
         ante.setflags(write=False)
@@ -97,7 +99,9 @@ def _parse_one(i: int, rule) -> tuple[list[int], list[int]]:
             raise ValueError(f"rule {i}: {rule!r} is not of the form 'NFF -> LH'")
         return [_LETTER_IN[ch] for ch in left], [_LETTER_OUT[ch] for ch in right]
     if not isinstance(rule, Mapping) or set(rule) != {"if", "then"}:
-        raise ValueError(f"rule {i}: expected a mapping with keys 'if' and 'then' or a string 'FFF -> HL', got {rule!r}")
+        raise ValueError(
+            f"rule {i}: expected a mapping with keys 'if' and 'then' or a string 'FFF -> HL', got {rule!r}"
+        )
     ante, cons = [], []
     for names, terms, part, out in ((INPUTS, INPUT_TERMS, "if", ante), (OUTPUTS, OUTPUT_TERMS, "then", cons)):
         given = rule[part]

@@ -25,9 +25,12 @@ def main(cfg: DictConfig):
     hydra_cfg = HydraConfig.get()
     multirun = hydra_cfg.mode == RunMode.MULTIRUN
     conf_dirs = tuple(Path(s.path) for s in hydra_cfg.runtime.config_sources if s.schema == "file")
-    context = JobContext(sweep_dir=Path(hydra_cfg.sweep.dir) if multirun else None,
-                         job_num=hydra_cfg.job.num if multirun else None,
-                         experiment=hydra_cfg.runtime.choices.get("experiment"), conf_dirs=conf_dirs)
+    context = JobContext(
+        sweep_dir=Path(hydra_cfg.sweep.dir) if multirun else None,
+        job_num=hydra_cfg.job.num if multirun else None,
+        experiment=hydra_cfg.runtime.choices.get("experiment"),
+        conf_dirs=conf_dirs,
+    )
     try:
         return run_job(load(cfg), context)
     except ConfigError as error:

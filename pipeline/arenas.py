@@ -43,10 +43,15 @@ def named_arena(name: str, conf_dirs=(CONF_DIR,)) -> Arena:
 
 def arena_description(arena: Arena) -> dict:
     """What identifies an arena's content, for cache keys."""
-    return {"name": arena.name, "size": [arena.width, arena.height], "start": list(arena.start),
-            "goal": list(arena.goal), "circles": arena.circle_array().round(6).tolist(),
-            "boxes": arena.box_array().round(6).tolist(),
-            "moving": [[m.r, list(map(list, m.waypoints)), m.speed, m.mode] for m in arena.moving]}
+    return {
+        "name": arena.name,
+        "size": [arena.width, arena.height],
+        "start": list(arena.start),
+        "goal": list(arena.goal),
+        "circles": arena.circle_array().round(6).tolist(),
+        "boxes": arena.box_array().round(6).tolist(),
+        "moving": [[m.r, list(map(list, m.waypoints)), m.speed, m.mode] for m in arena.moving],
+    }
 
 
 def generated(level: str, n: int, seed: int, max_time_s: float | None = None) -> list[Arena]:

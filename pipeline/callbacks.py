@@ -29,9 +29,17 @@ class ParentRun(Callback):
         exp = tracking.experiment_id(mlflow_client, config.tracking.experiment, uri)
         overrides = " ".join(config.hydra.overrides.task)
         experiment = config.hydra.runtime.choices.get("experiment") or ""
-        run = mlflow_client.create_run(exp, run_name=f"sweep {experiment} {sweep_dir.name}".replace("  ", " "),
-                                       tags={"kind": "sweep", "sweep_id": sweep_dir.name, "overrides": overrides,
-                                             "experiment": experiment, "tables": ",".join(config.tables)})
+        run = mlflow_client.create_run(
+            exp,
+            run_name=f"sweep {experiment} {sweep_dir.name}".replace("  ", " "),
+            tags={
+                "kind": "sweep",
+                "sweep_id": sweep_dir.name,
+                "overrides": overrides,
+                "experiment": experiment,
+                "tables": ",".join(config.tables),
+            },
+        )
         (sweep_dir / tracking.PARENT_FILE).write_text(run.info.run_id)
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
@@ -43,8 +51,9 @@ class ParentRun(Callback):
         mlflow_client = tracking.client(tracking.tracking_uri(config.tracking.uri))
         parent = marker.read_text().strip()
         run = mlflow_client.get_run(parent)
-        children = mlflow_client.search_runs([run.info.experiment_id],
-                                             filter_string=f"tags.mlflow.parentRunId = '{parent}'")
+        children = mlflow_client.search_runs(
+            [run.info.experiment_id], filter_string=f"tags.mlflow.parentRunId = '{parent}'"
+        )
         failed = [c for c in children if c.info.status != "FINISHED"]
         mlflow_client.set_tag(parent, "jobs", str(len(children)))
         mlflow_client.set_tag(parent, "jobs_not_finished", str(len(failed)))

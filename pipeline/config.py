@@ -6,7 +6,8 @@ groups have one class per kind of option: an option's file starts from its
 class's schema (see :func:`register`) and comes out as an instance of it, so an
 option carries only its own fields and adding one is a config file plus a
 class.  A file may instead name any dataclass by ``_target_`` (a class outside
-the pipeline); :func:`build` types its fields against that class.  Choices are ``StrEnum``s made from the core packages' own tuples.
+the pipeline); :func:`build` types its fields against that class.  Choices are
+``StrEnum``s made from the core packages' own tuples.
 Every check raises :class:`ConfigError` with one line naming the setting.
 """
 
@@ -118,8 +119,9 @@ class BoundsConf:
                 if len(pair) != 2 or any(len(side) != 3 for side in pair):
                     raise ValueError
             except (TypeError, ValueError):
-                raise ConfigError(f"tuning.bounds.{kind} must be [[low a, b, c], [high a, b, c]], got {pair!r}") \
-                    from None
+                raise ConfigError(
+                    f"tuning.bounds.{kind} must be [[low a, b, c], [high a, b, c]], got {pair!r}"
+                ) from None
         try:
             return bounds(pairs["inputs"], pairs["outputs"])
         except ValueError as error:
@@ -211,9 +213,11 @@ def register() -> None:
 
     store = ConfigStore.instance()
     store.store(name="schema", node=Config)
-    for group, module, base in (("controller", controllers, controllers.Controller),
-                                ("sim", simulators, simulators.Kinematic),
-                                ("optimiser", optimisers, optimisers.Optimiser)):
+    for group, module, base in (
+        ("controller", controllers, controllers.Controller),
+        ("sim", simulators, simulators.Kinematic),
+        ("optimiser", optimisers, optimisers.Optimiser),
+    ):
         for cls in vars(module).values():
             if isinstance(cls, type) and issubclass(cls, base):
                 store.store(group=f"schema/{group}", name=cls.__name__, node=cls)

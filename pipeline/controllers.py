@@ -58,8 +58,10 @@ class FuzzyController(Controller):
     def __post_init__(self):
         positive("controller.gain_per_rad", self.gain_per_rad)
         if self.params_from and self.params != Params.tuned:
-            raise ConfigError(f"controller.params_from is for tuned parameters; controller {self.name!r} "
-                              f"drives the {self.params} ones")
+            raise ConfigError(
+                f"controller.params_from is for tuned parameters; controller {self.name!r} "
+                f"drives the {self.params} ones"
+            )
 
     @property
     def tuned(self) -> bool:

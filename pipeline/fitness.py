@@ -1,6 +1,6 @@
 """Fitness functions joining fuzzy and sim: (P, 30) parameter sets -> (P,) costs, lower is better.
 
-``RolloutFitness`` (the one that works, DESIGN section 2): every candidate
+``RolloutFitness`` (the one that works: docs/paper.md): every candidate
 drives every training (arena, start) pair in one batched kinematic rollout;
 a robot that reaches the goal costs the mean of its path and time over the
 optimum's, one that collides or times out costs ``failure_penalty`` plus
@@ -58,8 +58,14 @@ class RolloutFitness:
         thetas = np.atleast_2d(thetas)
         P, R = thetas.shape[0], self.task.size
         policy = Navigator(np.repeat(thetas, R, axis=0), **self.navigator_kw)
-        return rollout(policy, self.task.arenas, np.tile(self.task.arena_of, P),
-                       starts=np.tile(self.task.starts, (P, 1)), sensors=self.sensors, seed=self.seed)
+        return rollout(
+            policy,
+            self.task.arenas,
+            np.tile(self.task.arena_of, P),
+            starts=np.tile(self.task.starts, (P, 1)),
+            sensors=self.sensors,
+            seed=self.seed,
+        )
 
     def __call__(self, thetas: np.ndarray) -> np.ndarray:
         thetas = np.atleast_2d(thetas)
@@ -84,8 +90,14 @@ class CrmseFitness:
         obs, labels = [], []
         for r in range(self.task.size):
             a = int(self.task.arena_of[r])
-            poses = rollout(self.experts[a], self.task.arenas, [a], starts=self.task.starts[r:r + 1],
-                            sensors=self.sensors, keep_trajectories=True)[1][:, 0]
+            poses = rollout(
+                self.experts[a],
+                self.task.arenas,
+                [a],
+                starts=self.task.starts[r : r + 1],
+                sensors=self.sensors,
+                keep_trajectories=True,
+            )[1][:, 0]
             poses = poses[~np.isnan(poses[:, 0])]
             o, v = self._label(a, poses)
             obs.append(o)
@@ -110,8 +122,14 @@ class CrmseFitness:
         obs, labels = [self.obs], [self.labels]
         for r in range(self.task.size):
             a = int(self.task.arena_of[r])
-            poses = rollout(policy, self.task.arenas, [a], starts=self.task.starts[r:r + 1], sensors=self.sensors,
-                            keep_trajectories=True)[1][:, 0]
+            poses = rollout(
+                policy,
+                self.task.arenas,
+                [a],
+                starts=self.task.starts[r : r + 1],
+                sensors=self.sensors,
+                keep_trajectories=True,
+            )[1][:, 0]
             o, v = self._label(a, poses[~np.isnan(poses[:, 0])])
             obs.append(o)
             labels.append(v)
@@ -124,5 +142,5 @@ class CrmseFitness:
         tiled = {k: np.tile(v, P) for k, v in self.obs.items()}
         v_r, v_l = policy(tiled)
         err = np.column_stack([v_r, v_l]).reshape(P, N, 2) - self.labels[None]
-        rmse = 0.5 * (err ** 2).mean(axis=1)  # (P, 2): the paper's "RMSE" per wheel (half a mean square)
+        rmse = 0.5 * (err**2).mean(axis=1)  # (P, 2): the paper's "RMSE" per wheel (half a mean square)
         return rmse.sum(axis=1) / 4.0

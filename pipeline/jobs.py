@@ -45,8 +45,13 @@ class Source:
 
 def git_commit() -> str:
     try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=tracking.PROJECT_ROOT, capture_output=True,
-                             text=True, timeout=5)
+        out = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=tracking.PROJECT_ROOT,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
         return out.stdout.strip() or "unknown"
     except (OSError, subprocess.SubprocessError):
         return "unknown"
@@ -72,13 +77,28 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     where = f"{conf.suite.level} suite" if conf.task == Task.suite else arena.name
     name = f"{conf.task} {controller.name} {where}" + ("" if ctx.job_num is None else f" #{ctx.job_num}")
     kind = {Task.tune: "tuning", Task.suite: "suite"}.get(conf.task, "episodes")
-    tags = {"kind": kind, "controller": controller.name, "controller_label": controller.label, "env": arena.name,
-            "sim": conf.sim.backend, "profile": str(conf.sim.profile), "sensors": str(conf.sensors),
-            "suite_level": str(conf.suite.level) if kind == "suite" else "", "git_commit": git_commit(),
-            "figure": arena.figure or "", "experiment": ctx.experiment or "",
-            "sweep_id": ctx.sweep_dir.name if ctx.sweep_dir else ""}
-    settings = plain({**asdict(conf), "controller": _described(controller), "sim": _described(conf.sim),
-                      "optimiser": _described(conf.optimiser)})
+    tags = {
+        "kind": kind,
+        "controller": controller.name,
+        "controller_label": controller.label,
+        "env": arena.name,
+        "sim": conf.sim.backend,
+        "profile": str(conf.sim.profile),
+        "sensors": str(conf.sensors),
+        "suite_level": str(conf.suite.level) if kind == "suite" else "",
+        "git_commit": git_commit(),
+        "figure": arena.figure or "",
+        "experiment": ctx.experiment or "",
+        "sweep_id": ctx.sweep_dir.name if ctx.sweep_dir else "",
+    }
+    settings = plain(
+        {
+            **asdict(conf),
+            "controller": _described(controller),
+            "sim": _described(conf.sim),
+            "optimiser": _described(conf.optimiser),
+        }
+    )
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
         source = _source(conf, task, uri, out) if fuzzy else Source()
@@ -131,8 +151,7 @@ def _source(conf: Config, task, uri: str, out: Path) -> Source:
             path = tracking.download(uri, c.params_from, THETA_FILE, out / "given")
         except Exception as error:  # noqa: BLE001 - MLflow raises several kinds here
             first = str(error).splitlines()[0] if str(error) else type(error).__name__
-            raise ConfigError(f"controller.params_from={c.params_from}: no tuned parameters there ({first})") \
-                from None
+            raise ConfigError(f"controller.params_from={c.params_from}: no tuned parameters there ({first})") from None
         return Source(_load_theta(path), {"params_from": c.params_from, "tuned": "given"})
     if conf.task != Task.tune and not c.tuned:
         return Source(c.preset(), {})
@@ -150,11 +169,19 @@ def _tune_here(conf: Config, task, key: str, run, out: Path, ctx: JobContext) ->
     from fuzzy import theta_to_yaml
 
     validation = tuning.validation_task(conf.tuning.training, conf.seed)
-    result = tuning.tune(conf.tuning, conf.optimiser, conf.controller.navigator_settings(), conf.sensors, task,
-                         validation, base_seed=conf.seed)
+    result = tuning.tune(
+        conf.tuning,
+        conf.optimiser,
+        conf.controller.navigator_settings(),
+        conf.sensors,
+        task,
+        validation,
+        base_seed=conf.seed,
+    )
     run.log_history("tune_best_cost", result.history)
-    run.log_metrics({"tune_evaluations": result.evaluations, "tune_winner_seed": result.seed,
-                     "tune_training_pairs": task.size})
+    run.log_metrics(
+        {"tune_evaluations": result.evaluations, "tune_winner_seed": result.seed, "tune_training_pairs": task.size}
+    )
     for entry in result.per_seed:
         run.log_metrics({f"tune_seed{entry['seed']}_{k}": v for k, v in entry.items() if k != "seed"})
     run.set_tags({"tune_key": key, "tuned": "here", "tuner": conf.optimiser.name, "fitness": str(conf.tuning.fitness)})
@@ -213,12 +240,13 @@ def _suite(conf: Config, theta, run, out: Path) -> dict:
     s, c = conf.suite, conf.controller
     suite = arena_pool.generated(s.level, s.count, arena_pool.SUITE_SEED + (0 if s.level == "sparse" else 1))
     if c.needs_map:
-        rows = [dict(arena=a.name, robot=i, **run_episode(c.policy(a, theta), a, sensors=str(conf.sensors)).metrics)
-                for i, a in enumerate(suite)]
+        rows = [
+            dict(arena=a.name, robot=i, **run_episode(c.policy(a, theta), a, sensors=str(conf.sensors)).metrics)
+            for i, a in enumerate(suite)
+        ]
         table = pd.DataFrame(rows)
     else:
-        table = rollout(c.policy(None, theta), suite, np.arange(len(suite)), sensors=str(conf.sensors),
-                        seed=conf.seed)
+        table = rollout(c.policy(None, theta), suite, np.arange(len(suite)), sensors=str(conf.sensors), seed=conf.seed)
     table.to_csv(out / "suite.csv", index=False)
     run.log_artifact(out / "suite.csv")
     n = len(table)
@@ -231,16 +259,20 @@ def _suite(conf: Config, theta, run, out: Path) -> dict:
     summary["median_path_ratio"] = float(reached["path_ratio"].median()) if len(reached) else math.nan
     summary["spl"] = float(table["spl"].mean())
     run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
-    print(f"{c.label} on {n} {s.level} arenas ({conf.sensors}): reached {summary['reached_rate']:.0%}, "
-          f"collided {summary['collided_rate']:.0%}, timeout {summary['timeout_rate']:.0%}, "
-          f"median path/optimal {summary['median_path_ratio']:.3f}, SPL {summary['spl']:.3f}")
+    print(
+        f"{c.label} on {n} {s.level} arenas ({conf.sensors}): reached {summary['reached_rate']:.0%}, "
+        f"collided {summary['collided_rate']:.0%}, timeout {summary['timeout_rate']:.0%}, "
+        f"median path/optimal {summary['median_path_ratio']:.3f}, SPL {summary['spl']:.3f}"
+    )
     return summary
 
 
 def _figures(controller, arena, episodes, theta, run, out: Path, *, membership: bool) -> None:
     from sim import plot_episodes
 
-    fig = plot_episodes(arena, episodes, [controller.label] * len(episodes), colours=[controller.colour] * len(episodes))
+    fig = plot_episodes(
+        arena, episodes, [controller.label] * len(episodes), colours=[controller.colour] * len(episodes)
+    )
     fig.savefig(out / "trajectory.png", dpi=100)
     run.log_artifact(out / "trajectory.png")
     if theta is None:
@@ -253,8 +285,9 @@ def _figures(controller, arena, episodes, theta, run, out: Path, *, membership: 
         from fuzzy.plots import plot_membership
 
         untuned = np.array_equal(theta, PAPER_INITIAL)  # else before (Tables 2-3) and after
-        fig = plot_membership(theta, labels=(controller.label, "")) if untuned else plot_membership(PAPER_INITIAL,
-                                                                                                     theta)
+        fig = (
+            plot_membership(theta, labels=(controller.label, "")) if untuned else plot_membership(PAPER_INITIAL, theta)
+        )
         fig.savefig(out / "membership.png", dpi=100)
         run.log_artifact(out / "membership.png")
 

@@ -24,8 +24,7 @@ class Optimiser:
 
     name: str = MISSING
 
-    def algorithm(self, pop_size: int, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                  rng: np.random.Generator):
+    def algorithm(self, pop_size: int, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, rng: np.random.Generator):
         """A pymoo algorithm with ``pop_size`` candidates per iteration that starts from ``x0`` (D,)."""
         raise NotImplementedError
 
@@ -70,8 +69,9 @@ class GA(Optimiser):
     def algorithm(self, pop_size, x0, lower, upper, rng):
         from pymoo.algorithms.soo.nonconvex.ga import GA as Algorithm
 
-        return Algorithm(pop_size=pop_size, sampling=self.sampling(pop_size, x0, lower, upper, rng),
-                         eliminate_duplicates=True)
+        return Algorithm(
+            pop_size=pop_size, sampling=self.sampling(pop_size, x0, lower, upper, rng), eliminate_duplicates=True
+        )
 
 
 @dataclass

@@ -24,13 +24,20 @@ from . import tracking
 
 # The paper's published numbers (docs/paper.md): (path cm, time s) per (table, arena, controller).
 PAPER = {
-    ("table6", "obstacles", "t1sfls"): (78.6, 7.2), ("table6", "obstacles", "fwdo"): (74.4, 6.9),
-    ("table6", "walls", "t1sfls"): (103.7, 9.1), ("table6", "walls", "fwdo"): (98.2, 8.7),
-    ("table7", "ref23_empty", "faisal2013"): (181, None), ("table7", "ref23_empty", "fwdo"): (165, None),
-    ("table7", "ref23_four", "faisal2013"): (183, None), ("table7", "ref23_four", "fwdo"): (173, None),
-    ("table8", "ref24_many", "cherroun2013"): (91, None), ("table8", "ref24_many", "fwdo"): (84, None),
-    ("table9", "obstacles", "t1sfls"): (83.9, 7.7), ("table9", "obstacles", "fwdo"): (78.2, 7.3),
-    ("table9", "walls", "t1sfls"): (111.3, 9.7), ("table9", "walls", "fwdo"): (103.4, 9.2),
+    ("table6", "obstacles", "t1sfls"): (78.6, 7.2),
+    ("table6", "obstacles", "fwdo"): (74.4, 6.9),
+    ("table6", "walls", "t1sfls"): (103.7, 9.1),
+    ("table6", "walls", "fwdo"): (98.2, 8.7),
+    ("table7", "ref23_empty", "faisal2013"): (181, None),
+    ("table7", "ref23_empty", "fwdo"): (165, None),
+    ("table7", "ref23_four", "faisal2013"): (183, None),
+    ("table7", "ref23_four", "fwdo"): (173, None),
+    ("table8", "ref24_many", "cherroun2013"): (91, None),
+    ("table8", "ref24_many", "fwdo"): (84, None),
+    ("table9", "obstacles", "t1sfls"): (83.9, 7.7),
+    ("table9", "obstacles", "fwdo"): (78.2, 7.3),
+    ("table9", "walls", "t1sfls"): (111.3, 9.7),
+    ("table9", "walls", "fwdo"): (103.4, 9.2),
 }
 # What each comparison table is: its arenas, the controller compared with Fuzzy-WDO, its backend and
 # profile (None: any).  Which sweep it comes from is the experiments' business (their `tables`).
@@ -48,8 +55,20 @@ TITLES = {
     "table8": "Table 8 — Fuzzy-WDO against reference [24] (our re-implementation)",
     "table9": "Table 9 — 'experiment' (PyBullet, khepera_real profile): T1-SFLS against Fuzzy-WDO",
 }
-RUN_TAGS = ("kind", "controller", "controller_label", "env", "sim", "profile", "sensors", "suite_level", "tuner",
-            "tune_key", "tuned", "params_from")
+RUN_TAGS = (
+    "kind",
+    "controller",
+    "controller_label",
+    "env",
+    "sim",
+    "profile",
+    "sensors",
+    "suite_level",
+    "tuner",
+    "tune_key",
+    "tuned",
+    "params_from",
+)
 
 
 class Runs:
@@ -62,8 +81,11 @@ class Runs:
         self.sweeps = []  # (parent run, its tables), newest first
         if exp is not None:
             found = self.client.search_runs(
-                [exp.experiment_id], filter_string="tags.kind = 'sweep' and attributes.status = 'FINISHED'",
-                order_by=["attributes.start_time DESC"], max_results=10000)
+                [exp.experiment_id],
+                filter_string="tags.kind = 'sweep' and attributes.status = 'FINISHED'",
+                order_by=["attributes.start_time DESC"],
+                max_results=10000,
+            )
             for parent in found:
                 if sweep is None or parent.data.tags.get("sweep_id") == sweep:
                     tables = set(filter(None, parent.data.tags.get("tables", "").split(",")))
@@ -83,12 +105,21 @@ class Runs:
         if run_id not in self._jobs:
             rows = []
             for r in self.client.search_runs(
-                    [self.experiment_id], max_results=50000, order_by=["attributes.start_time DESC"],
-                    filter_string=f"tags.mlflow.parentRunId = '{run_id}' and attributes.status = 'FINISHED'"):
+                [self.experiment_id],
+                max_results=50000,
+                order_by=["attributes.start_time DESC"],
+                filter_string=f"tags.mlflow.parentRunId = '{run_id}' and attributes.status = 'FINISHED'",
+            ):
                 tags = r.data.tags
-                rows.append({"run_id": r.info.run_id, "start": r.info.start_time,
-                             **{k: tags.get(k, "") for k in RUN_TAGS}, "seed": r.data.params.get("seed"),
-                             **r.data.metrics})
+                rows.append(
+                    {
+                        "run_id": r.info.run_id,
+                        "start": r.info.start_time,
+                        **{k: tags.get(k, "") for k in RUN_TAGS},
+                        "seed": r.data.params.get("seed"),
+                        **r.data.metrics,
+                    }
+                )
             self._jobs[run_id] = pd.DataFrame(rows, columns=None if rows else ["run_id", "start", *RUN_TAGS])
         return self._jobs[run_id]
 
@@ -114,20 +145,40 @@ def comparison_table(runs: pd.DataFrame, table: str) -> pd.DataFrame:
             if ctrl == "fwdo_paper" and cell is None:
                 continue
             paper = PAPER.get((table, env, "fwdo" if ctrl == "fwdo_paper" else ctrl), (None, None))
-            row = {"arena": env, "controller": ctrl, "episodes": None, "reached": None, "path_cm": None,
-                   "path_std": None, "time_s": None, "time_std": None, "paper_path_cm": paper[0],
-                   "paper_time_s": paper[1], "run_id": None}
+            row = {
+                "arena": env,
+                "controller": ctrl,
+                "episodes": None,
+                "reached": None,
+                "path_cm": None,
+                "path_std": None,
+                "time_s": None,
+                "time_std": None,
+                "paper_path_cm": paper[0],
+                "paper_time_s": paper[1],
+                "run_id": None,
+            }
             if cell is not None:
-                row.update(episodes=cell.get("episodes"), reached=cell.get("reached"),
-                           path_cm=cell.get("path_length_cm"), path_std=cell.get("path_length_cm_std"),
-                           time_s=cell.get("time_s"), time_std=cell.get("time_s_std"), run_id=cell["run_id"])
+                row.update(
+                    episodes=cell.get("episodes"),
+                    reached=cell.get("reached"),
+                    path_cm=cell.get("path_length_cm"),
+                    path_std=cell.get("path_length_cm_std"),
+                    time_s=cell.get("time_s"),
+                    time_std=cell.get("time_s_std"),
+                    run_id=cell["run_id"],
+                )
             env_rows.append(row)
         base = env_rows[0]
         for row in env_rows:
-            row["path_ratio_to_" + other] = (row["path_cm"] / base["path_cm"]) if row["path_cm"] and base["path_cm"] \
+            row["path_ratio_to_" + other] = (
+                (row["path_cm"] / base["path_cm"]) if row["path_cm"] and base["path_cm"] else None
+            )
+            row["paper_path_ratio"] = (
+                (row["paper_path_cm"] / base["paper_path_cm"])
+                if row["paper_path_cm"] and base["paper_path_cm"]
                 else None
-            row["paper_path_ratio"] = (row["paper_path_cm"] / base["paper_path_cm"]) \
-                if row["paper_path_cm"] and base["paper_path_cm"] else None
+            )
         rows.extend(env_rows)
     return pd.DataFrame(rows)
 
@@ -173,8 +224,17 @@ def parameters_table(theta: np.ndarray) -> pd.DataFrame:
     for k in "abc":
         table[f"{k}_published"] = published[k].to_numpy()
         table[f"{k}_untuned"] = initial[k].to_numpy()
-    order = ["a_tuned", "a_published", "a_untuned", "b_tuned", "b_published", "b_untuned", "c_tuned", "c_published",
-             "c_untuned"]
+    order = [
+        "a_tuned",
+        "a_published",
+        "a_untuned",
+        "b_tuned",
+        "b_published",
+        "b_untuned",
+        "c_tuned",
+        "c_published",
+        "c_untuned",
+    ]
     return table[order].reset_index()
 
 
@@ -188,26 +248,40 @@ def suite_table(suite: pd.DataFrame, uri: str, tmp: Path) -> pd.DataFrame | None
     rows = []
     for (sensors, level, ctrl), group in suite.groupby(["sensors", "suite_level", "controller"]):
         group = group.sort_values("start").drop_duplicates("seed", keep="last")
-        base = suite[(suite["sensors"] == sensors) & (suite["suite_level"] == level) & (suite["controller"] == "t1sfls")]
+        base = suite[
+            (suite["sensors"] == sensors) & (suite["suite_level"] == level) & (suite["controller"] == "t1sfls")
+        ]
         base_table = frames[base.sort_values("start").iloc[-1]["run_id"]] if not base.empty else None
         ratios = []
         for _, r in group.iterrows():
             mine = frames[r["run_id"]]
             if base_table is not None:
                 both = (mine["reached"] == 1) & (base_table["reached"] == 1)
-                ratios.append(float((mine["path_length_cm"][both] / base_table["path_length_cm"][both]).median())
-                              if both.any() else math.nan)
+                ratios.append(
+                    float((mine["path_length_cm"][both] / base_table["path_length_cm"][both]).median())
+                    if both.any()
+                    else math.nan
+                )
         n = int(group["arenas"].iloc[0])
-        rows.append({
-            "sensors": sensors, "level": level, "controller": ctrl, "seeds": len(group), "arenas": n,
-            "success": group["reached_rate"].mean(), "success_min": group["reached_rate"].min(),
-            "success_max": group["reached_rate"].max(),
-            "success_ci95": f"{group['reached_rate_lo'].mean():.2f}-{group['reached_rate_hi'].mean():.2f}",
-            "collision": group["collided_rate"].mean(),
-            "collision_ci95": f"{group['collided_rate_lo'].mean():.2f}-{group['collided_rate_hi'].mean():.2f}",
-            "timeout": group["timeout_rate"].mean(),
-            "median_path_ratio_to_t1sfls": float(np.nanmean(ratios)) if ratios else math.nan,
-            "median_path_over_optimal": group["median_path_ratio"].mean(), "spl": group["spl"].mean()})
+        rows.append(
+            {
+                "sensors": sensors,
+                "level": level,
+                "controller": ctrl,
+                "seeds": len(group),
+                "arenas": n,
+                "success": group["reached_rate"].mean(),
+                "success_min": group["reached_rate"].min(),
+                "success_max": group["reached_rate"].max(),
+                "success_ci95": f"{group['reached_rate_lo'].mean():.2f}-{group['reached_rate_hi'].mean():.2f}",
+                "collision": group["collided_rate"].mean(),
+                "collision_ci95": f"{group['collided_rate_lo'].mean():.2f}-{group['collided_rate_hi'].mean():.2f}",
+                "timeout": group["timeout_rate"].mean(),
+                "median_path_ratio_to_t1sfls": float(np.nanmean(ratios)) if ratios else math.nan,
+                "median_path_over_optimal": group["median_path_ratio"].mean(),
+                "spl": group["spl"].mean(),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -218,8 +292,13 @@ def tuners_table(tuning: pd.DataFrame) -> pd.DataFrame | None:
     rows = []
     for tuner, group in tuning.sort_values("start").groupby("tuner"):
         r = group.iloc[-1]
-        seeds = sorted({int(k.split("_")[1][4:]) for k in r.index if k.startswith("tune_seed") and
-                        k.endswith("_train_cost") and not pd.isna(r[k])})
+        seeds = sorted(
+            {
+                int(k.split("_")[1][4:])
+                for k in r.index
+                if k.startswith("tune_seed") and k.endswith("_train_cost") and not pd.isna(r[k])
+            }
+        )
 
         def per_seed(name, r=r, seeds=seeds):
             return [r.get(f"tune_seed{s}_{name}") for s in seeds]
@@ -228,10 +307,17 @@ def tuners_table(tuning: pd.DataFrame) -> pd.DataFrame | None:
             values = [v for v in per_seed(name) if v is not None and not pd.isna(v)]
             return float(np.mean(values)) if values else None
 
-        rows.append({"tuner": tuner, "evaluations": r.get("tune_evaluations"),
-                     "train_cost_best": np.nanmin(per_seed("train_cost")), "train_cost_mean": mean("train_cost"),
-                     "validation_cost_mean": mean("validation_cost"),
-                     "validation_success_mean": mean("validation_success"), "seeds": len(seeds)})
+        rows.append(
+            {
+                "tuner": tuner,
+                "evaluations": r.get("tune_evaluations"),
+                "train_cost_best": np.nanmin(per_seed("train_cost")),
+                "train_cost_mean": mean("train_cost"),
+                "validation_cost_mean": mean("validation_cost"),
+                "validation_success_mean": mean("validation_success"),
+                "seeds": len(seeds),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -250,8 +336,12 @@ def _trajectory_figure(runs: Runs, tmp: Path, out: Path) -> bool:
 
     from .arenas import named_arena
 
-    controllers = (("t1sfls", "T1-SFLS", "green"), ("fwdo", "Fuzzy-WDO", "red"),
-                   ("faisal2013", "[23] re-impl.", "tab:blue"), ("cherroun2013", "[24] re-impl.", "tab:purple"))
+    controllers = (
+        ("t1sfls", "T1-SFLS", "green"),
+        ("fwdo", "Fuzzy-WDO", "red"),
+        ("faisal2013", "[23] re-impl.", "tab:blue"),
+        ("cherroun2013", "[24] re-impl.", "tab:purple"),
+    )
     fig = Figure(figsize=(15, 10))
     axes = fig.subplots(2, 3)
     drawn = False
@@ -304,13 +394,18 @@ def build_report(conf) -> dict:
     runs = Runs(uri, conf.tracking.experiment, conf.report.sweep)
     if not runs.sweeps:
         which = f"sweep {conf.report.sweep!r}" if conf.report.sweep else "finished sweeps"
-        print(f"no {which} in {uri} (experiment {conf.tracking.experiment!r}): run an experiment first, "
-              "e.g. python -m pipeline experiment=paper")
+        print(
+            f"no {which} in {uri} (experiment {conf.tracking.experiment!r}): run an experiment first, "
+            "e.g. python -m pipeline experiment=paper"
+        )
         return {"tables": 0}
-    parts = ["# Report\n", f"Runs from `{uri}`. Each table comes from one sweep (named under it): the newest "
-             "finished sweep of an experiment that makes it. Each cell is the mean over its run's episodes (jittered "
-             "starts, sensor noise) ± the standard deviation. The paper's numbers are single runs on its own layouts "
-             "(ours are published as YAML in conf/env); compare ratios, not absolutes.\n"]
+    parts = [
+        "# Report\n",
+        f"Runs from `{uri}`. Each table comes from one sweep (named under it): the newest "
+        "finished sweep of an experiment that makes it. Each cell is the mean over its run's episodes (jittered "
+        "starts, sensor noise) ± the standard deviation. The paper's numbers are single runs on its own layouts "
+        "(ours are published as YAML in conf/env); compare ratios, not absolutes.\n",
+    ]
 
     def add(name: str, frame: pd.DataFrame, title: str, note: str = "") -> None:
         frame.to_csv(out / f"{name}.csv", index=False)
@@ -324,9 +419,13 @@ def build_report(conf) -> dict:
         tmp = Path(tmp_name)
         tuned = wdo_tuning(runs, tmp)
         if tuned is not None:
-            add("tables4_5", parameters_table(tuned[1]), "Tables 4-5 — parameters tuned here by WDO beside the "
-                "published and untuned ones", f"Tuning run `{tuned[0]}`. In weighted-average mode the outputs' a and "
-                "b do not change the output. Published m_r/m_l Low c lie outside their own bounds.")
+            add(
+                "tables4_5",
+                parameters_table(tuned[1]),
+                "Tables 4-5 — parameters tuned here by WDO beside the published and untuned ones",
+                f"Tuning run `{tuned[0]}`. In weighted-average mode the outputs' a and "
+                "b do not change the output. Published m_r/m_l Low c lie outside their own bounds.",
+            )
             figures += _tuning_figures(runs, *tuned, out)
             written += 1
         for table in TABLES:
@@ -336,12 +435,17 @@ def build_report(conf) -> dict:
                 written += 1
         gaps = gap_table(runs.of("tables10_11"))
         if gaps[["sim_path", "real_path"]].notna().all(axis=1).any():
-            add("tables10_11", gaps, "Tables 10-11 — simulation (kinematic ideal) against 'experiment' (PyBullet "
-                "khepera_real)", "Paper: 4.86-6.82 % in path length, 5.43-6.49 % in time.")
+            add(
+                "tables10_11",
+                gaps,
+                "Tables 10-11 — simulation (kinematic ideal) against 'experiment' (PyBullet khepera_real)",
+                "Paper: 4.86-6.82 % in path length, 5.43-6.49 % in time.",
+            )
             written += 1
-        for name, frame, title in (("tuners", tuners_table(runs.of("tuners")), "Tuners at equal budgets"),
-                                   ("suite", suite_table(runs.of("suite"), uri, tmp),
-                                    "Suite — generated arenas held out")):
+        for name, frame, title in (
+            ("tuners", tuners_table(runs.of("tuners")), "Tuners at equal budgets"),
+            ("suite", suite_table(runs.of("suite"), uri, tmp), "Suite — generated arenas held out"),
+        ):
             if frame is not None:
                 add(name, frame, title)
                 written += 1

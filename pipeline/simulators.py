@@ -27,8 +27,16 @@ class Kinematic:
 
     def episode(self, policy, arena, *, seed: int, start, sensors):
         """One ``sim.Episode`` of ``policy`` from ``start`` (x, y, heading_rad)."""
-        return run_episode(policy, arena, backend=self.backend, seed=seed, dt_s=self.dt_s, sensors=sensors,
-                           profile=str(self.profile), start=start)
+        return run_episode(
+            policy,
+            arena,
+            backend=self.backend,
+            seed=seed,
+            dt_s=self.dt_s,
+            sensors=sensors,
+            profile=str(self.profile),
+            start=start,
+        )
 
 
 @dataclass
@@ -52,5 +60,14 @@ class PyBullet(Kinematic):
         from sim.physics import PhysicsSettings
 
         physics = PhysicsSettings(physics_hz=self.physics_hz, solver_iterations=self.solver_iterations)
-        return run_episode(policy, arena, backend=self.backend, seed=seed, dt_s=self.dt_s, sensors=sensors,
-                           profile=str(self.profile), start=start, physics=physics)
+        return run_episode(
+            policy,
+            arena,
+            backend=self.backend,
+            seed=seed,
+            dt_s=self.dt_s,
+            sensors=sensors,
+            profile=str(self.profile),
+            start=start,
+            physics=physics,
+        )

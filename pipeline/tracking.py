@@ -76,8 +76,9 @@ class JobRun:
     the ``error`` tag on an exception, KILLED on Ctrl-C.
     """
 
-    def __init__(self, uri: str, experiment: str, *, run_name: str, tags: Mapping[str, str],
-                 parent_run_id: str | None = None):
+    def __init__(
+        self, uri: str, experiment: str, *, run_name: str, tags: Mapping[str, str], parent_run_id: str | None = None
+    ):
         self.client = client(uri)
         all_tags = {"mlflow.runName": run_name, **tags}
         if parent_run_id:
@@ -136,8 +137,12 @@ def newest_finished_run(uri: str, experiment: str, filter_string: str) -> str | 
     exp = c.get_experiment_by_name(experiment)
     if exp is None:
         return None
-    runs = c.search_runs([exp.experiment_id], filter_string=f"{filter_string} and attributes.status = 'FINISHED'",
-                         order_by=["attributes.start_time DESC"], max_results=1)
+    runs = c.search_runs(
+        [exp.experiment_id],
+        filter_string=f"{filter_string} and attributes.status = 'FINISHED'",
+        order_by=["attributes.start_time DESC"],
+        max_results=1,
+    )
     return runs[0].info.run_id if runs else None
 
 

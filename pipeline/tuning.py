@@ -81,10 +81,14 @@ def _task(arenas, starts_per_arena, jitter_cm, jitter_deg, seed) -> Task:
 def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed: int, task: Task) -> str:
     """The cache key of a tuning: tuner and budget, fitness, navigator, training arenas, seed, code version."""
     described = {
-        "optimiser": {"class": type(optimiser).__qualname__, **asdict(optimiser)}, "tuning": asdict(tuning),
-        "sensors": str(sensors), "seed": seed, "navigator": navigator,
+        "optimiser": {"class": type(optimiser).__qualname__, **asdict(optimiser)},
+        "tuning": asdict(tuning),
+        "sensors": str(sensors),
+        "seed": seed,
+        "navigator": navigator,
         "training": [arena_pool.arena_description(a) for a in task.arenas],
-        "starts": np.round(task.starts, 9).tolist(), "code": code_version(),
+        "starts": np.round(task.starts, 9).tolist(),
+        "code": code_version(),
     }
     return hashlib.sha256(json.dumps(described, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
@@ -146,13 +150,21 @@ def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, p
 
 def fitness_for(tuning: TuningConf, navigator: dict, sensors: str, task: Task, seed: int):
     if tuning.fitness == Fitness.rollout:
-        return RolloutFitness(task, sensors=sensors, failure_penalty=tuning.failure_penalty, navigator_kw=navigator,
-                              seed=seed)
+        return RolloutFitness(
+            task, sensors=sensors, failure_penalty=tuning.failure_penalty, navigator_kw=navigator, seed=seed
+        )
     return CrmseFitness(task, sensors=sensors, navigator_kw=navigator, dagger_rounds=tuning.dagger_rounds, seed=seed)
 
 
-def tune(tuning: TuningConf, optimiser, navigator: dict, sensors: str, task: Task, validation: Task | None,
-         base_seed: int = 0) -> TuneResult:
+def tune(
+    tuning: TuningConf,
+    optimiser,
+    navigator: dict,
+    sensors: str,
+    task: Task,
+    validation: Task | None,
+    base_seed: int = 0,
+) -> TuneResult:
     """Tune with every seed ``base_seed + s`` for s in ``tuning.seeds``; pick the winner (see the module docstring)."""
     sensors = str(sensors)
     lower, upper = tuning.bounds.vectors()
@@ -170,13 +182,19 @@ def tune(tuning: TuningConf, optimiser, navigator: dict, sensors: str, task: Tas
             nfev += n
         entry = {"seed": seed, "train_cost": cost, "nfev": nfev}
         if validation is not None:
-            check = RolloutFitness(validation, sensors=sensors, failure_penalty=tuning.failure_penalty,
-                                   navigator_kw=navigator, seed=seed)
+            check = RolloutFitness(
+                validation, sensors=sensors, failure_penalty=tuning.failure_penalty, navigator_kw=navigator, seed=seed
+            )
             entry["validation_cost"] = float(check(x)[0])
             entry["validation_success"] = check.success(x)
         runs.append((entry, x, history))
     progress.close()
     pick = "validation_cost" if validation is not None else "train_cost"
     entry, x, history = min(runs, key=lambda run: run[0][pick])
-    return TuneResult(theta=x, seed=entry["seed"], history=history, per_seed=[r[0] for r in runs],
-                      evaluations=sum(r[0]["nfev"] for r in runs))
+    return TuneResult(
+        theta=x,
+        seed=entry["seed"],
+        history=history,
+        per_seed=[r[0] for r in runs],
+        evaluations=sum(r[0]["nfev"] for r in runs),
+    )

@@ -8,18 +8,46 @@ expert policy.  See docs/simulation.md.
 """
 
 from .arena import Arena, ArenaError, Box, Circle, MovingCircle, load_env, parse_arena
-from .planner import Path, free_space, optimal_path
-from .robot import KHEPERA3, Robot, Sensor
-from .sensors import SENSOR_MODELS, SensorModel, sensor_model
-from .kinematic import KinematicWorld
 from .episode import METRICS, Episode, open_loop, run_episode
-from .rollout import rollout
 from .generate import LEVELS, generate_env, generate_suite
+from .kinematic import KinematicWorld
+from .planner import Path, free_space, optimal_path
 from .plots import plot_episodes
 from .policies import ExpertPolicy
 from .profiles import PROFILES, RobotProfile, robot_profile
+from .robot import KHEPERA3, Robot, Sensor
+from .rollout import rollout
+from .sensors import SENSOR_MODELS, SensorModel, sensor_model
 
-__all__ = ["Arena", "ArenaError", "Box", "Circle", "MovingCircle", "load_env", "parse_arena", "Path", "free_space",
-           "optimal_path", "KHEPERA3", "Robot", "Sensor", "SensorModel", "sensor_model", "KinematicWorld", "METRICS",
-           "Episode", "open_loop", "run_episode", "rollout", "LEVELS", "generate_env", "generate_suite", "plot_episodes",
-           "ExpertPolicy", "RobotProfile", "robot_profile", "SENSOR_MODELS", "PROFILES"]
+__all__ = [
+    "Arena",
+    "ArenaError",
+    "Box",
+    "Circle",
+    "MovingCircle",
+    "load_env",
+    "parse_arena",
+    "Path",
+    "free_space",
+    "optimal_path",
+    "KHEPERA3",
+    "Robot",
+    "Sensor",
+    "SensorModel",
+    "sensor_model",
+    "KinematicWorld",
+    "METRICS",
+    "Episode",
+    "open_loop",
+    "run_episode",
+    "rollout",
+    "LEVELS",
+    "generate_env",
+    "generate_suite",
+    "plot_episodes",
+    "ExpertPolicy",
+    "RobotProfile",
+    "robot_profile",
+    "SENSOR_MODELS",
+    "PROFILES",
+]

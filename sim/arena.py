@@ -1,4 +1,4 @@
-"""Arenas: the YAML format of DESIGN section 4, loaded and checked.
+"""Arenas: the YAML format of docs/simulation.md, loaded and checked.
 
 Units: cm, s, degrees in files; radians inside.  An arena is a rectangle
 [0, width] x [0, height] enclosed by walls, a start pose, a goal disc, static
@@ -161,11 +161,17 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
     width = _number(f"{src}: arena.width", size["width"], positive=True)
     height = _number(f"{src}: arena.height", size["height"], positive=True)
     st = _mapping(f"{src}: start", top["start"], {"x", "y", "heading_deg"}, {"x", "y"})
-    start = (_number(f"{src}: start.x", st["x"]), _number(f"{src}: start.y", st["y"]),
-             math.radians(_number(f"{src}: start.heading_deg", st.get("heading_deg", 0.0))))
+    start = (
+        _number(f"{src}: start.x", st["x"]),
+        _number(f"{src}: start.y", st["y"]),
+        math.radians(_number(f"{src}: start.heading_deg", st.get("heading_deg", 0.0))),
+    )
     gl = _mapping(f"{src}: goal", top["goal"], {"x", "y", "radius"}, {"x", "y"})
-    goal = (_number(f"{src}: goal.x", gl["x"]), _number(f"{src}: goal.y", gl["y"]),
-            _number(f"{src}: goal.radius", gl.get("radius", 5.0), positive=True))
+    goal = (
+        _number(f"{src}: goal.x", gl["x"]),
+        _number(f"{src}: goal.y", gl["y"]),
+        _number(f"{src}: goal.radius", gl.get("radius", 5.0), positive=True),
+    )
     circles, boxes, moving = [], [], []
     obstacles = top.get("obstacles") or []
     if not isinstance(obstacles, list):
@@ -177,12 +183,23 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
         keys = _OBSTACLE_KEYS[ob["type"]]
         _mapping(where, ob, keys, keys - _OPTIONAL)
         if ob["type"] == "circle":
-            circles.append(Circle(_number(f"{where}.x", ob["x"]), _number(f"{where}.y", ob["y"]),
-                                  _number(f"{where}.r", ob["r"], positive=True)))
+            circles.append(
+                Circle(
+                    _number(f"{where}.x", ob["x"]),
+                    _number(f"{where}.y", ob["y"]),
+                    _number(f"{where}.r", ob["r"], positive=True),
+                )
+            )
         elif ob["type"] == "box":
-            boxes.append(Box(_number(f"{where}.x", ob["x"]), _number(f"{where}.y", ob["y"]),
-                             _number(f"{where}.w", ob["w"], positive=True), _number(f"{where}.h", ob["h"], positive=True),
-                             math.radians(_number(f"{where}.angle_deg", ob.get("angle_deg", 0.0)))))
+            boxes.append(
+                Box(
+                    _number(f"{where}.x", ob["x"]),
+                    _number(f"{where}.y", ob["y"]),
+                    _number(f"{where}.w", ob["w"], positive=True),
+                    _number(f"{where}.h", ob["h"], positive=True),
+                    math.radians(_number(f"{where}.angle_deg", ob.get("angle_deg", 0.0))),
+                )
+            )
         else:
             a, b = _point(f"{where}.from", ob["from"]), _point(f"{where}.to", ob["to"])
             thickness = _number(f"{where}.thickness", ob.get("thickness", 2.0), positive=True)
@@ -204,18 +221,34 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
         if not isinstance(pts, list) or len(pts) < 2:
             raise ArenaError(f"{where}.waypoints: need at least two points")
         waypoints = tuple(_point(f"{where}.waypoints[{k}]", p) for k, p in enumerate(pts))
-        moving.append(MovingCircle(_number(f"{where}.r", mv["r"], positive=True), waypoints,
-                                   _number(f"{where}.speed", mv["speed"], nonnegative=True), mode))
+        moving.append(
+            MovingCircle(
+                _number(f"{where}.r", mv["r"], positive=True),
+                waypoints,
+                _number(f"{where}.speed", mv["speed"], nonnegative=True),
+                mode,
+            )
+        )
     arena = Arena(
-        name=name, width=width, height=height, start=start, goal=goal, circles=tuple(circles), boxes=tuple(boxes),
-        moving=tuple(moving), max_time_s=_number(f"{src}: max_time_s", top.get("max_time_s", 60.0), positive=True),
-        source=src, figure=str(top.get("figure", "")), notes=str(top.get("notes", "")),
+        name=name,
+        width=width,
+        height=height,
+        start=start,
+        goal=goal,
+        circles=tuple(circles),
+        boxes=tuple(boxes),
+        moving=tuple(moving),
+        max_time_s=_number(f"{src}: max_time_s", top.get("max_time_s", 60.0), positive=True),
+        source=src,
+        figure=str(top.get("figure", "")),
+        notes=str(top.get("notes", "")),
     )
     return arena
 
 
-def load_env(source, *, robot_radius_cm: float | None = None, check_reachable: bool = True,
-             source_name: str = "<mapping>") -> Arena:
+def load_env(
+    source, *, robot_radius_cm: float | None = None, check_reachable: bool = True, source_name: str = "<mapping>"
+) -> Arena:
     """Load an arena from a YAML file path or a mapping, and check it.
 
     ``source_name`` names a mapping in error messages (a file names itself).
@@ -250,12 +283,16 @@ def load_env(source, *, robot_radius_cm: float | None = None, check_reachable: b
         arena = parse_arena(data, path)
     for label, (x, y) in (("start", arena.start[:2]), ("goal", arena.goal[:2])):
         if not (0 < x < arena.width and 0 < y < arena.height):
-            raise ArenaError(f"{arena.source}: {label} ({x:g}, {y:g}) is outside the arena "
-                             f"[0, {arena.width:g}] x [0, {arena.height:g}]")
+            raise ArenaError(
+                f"{arena.source}: {label} ({x:g}, {y:g}) is outside the arena "
+                f"[0, {arena.width:g}] x [0, {arena.height:g}]"
+            )
     clearance, which = point_clearance(arena, *arena.start[:2])
     if clearance < radius:
-        raise ArenaError(f"{arena.source}: start ({arena.start[0]:g}, {arena.start[1]:g}) is inside or within the robot's "
-                         f"radius ({radius:g} cm) of {which}")
+        raise ArenaError(
+            f"{arena.source}: start ({arena.start[0]:g}, {arena.start[1]:g}) is inside or within the robot's "
+            f"radius ({radius:g} cm) of {which}"
+        )
     clearance, which = point_clearance(arena, *arena.goal[:2])
     if clearance < 0:
         raise ArenaError(f"{arena.source}: goal ({arena.goal[0]:g}, {arena.goal[1]:g}) is inside {which}")

@@ -39,8 +39,13 @@ class KinematicRobot:
 
     def drive(self, v_r_cm_s: float, v_l_cm_s: float, dt_s: float) -> bool:
         p = self.profile
-        advance(self.state, np.array([v_r_cm_s * p.wheel_scale_right]), np.array([v_l_cm_s * p.wheel_scale_left]),
-                dt_s, self.robot.axle_length_cm * p.axle_scale)
+        advance(
+            self.state,
+            np.array([v_r_cm_s * p.wheel_scale_right]),
+            np.array([v_l_cm_s * p.wheel_scale_left]),
+            dt_s,
+            self.robot.axle_length_cm * p.axle_scale,
+        )
         self.t_s += dt_s
         return False  # contact is read from the clearance at the next observation
 

@@ -1,5 +1,5 @@
 """Episodes: a policy drives the robot from the start until it reaches the goal,
-collides or runs out of time; the trajectory and the metrics of DESIGN section 5."""
+collides or runs out of time; the trajectory and the metrics of docs/simulation.md."""
 
 from __future__ import annotations
 
@@ -16,14 +16,25 @@ from .profiles import RobotProfile, robot_profile
 from .robot import KHEPERA3, Robot
 from .sensors import SensorModel, sensor_model
 
-METRICS = ("reached", "collided", "timeout", "path_length_cm", "time_s", "optimal_length_cm", "path_ratio", "spl",
-           "min_clearance_cm", "mean_speed_cm_s", "smoothness")
+METRICS = (
+    "reached",
+    "collided",
+    "timeout",
+    "path_length_cm",
+    "time_s",
+    "optimal_length_cm",
+    "path_ratio",
+    "spl",
+    "min_clearance_cm",
+    "mean_speed_cm_s",
+    "smoothness",
+)
 
 
 @dataclass
 class Episode:
     """``trajectory``: DataFrame with t, x, y, heading, v_r, v_l, d_f, d_l, d_r, goal_distance
-    (cm, s, rad); ``metrics``: dict of DESIGN section 5, by those names."""
+    (cm, s, rad); ``metrics``: dict of the metrics in docs/simulation.md, by those names."""
 
     trajectory: pd.DataFrame
     metrics: dict
@@ -34,14 +45,26 @@ def sensing_and_profile(sensors, profile, robot: Robot, seed: int) -> tuple[Sens
     model = sensor_model(sensors, robot) if isinstance(sensors, str) else sensors
     prof = robot_profile(profile, seed=seed) if isinstance(profile, str) else profile
     if prof.us_noise_sd_cm or prof.us_dropout:
-        model = replace(model, noise_sd_cm=math.hypot(model.noise_sd_cm, prof.us_noise_sd_cm),
-                        dropout=1.0 - (1.0 - model.dropout) * (1.0 - prof.us_dropout))
+        model = replace(
+            model,
+            noise_sd_cm=math.hypot(model.noise_sd_cm, prof.us_noise_sd_cm),
+            dropout=1.0 - (1.0 - model.dropout) * (1.0 - prof.us_dropout),
+        )
     return model, prof
 
 
-def summary_metrics(arena: Arena, *, reached: bool, collided: bool, path_length_cm: float, time_s: float,
-                    turn_rad: float, min_clearance: float, robot: Robot = KHEPERA3) -> dict:
-    """The metrics of DESIGN section 5 from an episode's totals.
+def summary_metrics(
+    arena: Arena,
+    *,
+    reached: bool,
+    collided: bool,
+    path_length_cm: float,
+    time_s: float,
+    turn_rad: float,
+    min_clearance: float,
+    robot: Robot = KHEPERA3,
+) -> dict:
+    """The metrics of docs/simulation.md from an episode's totals.
 
     ``optimal_length_cm`` is the planner's shortest path less the goal's
     radius (an episode ends on entering the goal disc).
@@ -51,27 +74,53 @@ def summary_metrics(arena: Arena, *, reached: bool, collided: bool, path_length_
     except ArenaError:  # e.g. a start in collision: no optimum to compare with
         optimal = float("nan")
     return {
-        "reached": int(reached), "collided": int(collided), "timeout": int(not reached and not collided),
-        "path_length_cm": float(path_length_cm), "time_s": float(time_s), "optimal_length_cm": optimal,
+        "reached": int(reached),
+        "collided": int(collided),
+        "timeout": int(not reached and not collided),
+        "path_length_cm": float(path_length_cm),
+        "time_s": float(time_s),
+        "optimal_length_cm": optimal,
         "path_ratio": path_length_cm / optimal if optimal > 0 else float("nan"),
-        "spl": float(reached) * optimal / max(path_length_cm, optimal) if optimal > 0 else float(reached and optimal == 0),
-        "min_clearance_cm": float(min_clearance), "mean_speed_cm_s": path_length_cm / time_s if time_s > 0 else 0.0,
+        "spl": float(reached) * optimal / max(path_length_cm, optimal)
+        if optimal > 0
+        else float(reached and optimal == 0),
+        "min_clearance_cm": float(min_clearance),
+        "mean_speed_cm_s": path_length_cm / time_s if time_s > 0 else 0.0,
         "smoothness": float(turn_rad),
     }
 
 
-def episode_metrics(traj: pd.DataFrame, arena: Arena, *, reached: bool, collided: bool, min_clearance: float,
-                    robot: Robot = KHEPERA3) -> dict:
+def episode_metrics(
+    traj: pd.DataFrame, arena: Arena, *, reached: bool, collided: bool, min_clearance: float, robot: Robot = KHEPERA3
+) -> dict:
     """The metrics of one trajectory (smoothness: total absolute heading change, rad)."""
     length = float(np.hypot(np.diff(traj["x"]), np.diff(traj["y"])).sum())
     turn = float(np.abs(np.diff(np.unwrap(traj["heading"].to_numpy()))).sum())
-    return summary_metrics(arena, reached=reached, collided=collided, path_length_cm=length,
-                           time_s=float(traj["t"].iloc[-1]), turn_rad=turn, min_clearance=min_clearance, robot=robot)
+    return summary_metrics(
+        arena,
+        reached=reached,
+        collided=collided,
+        path_length_cm=length,
+        time_s=float(traj["t"].iloc[-1]),
+        turn_rad=turn,
+        min_clearance=min_clearance,
+        robot=robot,
+    )
 
 
-def run_episode(policy, env: Arena, *, backend: str = "kinematic", seed: int = 0, dt_s: float = 0.1,
-                sensors: str | SensorModel = "groups", profile: str | RobotProfile = "ideal", robot: Robot = KHEPERA3,
-                start=None, physics=None) -> Episode:
+def run_episode(
+    policy,
+    env: Arena,
+    *,
+    backend: str = "kinematic",
+    seed: int = 0,
+    dt_s: float = 0.1,
+    sensors: str | SensorModel = "groups",
+    profile: str | RobotProfile = "ideal",
+    robot: Robot = KHEPERA3,
+    start=None,
+    physics=None,
+) -> Episode:
     """Drive ``policy`` in ``env`` until the goal, a collision or ``env.max_time_s``.
 
     Parameters
@@ -132,9 +181,18 @@ def run_episode(policy, env: Arena, *, backend: str = "kinematic", seed: int = 0
     return Episode(traj, metrics)
 
 
-def open_loop(env: Arena, wheel_speeds, *, backend: str = "kinematic", dt_s: float = 0.1,
-              profile: str | RobotProfile = "ideal", seed: int = 0, robot: Robot = KHEPERA3, start=None,
-              physics=None) -> pd.DataFrame:
+def open_loop(
+    env: Arena,
+    wheel_speeds,
+    *,
+    backend: str = "kinematic",
+    dt_s: float = 0.1,
+    profile: str | RobotProfile = "ideal",
+    seed: int = 0,
+    robot: Robot = KHEPERA3,
+    start=None,
+    physics=None,
+) -> pd.DataFrame:
     """Poses under a fixed wheel-speed sequence (T, 2) of (v_r, v_l) cm/s, one row per control step.
 
     No sensing and no stopping: the robot drives through whatever it meets.

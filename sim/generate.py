@@ -24,9 +24,17 @@ LEVELS = {
 }
 
 
-def generate_env(seed: int, *, level: str = "sparse", n_static: int | None = None, n_moving: int = 0,
-                 width: float = 250.0, height: float = 250.0, max_time_s: float = 60.0,
-                 max_tries: int = 200) -> Arena:
+def generate_env(
+    seed: int,
+    *,
+    level: str = "sparse",
+    n_static: int | None = None,
+    n_moving: int = 0,
+    width: float = 250.0,
+    height: float = 250.0,
+    max_time_s: float = 60.0,
+    max_tries: int = 200,
+) -> Arena:
     """A random solvable arena.
 
     Parameters
@@ -67,9 +75,18 @@ def generate_env(seed: int, *, level: str = "sparse", n_static: int | None = Non
             if not along_x:
                 a, b = (c, 20.0), (c, height - 20.0)
             moving.append(MovingCircle(rng.uniform(5, 10), (a, b), rng.uniform(3, 8), "pingpong"))
-        arena = Arena(name=f"{level}_{seed}", width=width, height=height, start=(sx, sy, heading),
-                      goal=(gx, gy, 5.0), circles=tuple(circles), boxes=tuple(boxes), moving=tuple(moving),
-                      max_time_s=max_time_s, source=f"generate_env(seed={seed}, level={level!r})")
+        arena = Arena(
+            name=f"{level}_{seed}",
+            width=width,
+            height=height,
+            start=(sx, sy, heading),
+            goal=(gx, gy, 5.0),
+            circles=tuple(circles),
+            boxes=tuple(boxes),
+            moving=tuple(moving),
+            max_time_s=max_time_s,
+            source=f"generate_env(seed={seed}, level={level!r})",
+        )
         if point_clearance(arena, sx, sy)[0] < margin or point_clearance(arena, gx, gy)[0] < margin:
             continue
         try:

@@ -44,10 +44,33 @@ def sense_all(state, arena_of, radius, sensors, world, noise, ranges, d, clear):
     box_idx = np.empty(world.boxes.shape[1], dtype=np.int64)
     for b in range(state.shape[0]):
         a = arena_of[b]
-        sense(state[b, 0], state[b, 1], state[b, 2], a, radius, sensors, world, noise[b], ranges[b], d[b],
-              circle_idx, box_idx)
-        clear[b] = clearance(state[b, 0], state[b, 1], world.circles[a], world.n_circles[a], world.boxes[a],
-                             world.n_boxes[a], world.sizes[a, 0], world.sizes[a, 1]) - radius
+        sense(
+            state[b, 0],
+            state[b, 1],
+            state[b, 2],
+            a,
+            radius,
+            sensors,
+            world,
+            noise[b],
+            ranges[b],
+            d[b],
+            circle_idx,
+            box_idx,
+        )
+        clear[b] = (
+            clearance(
+                state[b, 0],
+                state[b, 1],
+                world.circles[a],
+                world.n_circles[a],
+                world.boxes[a],
+                world.n_boxes[a],
+                world.sizes[a, 0],
+                world.sizes[a, 1],
+            )
+            - radius
+        )
 
 
 @njit(cache=True, error_model="numpy")
@@ -105,8 +128,18 @@ class KinematicWorld:
                 self.circles[i, self._n_static[i] + k, :2] = mover.position(t_s)
                 self.circles[i, self._n_static[i] + k, 2] = mover.r
 
-    def drive(self, state, arena_of, wheel_speeds, model: SensorModel, *, dt_s: float, radius_cm: float,
-              axle_cm: float, t0_s: float = 0.0):
+    def drive(
+        self,
+        state,
+        arena_of,
+        wheel_speeds,
+        model: SensorModel,
+        *,
+        dt_s: float,
+        radius_cm: float,
+        axle_cm: float,
+        t0_s: float = 0.0,
+    ):
         """Compiled open loop: B robots hold the given wheel speeds, sensing every step.
 
         Parameters
@@ -134,9 +167,21 @@ class KinematicWorld:
                 track[:, i, k] = mover.position(times)
                 self.circles[i, self._n_static[i] + k, 2] = mover.r
         poses, clear, d = np.empty((T + 1, B, 3)), np.empty((T + 1, B)), np.empty((T + 1, B, 3))
-        drive_kernel(state, np.asarray(arena_of, dtype=np.int64), wheel, float(dt_s), float(axle_cm), track,
-                     np.array(self._n_static, dtype=np.int64), float(radius_cm), model.arrays, self.packed, poses,
-                     clear, d)
+        drive_kernel(
+            state,
+            np.asarray(arena_of, dtype=np.int64),
+            wheel,
+            float(dt_s),
+            float(axle_cm),
+            track,
+            np.array(self._n_static, dtype=np.int64),
+            float(radius_cm),
+            model.arrays,
+            self.packed,
+            poses,
+            clear,
+            d,
+        )
         return poses, clear, d
 
     def observe(self, state, arena_of, model: SensorModel, radius_cm: float, rng: np.random.Generator | None = None):

@@ -4,7 +4,7 @@ One robot in one arena, in its own DIRECT client (GUI optional), so runs are
 independent and bit-identical for the same inputs.  PyBullet works in metres:
 every length crosses this module's boundary in cm and is scaled here.
 
-What makes a small PyBullet robot drive true (DESIGN section 8, measured):
+What makes a small PyBullet robot drive true (measured here; docs/simulation.md):
 spherical wheels (a plain URDF cylinder becomes a convex hull), wheel and floor
 friction 1 with no rolling or spinning friction, frictionless casters that are
 *compliant* (two rigid casters share the weight with the wheels arbitrarily and
@@ -69,13 +69,22 @@ class PhysicsSettings:
     gui: bool = False
 
     def __post_init__(self):
-        for field in ("physics_hz", "wheel_torque_nm", "friction", "caster_stiffness", "caster_damping",
-                      "body_mass_kg", "wheel_mass_kg"):
+        for field in (
+            "physics_hz",
+            "wheel_torque_nm",
+            "friction",
+            "caster_stiffness",
+            "caster_damping",
+            "body_mass_kg",
+            "wheel_mass_kg",
+        ):
             value = getattr(self, field)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"physics setting {field} must be > 0, got {value!r}")
         if not (isinstance(self.solver_iterations, int) and self.solver_iterations >= 1):
-            raise ValueError(f"physics setting solver_iterations must be an integer >= 1, got {self.solver_iterations!r}")
+            raise ValueError(
+                f"physics setting solver_iterations must be an integer >= 1, got {self.solver_iterations!r}"
+            )
 
 
 def _inertia_cylinder(mass, radius, height):
@@ -83,8 +92,9 @@ def _inertia_cylinder(mass, radius, height):
     return ixx, ixx, mass * radius**2 / 2
 
 
-def khepera3_urdf(robot: Robot = KHEPERA3, profile: RobotProfile | None = None,
-                  settings: PhysicsSettings = PhysicsSettings()) -> str:
+def khepera3_urdf(
+    robot: Robot = KHEPERA3, profile: RobotProfile | None = None, settings: PhysicsSettings = PhysicsSettings()
+) -> str:
     """The robot as URDF text (metres): a chassis, two spherical wheels, two casters.
 
     The base link's origin (and centre of mass, since PyBullet reports the
@@ -150,8 +160,15 @@ class PhysicsWorld:
     Use as a context manager, or call :meth:`close`.
     """
 
-    def __init__(self, arena: Arena, *, start=None, robot: Robot = KHEPERA3, profile: RobotProfile | None = None,
-                 settings: PhysicsSettings = PhysicsSettings()):
+    def __init__(
+        self,
+        arena: Arena,
+        *,
+        start=None,
+        robot: Robot = KHEPERA3,
+        profile: RobotProfile | None = None,
+        settings: PhysicsSettings = PhysicsSettings(),
+    ):
         import pybullet
         from pybullet_utils.bullet_client import BulletClient
 
@@ -162,8 +179,11 @@ class PhysicsWorld:
         self._cid = self.client._client  # hot calls go straight to pybullet with this id: the wrapper costs ~4 us each
         c = self.client
         c.setGravity(0, 0, -9.81)
-        c.setPhysicsEngineParameter(fixedTimeStep=1.0 / settings.physics_hz,
-                                    numSolverIterations=settings.solver_iterations, deterministicOverlappingPairs=1)
+        c.setPhysicsEngineParameter(
+            fixedTimeStep=1.0 / settings.physics_hz,
+            numSolverIterations=settings.solver_iterations,
+            deterministicOverlappingPairs=1,
+        )
         self.substeps_done = 0
         self._per_call = 1
         self._build_floor_and_walls()
@@ -188,8 +208,12 @@ class PhysicsWorld:
         c.changeDynamics(self.floor, -1, lateralFriction=s.friction, rollingFriction=0, spinningFriction=0)
         self._filter(self.floor, -1, _FLOOR)
         t = WALL_THICKNESS_M
-        walls = [((W / 2, -t / 2), (W / 2 + t, t / 2)), ((W / 2, H + t / 2), (W / 2 + t, t / 2)),
-                 ((-t / 2, H / 2), (t / 2, H / 2 + t)), ((W + t / 2, H / 2), (t / 2, H / 2 + t))]
+        walls = [
+            ((W / 2, -t / 2), (W / 2 + t, t / 2)),
+            ((W / 2, H + t / 2), (W / 2 + t, t / 2)),
+            ((-t / 2, H / 2), (t / 2, H / 2 + t)),
+            ((W + t / 2, H / 2), (t / 2, H / 2 + t)),
+        ]
         self._walls = [self._box(centre, half, 0.0) for centre, half in walls]
 
     def _static_shapes(self):
@@ -201,23 +225,36 @@ class PhysicsWorld:
     def _seen_prism(self, outline_m: np.ndarray, centre_m, angle_rad: float, colour):
         """The rays' body: a vertical prism's sides over an outline (N, 2) m around the centre."""
         c, n = self.client, outline_m.shape[0]
-        vertices = np.vstack([np.column_stack([outline_m, np.zeros(n)]),
-                              np.column_stack([outline_m, np.full(n, OBSTACLE_HEIGHT_M)])]).tolist()
-        indices = np.concatenate([[i, (i + 1) % n, n + (i + 1) % n, i, n + (i + 1) % n, n + i]
-                                  for i in range(n)]).astype(int).tolist()
+        vertices = np.vstack(
+            [np.column_stack([outline_m, np.zeros(n)]), np.column_stack([outline_m, np.full(n, OBSTACLE_HEIGHT_M)])]
+        ).tolist()
+        indices = (
+            np.concatenate([[i, (i + 1) % n, n + (i + 1) % n, i, n + (i + 1) % n, n + i] for i in range(n)])
+            .astype(int)
+            .tolist()
+        )
         shape = c.createCollisionShape(self._pb.GEOM_MESH, vertices=vertices, indices=indices)
-        visual = c.createVisualShape(self._pb.GEOM_MESH, vertices=vertices, indices=indices,
-                                     rgbaColor=list(colour)) if self.settings.gui else -1
-        body = c.createMultiBody(0, shape, visual, basePosition=[*centre_m, 0.0],
-                                 baseOrientation=c.getQuaternionFromEuler([0, 0, angle_rad]))
+        visual = (
+            c.createVisualShape(self._pb.GEOM_MESH, vertices=vertices, indices=indices, rgbaColor=list(colour))
+            if self.settings.gui
+            else -1
+        )
+        body = c.createMultiBody(
+            0, shape, visual, basePosition=[*centre_m, 0.0], baseOrientation=c.getQuaternionFromEuler([0, 0, angle_rad])
+        )
         self._filter(body, -1, _SEEN)
         return body
 
     def _solid(self, shape, centre_m, angle_rad: float):
         """The chassis' body: an implicit shape, with contact at its true surface (no margin)."""
         c = self.client
-        body = c.createMultiBody(0, shape, -1, basePosition=[*centre_m, OBSTACLE_HEIGHT_M / 2],
-                                 baseOrientation=c.getQuaternionFromEuler([0, 0, angle_rad]))
+        body = c.createMultiBody(
+            0,
+            shape,
+            -1,
+            basePosition=[*centre_m, OBSTACLE_HEIGHT_M / 2],
+            baseOrientation=c.getQuaternionFromEuler([0, 0, angle_rad]),
+        )
         c.changeDynamics(body, -1, collisionMargin=0.0)
         self._filter(body, -1, _SOLID)
         return body
@@ -225,10 +262,13 @@ class PhysicsWorld:
     def _box(self, centre_m, half_m, angle_rad):
         """(seen, solid) bodies of a box, centre and half sizes in m."""
         corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * np.asarray(half_m)
-        shape = self.client.createCollisionShape(self._pb.GEOM_BOX,
-                                                 halfExtents=[half_m[0], half_m[1], OBSTACLE_HEIGHT_M / 2])
-        return (self._seen_prism(corners, centre_m, angle_rad, (0.5, 0.5, 0.5, 1)),
-                self._solid(shape, centre_m, angle_rad))
+        shape = self.client.createCollisionShape(
+            self._pb.GEOM_BOX, halfExtents=[half_m[0], half_m[1], OBSTACLE_HEIGHT_M / 2]
+        )
+        return (
+            self._seen_prism(corners, centre_m, angle_rad, (0.5, 0.5, 0.5, 1)),
+            self._solid(shape, centre_m, angle_rad),
+        )
 
     def _cylinder(self, centre_m, radius_m, colour=(0.4, 0.4, 0.8, 1)):
         """(seen, solid) bodies of a circle obstacle.  The seen prism has CIRCLE_SIDES sides, its
@@ -259,8 +299,11 @@ class PhysicsWorld:
             with open(path, "w") as f:
                 f.write(khepera3_urdf(self.robot, self.profile, s))
             x, y, heading = start
-            self.body = c.loadURDF(path, basePosition=[x * M_PER_CM, y * M_PER_CM, self.robot.wheel_radius_cm * M_PER_CM],
-                                   baseOrientation=c.getQuaternionFromEuler([0, 0, heading]))
+            self.body = c.loadURDF(
+                path,
+                basePosition=[x * M_PER_CM, y * M_PER_CM, self.robot.wheel_radius_cm * M_PER_CM],
+                baseOrientation=c.getQuaternionFromEuler([0, 0, heading]),
+            )
         names = {c.getJointInfo(self.body, j)[12].decode(): j for j in range(c.getNumJoints(self.body))}
         self._wheels = [names["wheel_right"], names["wheel_left"]]
         self._filter(self.body, -1, _CHASSIS)
@@ -271,10 +314,16 @@ class PhysicsWorld:
         for link in self._wheels:
             c.changeDynamics(self.body, link, lateralFriction=s.friction)
         for name in ("caster_front", "caster_back"):
-            c.changeDynamics(self.body, names[name], lateralFriction=0, contactStiffness=s.caster_stiffness,
-                             contactDamping=s.caster_damping)
-        c.setJointMotorControlArray(self.body, self._wheels, self._pb.VELOCITY_CONTROL, targetVelocities=[0, 0],
-                                    forces=[s.wheel_torque_nm] * 2)
+            c.changeDynamics(
+                self.body,
+                names[name],
+                lateralFriction=0,
+                contactStiffness=s.caster_stiffness,
+                contactDamping=s.caster_damping,
+            )
+        c.setJointMotorControlArray(
+            self.body, self._wheels, self._pb.VELOCITY_CONTROL, targetVelocities=[0, 0], forces=[s.wheel_torque_nm] * 2
+        )
         for _ in range(int(round(0.25 * s.physics_hz))):  # let it settle on its wheels and casters
             c.stepSimulation()
 
@@ -292,13 +341,15 @@ class PhysicsWorld:
         """Put each moving obstacle the ``fraction`` of the way along its track of this control step."""
         for (seen, solid), (x, y) in zip(self._movers, track[:, 0] + fraction * (track[:, 1] - track[:, 0])):
             self._pb.resetBasePositionAndOrientation(seen, [x, y, 0.0], [0, 0, 0, 1], physicsClientId=self._cid)
-            self._pb.resetBasePositionAndOrientation(solid, [x, y, OBSTACLE_HEIGHT_M / 2], [0, 0, 0, 1],
-                                                     physicsClientId=self._cid)
+            self._pb.resetBasePositionAndOrientation(
+                solid, [x, y, OBSTACLE_HEIGHT_M / 2], [0, 0, 0, 1], physicsClientId=self._cid
+            )
 
     def moving_positions(self) -> np.ndarray:
         """Centres (M, 2) cm of the moving obstacles now."""
-        centres = [self._pb.getBasePositionAndOrientation(solid, physicsClientId=self._cid)[0][:2]
-                   for _, solid in self._movers]
+        centres = [
+            self._pb.getBasePositionAndOrientation(solid, physicsClientId=self._cid)[0][:2] for _, solid in self._movers
+        ]
         return np.array(centres).reshape(-1, 2) / M_PER_CM
 
     def pose(self) -> np.ndarray:
@@ -328,12 +379,18 @@ class PhysicsWorld:
         """
         n = self.settings.physics_hz * dt_s
         if not (math.isfinite(n) and n >= 1 and abs(n - round(n)) < 1e-6):
-            raise ValueError(f"the control step ({dt_s!r} s) must be a whole number of physics steps "
-                             f"(1/{self.settings.physics_hz!r} s)")
+            raise ValueError(
+                f"the control step ({dt_s!r} s) must be a whole number of physics steps "
+                f"(1/{self.settings.physics_hz!r} s)"
+            )
         r = self.robot.wheel_radius_cm
-        self.client.setJointMotorControlArray(self.body, self._wheels, self._pb.VELOCITY_CONTROL,
-                                              targetVelocities=[v_r_cm_s / r, v_l_cm_s / r],
-                                              forces=[self.settings.wheel_torque_nm] * 2)
+        self.client.setJointMotorControlArray(
+            self.body,
+            self._wheels,
+            self._pb.VELOCITY_CONTROL,
+            targetVelocities=[v_r_cm_s / r, v_l_cm_s / r],
+            forces=[self.settings.wheel_torque_nm] * 2,
+        )
         # PyBullet runs `per_call` physics steps per call (fewer calls: each costs ~6 us of binding), and
         # between calls the moving obstacles are placed and contacts read, at about CALL_HZ.  Contacts are
         # read only when one is possible within this control step: when the gap to everything exceeds what
@@ -341,8 +398,9 @@ class PhysicsWorld:
         n = int(round(n))
         per_call = self._steps_per_call(n)
         if per_call != self._per_call:
-            self._pb.setPhysicsEngineParameter(fixedTimeStep=per_call / self.settings.physics_hz,
-                                               numSubSteps=per_call, physicsClientId=self._cid)
+            self._pb.setPhysicsEngineParameter(
+                fixedTimeStep=per_call / self.settings.physics_hz, numSubSteps=per_call, physicsClientId=self._cid
+            )
             self._per_call = per_call
         reach = (max(abs(v_r_cm_s), abs(v_l_cm_s)) + self._mover_speed) * dt_s + 1.0
         check = self.clearance(self.pose()) <= reach
@@ -373,9 +431,10 @@ class PhysicsWorld:
         out = np.empty(R)
         batch = self._pb.MAX_RAY_INTERSECTION_BATCH_SIZE
         for first in range(0, R, batch):
-            hits = self._pb.rayTestBatch(starts[first:first + batch], ends[first:first + batch], numThreads=1,
-                                         physicsClientId=self._cid)
-            out[first:first + len(hits)] = [hit[2] if hit[0] >= 0 else np.inf for hit in hits]
+            hits = self._pb.rayTestBatch(
+                starts[first : first + batch], ends[first : first + batch], numThreads=1, physicsClientId=self._cid
+            )
+            out[first : first + len(hits)] = [hit[2] if hit[0] >= 0 else np.inf for hit in hits]
         return out * reach
 
     def _ray_layout(self, model: SensorModel):
@@ -384,8 +443,14 @@ class PhysicsWorld:
         if layout is None or layout[0] is not model:
             valid = model.ray_valid
             sensor = np.nonzero(valid)[0]
-            layout = (model, valid, model.origin_dir[sensor] * self.robot.radius_cm, model.ray_dir[valid],
-                      model.max_range[sensor], math.cos(model.goal_angle_rad))
+            layout = (
+                model,
+                valid,
+                model.origin_dir[sensor] * self.robot.radius_cm,
+                model.ray_dir[valid],
+                model.max_range[sensor],
+                math.cos(model.goal_angle_rad),
+            )
             self._layouts[id(model)] = layout
         return layout
 
@@ -406,9 +471,25 @@ class PhysicsWorld:
         ray_dirs[valid] = dirs
         ranges, d = np.empty(valid.shape[0]), np.empty(3)
         gx, gy, gr = self.arena.goal
-        sense_from_rays(pose[0], pose[1], gx, gy, gr, self.robot.radius_cm, ray_t, ray_dirs, model.n_rays,
-                        model.min_range, model.max_range, model.group, model.goal_aware, cos_goal,
-                        model.draw_noise(rng, 1)[0], ranges, d)
+        sense_from_rays(
+            pose[0],
+            pose[1],
+            gx,
+            gy,
+            gr,
+            self.robot.radius_cm,
+            ray_t,
+            ray_dirs,
+            model.n_rays,
+            model.min_range,
+            model.max_range,
+            model.group,
+            model.goal_aware,
+            cos_goal,
+            model.draw_noise(rng, 1)[0],
+            ranges,
+            d,
+        )
         obs = observation(pose[None, :], self._goal, d[None, :], ranges[None, :])
         return obs, self.clearance(pose)
 
@@ -418,8 +499,21 @@ class PhysicsWorld:
         if self._movers:
             moving = np.column_stack([self.moving_positions(), [m.r for m in self.arena.moving]])
             circles = np.vstack([circles, moving])
-        return float(clearance(pose[0], pose[1], circles, circles.shape[0], boxes, boxes.shape[0], self.arena.width,
-                               self.arena.height)) - self.robot.radius_cm
+        return (
+            float(
+                clearance(
+                    pose[0],
+                    pose[1],
+                    circles,
+                    circles.shape[0],
+                    boxes,
+                    boxes.shape[0],
+                    self.arena.width,
+                    self.arena.height,
+                )
+            )
+            - self.robot.radius_cm
+        )
 
     def close(self) -> None:
         if self.client is not None:

@@ -18,7 +18,8 @@ from functools import lru_cache
 import networkx as nx
 import numpy as np
 import shapely
-from shapely.geometry import Point, box as shapely_box
+from shapely.geometry import Point
+from shapely.geometry import box as shapely_box
 from shapely.ops import nearest_points, unary_union
 
 from .arena import Arena, ArenaError
@@ -92,8 +93,10 @@ def _optimal_path_cached(arena: Arena, radius: float) -> Path:
     if not slack.covers(goal):
         nearest = nearest_points(free, goal)[0]
         if nearest.distance(goal) > arena.goal[2]:
-            raise ArenaError(f"{arena.source}: goal not reachable by a robot of radius {radius:g} cm "
-                             f"(the nearest free point is {nearest.distance(goal):.1f} cm from it)")
+            raise ArenaError(
+                f"{arena.source}: goal not reachable by a robot of radius {radius:g} cm "
+                f"(the nearest free point is {nearest.distance(goal):.1f} cm from it)"
+            )
         goal = nearest
     nodes = np.vstack([[start.x, start.y], [goal.x, goal.y], _vertices(free)])
     i, j = np.triu_indices(len(nodes), k=1)
@@ -106,6 +109,7 @@ def _optimal_path_cached(arena: Arena, radius: float) -> Path:
     try:
         length, route = nx.single_source_dijkstra(graph, 0, 1)
     except (nx.NetworkXNoPath, nx.NodeNotFound):
-        raise ArenaError(f"{arena.source}: goal not reachable by a robot of radius {radius:g} cm "
-                         f"(no collision-free path)") from None
+        raise ArenaError(
+            f"{arena.source}: goal not reachable by a robot of radius {radius:g} cm (no collision-free path)"
+        ) from None
     return Path(float(length), nodes[route])

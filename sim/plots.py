@@ -32,7 +32,8 @@ def plot_episodes(env: Arena, episodes=(), labels=(), *, colours=(), ax=None, sh
     matplotlib.figure.Figure
     """
     from matplotlib.figure import Figure
-    from matplotlib.patches import Circle as CirclePatch, Polygon, Rectangle
+    from matplotlib.patches import Circle as CirclePatch
+    from matplotlib.patches import Polygon, Rectangle
 
     if ax is None:
         fig = Figure(figsize=(6, 6 * env.height / env.width + 0.4))

@@ -37,8 +37,14 @@ class RobotProfile:
     us_dropout: float = 0.0
 
     def __post_init__(self):
-        for field in ("wheel_scale_right", "wheel_scale_left", "axle_scale", "motor_tau_s", "us_noise_sd_cm",
-                      "us_dropout"):
+        for field in (
+            "wheel_scale_right",
+            "wheel_scale_left",
+            "axle_scale",
+            "motor_tau_s",
+            "us_noise_sd_cm",
+            "us_dropout",
+        ):
             value = getattr(self, field)
             if isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool):
                 object.__setattr__(self, field, float(value))  # plain floats: reprs and URDF text stay clean
@@ -84,8 +90,14 @@ def robot_profile(name: str = "ideal", *, seed: int = 0, **overrides) -> RobotPr
     if name == "khepera_real":
         rng = np.random.default_rng(seed)
         mismatch = rng.uniform(-0.005, 0.005, 2)
-        base = RobotProfile(name="khepera_real", wheel_scale_right=1.0 + mismatch[0],
-                            wheel_scale_left=1.0 + mismatch[1], axle_scale=1.05, motor_tau_s=0.05,
-                            us_noise_sd_cm=1.0, us_dropout=0.02)
+        base = RobotProfile(
+            name="khepera_real",
+            wheel_scale_right=1.0 + mismatch[0],
+            wheel_scale_left=1.0 + mismatch[1],
+            axle_scale=1.05,
+            motor_tau_s=0.05,
+            us_noise_sd_cm=1.0,
+            us_dropout=0.02,
+        )
         return replace(base, **overrides)
     raise ValueError(f"robot profile must be 'ideal' or 'khepera_real', got {name!r}")

@@ -117,8 +117,9 @@ def cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi,
         along = (boxes[i, 0] - ox) * dx + (boxes[i, 1] - oy) * dy
         if along + boxes[i, 7] < 0.0 or along - boxes[i, 7] > t:
             continue
-        t = min(t, ray_box(ox, oy, dx, dy, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5],
-                           boxes[i, 6]))
+        t = min(
+            t, ray_box(ox, oy, dx, dy, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5], boxes[i, 6])
+        )
     return t
 
 
@@ -164,15 +165,33 @@ def _cast_rays(origins, angles, circles, boxes8, width, height, out):
     circle_idx = np.arange(circles.shape[0])
     box_idx = np.arange(boxes8.shape[0])
     for k in range(origins.shape[0]):
-        out[k] = cast_subset(origins[k, 0], origins[k, 1], math.cos(angles[k]), math.sin(angles[k]), circles,
-                             circle_idx, circles.shape[0], boxes8, box_idx, boxes8.shape[0], width, height)
+        out[k] = cast_subset(
+            origins[k, 0],
+            origins[k, 1],
+            math.cos(angles[k]),
+            math.sin(angles[k]),
+            circles,
+            circle_idx,
+            circles.shape[0],
+            boxes8,
+            box_idx,
+            boxes8.shape[0],
+            width,
+            height,
+        )
 
 
 def cast_rays(origins, angles, circles, boxes, width, height, out):
     """out[k] = nearest hit of ray k: origins (K, 2), angles (K,); boxes (Nb, 5)."""
-    _cast_rays(np.ascontiguousarray(origins, dtype=np.float64), np.ascontiguousarray(angles, dtype=np.float64),
-               np.ascontiguousarray(circles, dtype=np.float64).reshape(-1, 3), extend_boxes(boxes), float(width),
-               float(height), out)
+    _cast_rays(
+        np.ascontiguousarray(origins, dtype=np.float64),
+        np.ascontiguousarray(angles, dtype=np.float64),
+        np.ascontiguousarray(circles, dtype=np.float64).reshape(-1, 3),
+        extend_boxes(boxes),
+        float(width),
+        float(height),
+        out,
+    )
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -189,8 +208,9 @@ def clearance(px, py, circles, n_circles, boxes, n_boxes, width, height):
     for i in range(n_circles):
         d = min(d, math.sqrt((px - circles[i, 0]) ** 2 + (py - circles[i, 1]) ** 2) - circles[i, 2])
     for i in range(n_boxes):
-        d = min(d, box_signed_distance(px, py, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5],
-                                       boxes[i, 6]))
+        d = min(
+            d, box_signed_distance(px, py, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5], boxes[i, 6])
+        )
     return d
 
 
@@ -208,7 +228,7 @@ def cast_rays_numpy(origins, angles, circles, boxes, width, height) -> np.ndarra
         # circles
         if len(circles):
             f = o[:, None, :] - circles[None, :, :2]
-            c = (f ** 2).sum(-1) - circles[None, :, 2] ** 2
+            c = (f**2).sum(-1) - circles[None, :, 2] ** 2
             b = (f * d[:, None, :]).sum(-1)
             disc = b * b - c
             hit = np.where((b < 0) & (disc >= 0), -b - np.sqrt(np.maximum(disc, 0)), np.inf)

@@ -1,7 +1,7 @@
 """The Khepera III (K-Team): geometry, wheels and sensors.
 
 Geometry and wheels from the Webots Khepera3 model; sensor headings and
-ranges from K-Team's documentation as DESIGN section 2 lists them.
+ranges from K-Team's documentation as docs/paper.md lists them.
 Headings are in the robot frame: 0 = forward, positive = left (counter-clockwise).
 """
 
@@ -48,15 +48,28 @@ class Robot:
 
 
 _US = [("us_left", 90.0), ("us_front_left", 46.1), ("us_front", 0.0), ("us_front_right", -46.2), ("us_right", -90.0)]
-_IR = [("ir_back_left", 129.2), ("ir_left", 76.7), ("ir_front_left", 42.8), ("ir_front_left_center", 13.3),
-       ("ir_front_right_center", -13.4), ("ir_front_right", -42.9), ("ir_right", -76.8), ("ir_back_right", -129.2),
-       ("ir_back", 180.0)]
+_IR = [
+    ("ir_back_left", 129.2),
+    ("ir_left", 76.7),
+    ("ir_front_left", 42.8),
+    ("ir_front_left_center", 13.3),
+    ("ir_front_right_center", -13.4),
+    ("ir_front_right", -42.9),
+    ("ir_right", -76.8),
+    ("ir_back_right", -129.2),
+    ("ir_back", 180.0),
+]
 
 #: The Khepera III: diameter 13 cm, wheel radius 2.12 cm, axle 9.16 cm, wheel
 #: speeds 6.7..16.7 cm/s (the paper's output range), five ultrasonic sensors
 #: (20 cm to 4 m) and nine infrared sensors (up to about 30 cm).
 KHEPERA3 = Robot(
-    diameter_cm=13.0, height_cm=7.0, wheel_radius_cm=2.12, axle_length_cm=9.16, v_min_cm_s=6.7, v_max_cm_s=16.7,
+    diameter_cm=13.0,
+    height_cm=7.0,
+    wheel_radius_cm=2.12,
+    axle_length_cm=9.16,
+    v_min_cm_s=6.7,
+    v_max_cm_s=16.7,
     sensors=tuple(Sensor(n, "ultrasonic", h, 20.0, 400.0) for n, h in _US)
     + tuple(Sensor(n, "infrared", h, 0.0, 30.0) for n, h in _IR),
 )

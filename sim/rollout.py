@@ -16,8 +16,19 @@ from .robot import KHEPERA3, Robot
 from .sensors import SensorModel
 
 
-def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors: str | SensorModel = "groups",
-            profile="ideal", robot: Robot = KHEPERA3, seed: int = 0, keep_trajectories: bool = False):
+def rollout(
+    policy,
+    arenas,
+    arena_of,
+    *,
+    starts=None,
+    dt_s: float = 0.1,
+    sensors: str | SensorModel = "groups",
+    profile="ideal",
+    robot: Robot = KHEPERA3,
+    seed: int = 0,
+    keep_trajectories: bool = False,
+):
     """Run B robots until each reaches its goal, collides or runs out of its arena's time.
 
     Parameters
@@ -36,7 +47,7 @@ def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors
     -------
     pandas.DataFrame
         One row per robot: ``arena`` (name), ``robot`` (index), the metrics
-        of DESIGN section 5 and ``goal_distance_cm``, the distance left to the
+        of docs/simulation.md and ``goal_distance_cm``, the distance left to the
         goal when the robot finished.  With ``keep_trajectories``, ``(table, poses)``.
     """
     arena_of = np.asarray(arena_of, dtype=np.int64)
@@ -48,8 +59,11 @@ def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors
     model, prof = sensing_and_profile(sensors, profile, robot, seed)
     world = KinematicWorld(arenas)
     motor_r, motor_l = np.zeros(B), np.zeros(B)
-    state = (np.array([arenas[a].start for a in arena_of], dtype=np.float64) if starts is None
-             else np.array(starts, dtype=np.float64).reshape(B, 3))
+    state = (
+        np.array([arenas[a].start for a in arena_of], dtype=np.float64)
+        if starts is None
+        else np.array(starts, dtype=np.float64).reshape(B, 3)
+    )
     n_steps = np.array([int(round(arenas[a].max_time_s / dt_s)) for a in arena_of])
     goal_r = world.goals[arena_of, 2]
     running = np.ones(B, dtype=bool)
@@ -91,10 +105,18 @@ def rollout(policy, arenas, arena_of, *, starts=None, dt_s: float = 0.1, sensors
     rows = []
     for b in range(B):
         arena = arenas[arena_of[b]]
-        m = summary_metrics(arena, reached=bool(reached[b]), collided=bool(collided[b]), path_length_cm=length[b],
-                            time_s=end_step[b] * dt_s, turn_rad=turn[b], min_clearance=float(min_clear[b]),
-                            robot=robot)
-        rows.append({"arena": arena.name, "robot": b, **{k: m[k] for k in METRICS},
-                     "goal_distance_cm": float(goal_left[b])})
+        m = summary_metrics(
+            arena,
+            reached=bool(reached[b]),
+            collided=bool(collided[b]),
+            path_length_cm=length[b],
+            time_s=end_step[b] * dt_s,
+            turn_rad=turn[b],
+            min_clearance=float(min_clear[b]),
+            robot=robot,
+        )
+        rows.append(
+            {"arena": arena.name, "robot": b, **{k: m[k] for k in METRICS}, "goal_distance_cm": float(goal_left[b])}
+        )
     table = pd.DataFrame(rows)
     return (table, np.stack(poses)) if keep_trajectories else table

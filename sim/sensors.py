@@ -39,9 +39,15 @@ from .robot import KHEPERA3, Robot
 
 D_MIN_CM, D_MAX_CM = 20.0, 150.0
 _GROUPS = {  # sensor name -> 0 front, 1 left, 2 right
-    "us_front": 0, "ir_front_left_center": 0, "ir_front_right_center": 0,
-    "us_front_left": 1, "ir_front_left": 1, "ir_left": 1,
-    "us_front_right": 2, "ir_front_right": 2, "ir_right": 2,
+    "us_front": 0,
+    "ir_front_left_center": 0,
+    "ir_front_right_center": 0,
+    "us_front_left": 1,
+    "ir_front_left": 1,
+    "ir_left": 1,
+    "us_front_right": 2,
+    "ir_front_right": 2,
+    "ir_right": 2,
 }
 _NARROW = {"us_front": 0, "us_front_left": 1, "us_front_right": 2}
 
@@ -91,8 +97,17 @@ class SensorModel:
     @cached_property
     def arrays(self) -> SensorArrays:
         """The model as the kernels take it."""
-        return SensorArrays(self.origin_dir, self.ray_dir, self.n_rays, self.cone, self.min_range, self.max_range,
-                            self.group, bool(self.goal_aware), math.cos(self.goal_angle_rad))
+        return SensorArrays(
+            self.origin_dir,
+            self.ray_dir,
+            self.n_rays,
+            self.cone,
+            self.min_range,
+            self.max_range,
+            self.group,
+            bool(self.goal_aware),
+            math.cos(self.goal_angle_rad),
+        )
 
     @cached_property
     def origin_dir(self) -> np.ndarray:
@@ -138,8 +153,16 @@ class SensorModel:
 SENSOR_MODELS = ("groups", "narrow", "paper_literal")
 
 
-def sensor_model(name: str = "groups", robot: Robot = KHEPERA3, *, rays_us: int = 5, rays_ir: int = 3,
-                 goal_angle_deg: float | None = None, noise_sd_cm: float = 0.0, dropout: float = 0.0) -> SensorModel:
+def sensor_model(
+    name: str = "groups",
+    robot: Robot = KHEPERA3,
+    *,
+    rays_us: int = 5,
+    rays_ir: int = 3,
+    goal_angle_deg: float | None = None,
+    noise_sd_cm: float = 0.0,
+    dropout: float = 0.0,
+) -> SensorModel:
     """Build one of the sensor models ``groups``, ``narrow`` or ``paper_literal``.
 
     ``goal_angle_deg`` defaults to the ultrasonic cone's half width plus 15
@@ -166,9 +189,15 @@ def sensor_model(name: str = "groups", robot: Robot = KHEPERA3, *, rays_us: int 
         offsets[i, :n] = np.linspace(-half, half, n) if n > 1 else 0.0
         group[i] = table.get(s.name, -1)
     return SensorModel(
-        name=name, headings=robot.sensor_headings_rad(), min_range=np.array([s.min_range_cm for s in robot.sensors]),
-        max_range=np.array([s.max_range_cm for s in robot.sensors]), ray_offsets=offsets, group=group,
-        goal_aware=name != "paper_literal", goal_angle_rad=math.radians(goal_angle_deg), noise_sd_cm=noise_sd_cm,
+        name=name,
+        headings=robot.sensor_headings_rad(),
+        min_range=np.array([s.min_range_cm for s in robot.sensors]),
+        max_range=np.array([s.max_range_cm for s in robot.sensors]),
+        ray_offsets=offsets,
+        group=group,
+        goal_aware=name != "paper_literal",
+        goal_angle_rad=math.radians(goal_angle_deg),
+        noise_sd_cm=noise_sd_cm,
         dropout=dropout,
     )
 
@@ -234,15 +263,32 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, circle_idx
         ay = sh * origin_dir[s, 0] + ch * origin_dir[s, 1]
         ox = x + radius * ax
         oy = y + radius * ay
-        n_ci, n_bi = in_cone(ox, oy, ax, ay, cone[s, 0], cone[s, 1], sensors.max_range[s], circles, n_circles, boxes,
-                             n_boxes, circle_idx, box_idx)
+        n_ci, n_bi = in_cone(
+            ox,
+            oy,
+            ax,
+            ay,
+            cone[s, 0],
+            cone[s, 1],
+            sensors.max_range[s],
+            circles,
+            n_circles,
+            boxes,
+            n_boxes,
+            circle_idx,
+            box_idx,
+        )
         nearest = math.inf
         for k in range(sensors.n_rays[s]):
             dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]
             dy = sh * ray_dir[s, k, 0] + ch * ray_dir[s, k, 1]
             t = cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height)
-            nearest = min(nearest, _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, sensors.goal_aware,
-                                                sensors.cos_goal_angle))
+            nearest = min(
+                nearest,
+                _goal_masked(
+                    t, dx, dy, gux, guy, goal_dist, goal_r, radius, sensors.goal_aware, sensors.cos_goal_angle
+                ),
+            )
         _record(s, nearest, noise, sensors.min_range, sensors.max_range, sensors.group, ranges, d)
     _clip_inputs(d)
 
@@ -257,14 +303,39 @@ def observation(state: np.ndarray, goals: np.ndarray, d: np.ndarray, ranges: np.
     """
     dx, dy = goals[:, 0] - state[:, 0], goals[:, 1] - state[:, 1]
     bearing = (np.arctan2(dy, dx) - state[:, 2] + np.pi) % (2 * np.pi) - np.pi
-    return {"d_f": d[:, 0], "d_l": d[:, 1], "d_r": d[:, 2], "goal_bearing_rad": bearing,
-            "goal_distance_cm": np.hypot(dx, dy), "ranges": ranges,
-            "x_cm": state[:, 0].copy(), "y_cm": state[:, 1].copy(), "heading_rad": state[:, 2].copy()}
+    return {
+        "d_f": d[:, 0],
+        "d_l": d[:, 1],
+        "d_r": d[:, 2],
+        "goal_bearing_rad": bearing,
+        "goal_distance_cm": np.hypot(dx, dy),
+        "ranges": ranges,
+        "x_cm": state[:, 0].copy(),
+        "y_cm": state[:, 1].copy(),
+        "heading_rad": state[:, 2].copy(),
+    }
 
 
 @njit(cache=True, error_model="numpy")
-def sense_from_rays(x, y, goal_x, goal_y, goal_r, radius, ray_t, ray_dirs, n_rays, min_range, max_range, group,
-                    goal_aware, cos_goal_angle, noise, ranges, d):
+def sense_from_rays(
+    x,
+    y,
+    goal_x,
+    goal_y,
+    goal_r,
+    radius,
+    ray_t,
+    ray_dirs,
+    n_rays,
+    min_range,
+    max_range,
+    group,
+    goal_aware,
+    cos_goal_angle,
+    noise,
+    ranges,
+    d,
+):
     """Readings from per-ray echo distances cast elsewhere (the PyBullet backend's rays).
 
     ``ray_t`` (S, K) cm from each sensor's rim origin, inf for no echo;
@@ -277,7 +348,20 @@ def sense_from_rays(x, y, goal_x, goal_y, goal_r, radius, ray_t, ray_dirs, n_ray
     for s in range(ray_t.shape[0]):
         nearest = math.inf
         for k in range(n_rays[s]):
-            nearest = min(nearest, _goal_masked(ray_t[s, k], ray_dirs[s, k, 0], ray_dirs[s, k, 1], gux, guy,
-                                                goal_dist, goal_r, radius, goal_aware, cos_goal_angle))
+            nearest = min(
+                nearest,
+                _goal_masked(
+                    ray_t[s, k],
+                    ray_dirs[s, k, 0],
+                    ray_dirs[s, k, 1],
+                    gux,
+                    guy,
+                    goal_dist,
+                    goal_r,
+                    radius,
+                    goal_aware,
+                    cos_goal_angle,
+                ),
+            )
         _record(s, nearest, noise, min_range, max_range, group, ranges, d)
     _clip_inputs(d)

@@ -1,4 +1,4 @@
-"""DESIGN section 3: fuzzy, wdo and sim never import each other or pipeline, nor Hydra or MLflow."""
+"""The dependency rule (README, Layout): fuzzy, wdo and sim never import each other or pipeline, nor Hydra or MLflow."""
 
 import ast
 from pathlib import Path

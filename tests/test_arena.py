@@ -11,8 +11,10 @@ from sim import KHEPERA3, ArenaError, load_env, parse_arena
 
 def base(**changes):
     data = {
-        "name": "t", "arena": {"width": 250, "height": 250},
-        "start": {"x": 30, "y": 30, "heading_deg": 45}, "goal": {"x": 220, "y": 210, "radius": 5},
+        "name": "t",
+        "arena": {"width": 250, "height": 250},
+        "start": {"x": 30, "y": 30, "heading_deg": 45},
+        "goal": {"x": 220, "y": 210, "radius": 5},
         "obstacles": [
             {"type": "circle", "x": 120, "y": 140, "r": 12},
             {"type": "box", "x": 60, "y": 90, "w": 30, "h": 20, "angle_deg": 15},
@@ -25,7 +27,7 @@ def base(**changes):
     return data
 
 
-def test_the_design_example_loads(tmp_path):
+def test_the_documented_example_loads(tmp_path):
     path = tmp_path / "my_arena.yaml"
     path.write_text(yaml.safe_dump(base()))
     arena = load_env(path)
@@ -66,11 +68,25 @@ def with_obstacle(ob):
         (base(moving=[{"r": 8, "waypoints": [[50, 50], [9, 9]], "speed": 6, "mode": "bounce"}]), "pingpong"),
         (base(moving=[{"r": 8, "waypoints": [[50, 50], [9, 9]], "speed": -1}]), r"speed: must be >= 0"),
         # goal walled in: unreachable
-        (base(obstacles=[{"type": "wall", "from": [180, 190], "to": [250, 190], "thickness": 4},
-                         {"type": "wall", "from": [190, 180], "to": [190, 250], "thickness": 4}]), "not reachable"),
+        (
+            base(
+                obstacles=[
+                    {"type": "wall", "from": [180, 190], "to": [250, 190], "thickness": 4},
+                    {"type": "wall", "from": [190, 180], "to": [190, 250], "thickness": 4},
+                ]
+            ),
+            "not reachable",
+        ),
         # a gap narrower than the robot: unreachable
-        (base(obstacles=[{"type": "wall", "from": [0, 125], "to": [120, 125], "thickness": 2},
-                         {"type": "wall", "from": [130, 125], "to": [250, 125], "thickness": 2}]), "not reachable"),
+        (
+            base(
+                obstacles=[
+                    {"type": "wall", "from": [0, 125], "to": [120, 125], "thickness": 2},
+                    {"type": "wall", "from": [130, 125], "to": [250, 125], "thickness": 2},
+                ]
+            ),
+            "not reachable",
+        ),
     ],
 )
 def test_every_fault_is_named(tmp_path, data, match):
@@ -94,16 +110,24 @@ def test_file_faults_are_named(tmp_path):
 
 
 def test_a_gap_wide_enough_is_reachable():
-    data = base(obstacles=[{"type": "wall", "from": [0, 125], "to": [110, 125], "thickness": 2},
-                           {"type": "wall", "from": [125, 125], "to": [250, 125], "thickness": 2}])
+    data = base(
+        obstacles=[
+            {"type": "wall", "from": [0, 125], "to": [110, 125], "thickness": 2},
+            {"type": "wall", "from": [125, 125], "to": [250, 125], "thickness": 2},
+        ]
+    )
     assert load_env(data).name == "t"  # a 15 cm gap admits a 13 cm robot
 
 
 def test_moving_obstacle_positions_in_both_modes():
-    arena = parse_arena(base(moving=[
-        {"r": 5, "waypoints": [[0, 0], [100, 0]], "speed": 10, "mode": "pingpong"},
-        {"r": 5, "waypoints": [[0, 0], [100, 0], [100, 100]], "speed": 10, "mode": "loop"},
-    ]))
+    arena = parse_arena(
+        base(
+            moving=[
+                {"r": 5, "waypoints": [[0, 0], [100, 0]], "speed": 10, "mode": "pingpong"},
+                {"r": 5, "waypoints": [[0, 0], [100, 0], [100, 100]], "speed": 10, "mode": "loop"},
+            ]
+        )
+    )
     ping, loop = arena.moving
     assert np.allclose(ping.position(5.0), [50, 0])
     assert np.allclose(ping.position(15.0), [50, 0])  # on its way back

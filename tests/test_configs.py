@@ -8,11 +8,9 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
-from omegaconf import OmegaConf
-
-from pipeline import controllers, optimisers, simulators
 from hydra.errors import ConfigCompositionException
 
+from pipeline import controllers, optimisers, simulators
 from pipeline.config import build, load, register
 from pipeline.errors import ConfigError
 
@@ -45,24 +43,30 @@ def test_every_option_of_every_group_composes_and_builds(group):
             assert isinstance(node, KINDS[group])
 
 
-@pytest.mark.parametrize("overrides, message", [
-    (["+controller.gain=2"], "controller.gain: Key 'gain' not in 'FuzzyController'"),
-    (["controller.gain_per_rad=abc"], "controller.gain_per_rad"),
-    (["controller.defuzz=centre"], "expected one of [weighted_average, centroid]"),
-    (["controller=t1sfls", "controller.params_from=abc"], "controller.params_from is for tuned parameters"),
-    (["+optimiser.RT=2", "optimiser=pso"], "optimiser.RT: Key 'RT' not in 'PSO'"),
-    (["optimiser.alpha=-1"], "optimiser.alpha must be >= 0"),
-    (["tuning.bounds.inputs=[[65,1,20],[30,3.5,150]]"], "tuning.bounds: input a bounds must be finite with low < high"),
-    (["tuning.bounds.outputs=[[0,1,6.7],[5,3.5,16.7]]"], "tuning.bounds: output a bounds must stay > 0"),
-    (["tuning.pop_size=1"], "tuning.pop_size must be >= 2"),
-    (["tuning.seeds=[]"], "tuning.seeds must list at least one seed"),
-    (["sim.dt_s=0"], "sim.dt_s must be > 0"),
-    (["sim.dt_s=0.013"], "whole number of physics steps"),
-    (["sim.profile=wobbly"], "expected one of [ideal, khepera_real]"),
-    (["sensors=sonar"], "expected one of [groups, narrow, paper_literal]"),
-    (["episodes.count=0"], "episodes.count must be >= 1"),
-    (["suite.level=hard"], "suite.level"),
-])
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (["+controller.gain=2"], "controller.gain: Key 'gain' not in 'FuzzyController'"),
+        (["controller.gain_per_rad=abc"], "controller.gain_per_rad"),
+        (["controller.defuzz=centre"], "expected one of [weighted_average, centroid]"),
+        (["controller=t1sfls", "controller.params_from=abc"], "controller.params_from is for tuned parameters"),
+        (["+optimiser.RT=2", "optimiser=pso"], "optimiser.RT: Key 'RT' not in 'PSO'"),
+        (["optimiser.alpha=-1"], "optimiser.alpha must be >= 0"),
+        (
+            ["tuning.bounds.inputs=[[65,1,20],[30,3.5,150]]"],
+            "tuning.bounds: input a bounds must be finite with low < high",
+        ),
+        (["tuning.bounds.outputs=[[0,1,6.7],[5,3.5,16.7]]"], "tuning.bounds: output a bounds must stay > 0"),
+        (["tuning.pop_size=1"], "tuning.pop_size must be >= 2"),
+        (["tuning.seeds=[]"], "tuning.seeds must list at least one seed"),
+        (["sim.dt_s=0"], "sim.dt_s must be > 0"),
+        (["sim.dt_s=0.013"], "whole number of physics steps"),
+        (["sim.profile=wobbly"], "expected one of [ideal, khepera_real]"),
+        (["sensors=sonar"], "expected one of [groups, narrow, paper_literal]"),
+        (["episodes.count=0"], "episodes.count must be >= 1"),
+        (["suite.level=hard"], "suite.level"),
+    ],
+)
 def test_bad_settings_fail_naming_them(overrides, message):
     """Types and choices fail as Hydra composes (its message names the key); the rest as one ConfigError line."""
     try:
@@ -97,7 +101,11 @@ def test_every_experiment_composes_as_a_multirun():
 def test_every_launcher_preset_composes(launcher):
     cfg = composed(f"hydra/launcher={launcher}", hydra_config=True)
     assert cfg.hydra.launcher._target_.split(".")[-1] in (
-        "BasicLauncher", "JoblibLauncher", "SlurmLauncher", "RayLauncher")
+        "BasicLauncher",
+        "JoblibLauncher",
+        "SlurmLauncher",
+        "RayLauncher",
+    )
 
 
 def test_the_job_name_and_defaults():
@@ -105,7 +113,11 @@ def test_the_job_name_and_defaults():
     assert cfg.hydra.job.name == "pipeline"
     conf = load(cfg)
     assert (conf.controller.name, conf.env.name, conf.sim.backend, conf.optimiser.name) == (
-        "fwdo", "walls", "pybullet", "wdo")
+        "fwdo",
+        "walls",
+        "pybullet",
+        "wdo",
+    )
     assert conf.controller.tuned and conf.episodes.count == 1 and conf.tuning.pop_size == 10
 
 

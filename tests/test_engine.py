@@ -6,10 +6,17 @@ import itertools
 import numpy as np
 import pytest
 import skfuzzy
-
 from conftest import random_thetas
+
 from fuzzy import (
-    PAPER_INITIAL, PAPER_RULES, PAPER_TUNED, compile_controller, evaluate, gbell, output_universe, skfuzzy_twin,
+    PAPER_INITIAL,
+    PAPER_RULES,
+    PAPER_TUNED,
+    compile_controller,
+    evaluate,
+    gbell,
+    output_universe,
+    skfuzzy_twin,
 )
 from fuzzy.engine import OUTPUT_MID_CM_S
 
@@ -31,8 +38,9 @@ def plain_weighted_average(theta, x, and_op="min"):
         num = [0.0, 0.0]
         den = 0.0
         for ante, cons in zip(PAPER_RULES.antecedents, PAPER_RULES.consequents):
-            grades = [1.0 / (1.0 + abs((inputs[v] - p[v, t, 2]) / p[v, t, 0]) ** (2 * p[v, t, 1]))
-                      for v, t in enumerate(ante)]
+            grades = [
+                1.0 / (1.0 + abs((inputs[v] - p[v, t, 2]) / p[v, t, 0]) ** (2 * p[v, t, 1])) for v, t in enumerate(ante)
+            ]
             w = min(grades) if and_op == "min" else grades[0] * grades[1] * grades[2]
             for o in range(2):
                 num[o] += w * p[3 + o, cons[o], 2]
@@ -51,7 +59,9 @@ def test_weighted_average_equals_a_plain_rule_loop(rng, and_op):
             assert np.abs(got - want).max() <= 1e-12
 
 
-@pytest.mark.parametrize("defuzz, and_op", list(itertools.product(["weighted_average", "centroid"], ["min", "product"])))
+@pytest.mark.parametrize(
+    "defuzz, and_op", list(itertools.product(["weighted_average", "centroid"], ["min", "product"]))
+)
 def test_numba_path_equals_numpy_path(rng, defuzz, and_op):
     thetas = np.vstack([PAPER_INITIAL, PAPER_TUNED, random_thetas(rng, 6)])
     x = np.vstack([rng.uniform(20, 150, (300, 3)), rng.integers(20, 151, (100, 3)), [[20, 20, 20], [150, 150, 150]]])
@@ -83,6 +93,7 @@ def test_evaluate_one_equals_the_batch(rng):
             assert np.allclose(ctrl.evaluate_one(*x), ctrl(x[None])[0], rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_agrees_with_skfuzzy_control_on_the_input_grid(rng):
     """Centroid mode against skfuzzy.control: same universes (inputs at 1 cm,
     outputs at 1001 points), inputs on the input grid, >= 1000 inputs each."""
@@ -97,6 +108,7 @@ def test_agrees_with_skfuzzy_control_on_the_input_grid(rng):
     print(f"max |ours - skfuzzy| over {len(thetas)} thetas x 1000 inputs: {worst:.2e}")
 
 
+@pytest.mark.slow
 def test_skfuzzy_twin_one_at_a_time_equals_batched(rng):
     x = rng.integers(20, 151, (30, 3)).astype(float)
     twin = skfuzzy_twin(PAPER_TUNED)
@@ -116,11 +128,12 @@ def dense_centroid(theta, x, points=100_000, and_op="min"):
         cuts = np.stack([np.where(PAPER_RULES.consequents[:, o] == t, w, 0).max(-1) for t in (0, 1)], -1)
         terms = gbell(y, p[3 + o, :, 0, None], p[3 + o, :, 1, None], p[3 + o, :, 2, None])  # (2, K)
         for start in range(0, len(x), 100):
-            agg = np.minimum(terms[None], cuts[start:start + 100, :, None]).max(1)
-            out[start:start + 100, o] = np.trapezoid(agg * y, y, axis=-1) / np.trapezoid(agg, y, axis=-1)
+            agg = np.minimum(terms[None], cuts[start : start + 100, :, None]).max(1)
+            out[start : start + 100, o] = np.trapezoid(agg * y, y, axis=-1) / np.trapezoid(agg, y, axis=-1)
     return out
 
 
+@pytest.mark.slow
 def test_agrees_with_a_100k_point_centroid_at_real_inputs(rng):
     """Off the input grid (where skfuzzy interpolates its sampled inputs): the
     engine on a 100,000-point universe against an independent 100,000-point
@@ -187,8 +200,12 @@ def test_bad_input_raises_value_error(theta, x, match):
 
 def test_bad_options_raise_value_error():
     x = np.array([[50.0, 50.0, 50.0]])
-    for kwargs, match in [({"defuzz": "mom"}, "defuzz"), ({"and_op": "max"}, "and_op"),
-                          ({"resolution": 1}, "resolution"), ({"backend": "cuda"}, "backend")]:
+    for kwargs, match in [
+        ({"defuzz": "mom"}, "defuzz"),
+        ({"and_op": "max"}, "and_op"),
+        ({"resolution": 1}, "resolution"),
+        ({"backend": "cuda"}, "backend"),
+    ]:
         with pytest.raises(ValueError, match=match):
             evaluate(PAPER_INITIAL, x, **kwargs)
     with pytest.raises(ValueError, match="candidate rows"):

@@ -7,13 +7,24 @@ from pathlib import Path
 
 import pytest
 import yaml
-
 from test_pipeline import pipeline, runs
 
 CONF = Path(__file__).parents[1] / "conf" / "experiment"
-TINY = ["tuning.pop_size=4", "tuning.max_iter=1", "tuning.seeds=[0]", "tuning.training.arenas=[walls]",
-        "tuning.training.sparse=0", "tuning.training.dense=0", "tuning.training.validation_sparse=1",
-        "tuning.training.validation_dense=0", "tuning.training.starts_per_arena=1", "episodes.count=2", "suite.count=3"]
+TINY = [
+    "tuning.pop_size=4",
+    "tuning.max_iter=1",
+    "tuning.seeds=[0]",
+    "tuning.training.arenas=[walls]",
+    "tuning.training.sparse=0",
+    "tuning.training.dense=0",
+    "tuning.training.validation_sparse=1",
+    "tuning.training.validation_dense=0",
+    "tuning.training.starts_per_arena=1",
+    "episodes.count=2",
+    "suite.count=3",
+]
+pytestmark = pytest.mark.slow  # every experiment end to end: minutes
+
 EXPERIMENTS = ["table6", "fig10", "table7", "table8", "table9", "table10_11", "tables4_5", "tuners", "suite", "paper"]
 
 
@@ -73,8 +84,10 @@ def test_an_ad_hoc_job_after_a_sweep_changes_no_table(store):
     uri = f"sqlite:///{store / 'mlflow.db'}"
     before, after = store / "report_before", store / "report_after"
     assert pipeline(store, "task=report", f"report.out_dir={before}", uri=uri).returncode == 0
-    for job in (["env=obstacles", "controller=t1sfls", "sim=kinematic"], ["env=walls", "controller=fwdo",
-                                                                           "sim=kinematic", *TINY]):
+    for job in (
+        ["env=obstacles", "controller=t1sfls", "sim=kinematic"],
+        ["env=walls", "controller=fwdo", "sim=kinematic", *TINY],
+    ):
         done = pipeline(store, *job, uri=uri)
         assert done.returncode == 0, done.stderr[-3000:]
     assert pipeline(store, "task=report", f"report.out_dir={after}", uri=uri).returncode == 0

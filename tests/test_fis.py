@@ -2,8 +2,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import random_thetas
+
 from fuzzy import PAPER_INITIAL, PAPER_RULES, PAPER_TUNED, export_fis, import_fis, parse_rules
 
 GOLDEN = Path(__file__).parent / "data" / "paper_initial.fis"

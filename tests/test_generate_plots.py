@@ -32,11 +32,20 @@ def test_moving_obstacles_and_bad_level():
 
 
 def test_plot_episodes_draws_the_scene():
-    a = parse_arena({"name": "p", "arena": {"width": 200, "height": 100}, "start": {"x": 20, "y": 50},
-                     "goal": {"x": 180, "y": 50},
-                     "obstacles": [{"type": "circle", "x": 100, "y": 50, "r": 10},
-                                   {"type": "box", "x": 60, "y": 80, "w": 20, "h": 8, "angle_deg": 20}],
-                     "moving": [{"r": 5, "waypoints": [[140, 10], [140, 90]], "speed": 5}], "figure": "Fig 0"})
+    a = parse_arena(
+        {
+            "name": "p",
+            "arena": {"width": 200, "height": 100},
+            "start": {"x": 20, "y": 50},
+            "goal": {"x": 180, "y": 50},
+            "obstacles": [
+                {"type": "circle", "x": 100, "y": 50, "r": 10},
+                {"type": "box", "x": 60, "y": 80, "w": 20, "h": 8, "angle_deg": 20},
+            ],
+            "moving": [{"r": 5, "waypoints": [[140, 10], [140, 90]], "speed": 5}],
+            "figure": "Fig 0",
+        }
+    )
     ep = run_episode(lambda o: (12.0, 11.0), a)
     fig = plot_episodes(a, [ep, ep.trajectory], ["T1-SFLS", "Fuzzy-WDO"])
     ax = fig.axes[0]

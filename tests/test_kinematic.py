@@ -15,16 +15,23 @@ R = KHEPERA3.radius_cm
 
 
 def arena(obstacles=(), moving=(), start=(30, 50, 0), goal=(220, 50), size=(250, 100)):
-    return parse_arena({"name": "k", "arena": {"width": size[0], "height": size[1]},
-                        "start": {"x": start[0], "y": start[1], "heading_deg": start[2]},
-                        "goal": {"x": goal[0], "y": goal[1], "radius": 5},
-                        "obstacles": list(obstacles), "moving": list(moving)})
+    return parse_arena(
+        {
+            "name": "k",
+            "arena": {"width": size[0], "height": size[1]},
+            "start": {"x": start[0], "y": start[1], "heading_deg": start[2]},
+            "goal": {"x": goal[0], "y": goal[1], "radius": 5},
+            "obstacles": list(obstacles),
+            "moving": list(moving),
+        }
+    )
 
 
 def one_ray(a, ox, oy, angle_deg):
     out = np.empty(1)
-    rc.cast_rays(np.array([[ox, oy]], float), np.radians([angle_deg]), a.circle_array(), a.box_array(),
-                 a.width, a.height, out)
+    rc.cast_rays(
+        np.array([[ox, oy]], float), np.radians([angle_deg]), a.circle_array(), a.box_array(), a.width, a.height, out
+    )
     return out[0]
 
 
@@ -44,13 +51,25 @@ def test_rays_hit_each_obstacle_type_at_known_distances():
 
 
 def test_numba_rays_equal_the_numpy_reference(rng):
-    obstacles = [{"type": "circle", "x": float(x), "y": float(y), "r": float(r)}
-                 for x, y, r in zip(rng.uniform(20, 230, 8), rng.uniform(20, 230, 8), rng.uniform(3, 15, 8))]
-    obstacles += [{"type": "box", "x": float(x), "y": float(y), "w": float(w), "h": float(h), "angle_deg": float(t)}
-                  for x, y, w, h, t in zip(*(rng.uniform(lo, hi, 6) for lo, hi in
-                                             ((20, 230), (20, 230), (3, 30), (3, 30), (0, 180))))]
-    a = parse_arena({"name": "clutter", "arena": {"width": 250, "height": 250}, "start": {"x": 5, "y": 5},
-                     "goal": {"x": 245, "y": 245}, "obstacles": obstacles})
+    obstacles = [
+        {"type": "circle", "x": float(x), "y": float(y), "r": float(r)}
+        for x, y, r in zip(rng.uniform(20, 230, 8), rng.uniform(20, 230, 8), rng.uniform(3, 15, 8))
+    ]
+    obstacles += [
+        {"type": "box", "x": float(x), "y": float(y), "w": float(w), "h": float(h), "angle_deg": float(t)}
+        for x, y, w, h, t in zip(
+            *(rng.uniform(lo, hi, 6) for lo, hi in ((20, 230), (20, 230), (3, 30), (3, 30), (0, 180)))
+        )
+    ]
+    a = parse_arena(
+        {
+            "name": "clutter",
+            "arena": {"width": 250, "height": 250},
+            "start": {"x": 5, "y": 5},
+            "goal": {"x": 245, "y": 245},
+            "obstacles": obstacles,
+        }
+    )
     origins = rng.uniform(0, 250, (2000, 2))
     angles = rng.uniform(-np.pi, np.pi, 2000)
     fast = np.empty(2000)
@@ -125,8 +144,7 @@ def test_an_episode_to_the_goal_and_its_metrics():
     assert 1.0 >= m["spl"] >= 0.97 and m["path_ratio"] == pytest.approx(1 / m["spl"])
     assert m["time_s"] == pytest.approx(len(ep.trajectory) * 0.1 - 0.1)
     assert m["mean_speed_cm_s"] == pytest.approx(16.7, rel=1e-6)
-    assert list(ep.trajectory.columns) == ["t", "x", "y", "heading", "v_r", "v_l", "d_f", "d_l", "d_r",
-                                           "goal_distance"]
+    assert list(ep.trajectory.columns) == ["t", "x", "y", "heading", "v_r", "v_l", "d_f", "d_l", "d_r", "goal_distance"]
     again = run_episode(track, a, sensors="narrow")
     assert again.trajectory.equals(ep.trajectory)
 
@@ -158,8 +176,10 @@ def test_a_batched_rollout_equals_one_episode_per_robot(rng):
 
     arenas = []
     for i in range(4):
-        obs = [{"type": "circle", "x": float(x), "y": float(y), "r": 10.0}
-               for x, y in zip(rng.uniform(80, 170, 2), rng.uniform(20, 80, 2))]
+        obs = [
+            {"type": "circle", "x": float(x), "y": float(y), "r": 10.0}
+            for x, y in zip(rng.uniform(80, 170, 2), rng.uniform(20, 80, 2))
+        ]
         arenas.append(arena(obs, start=(30, 50, 0), goal=(220, 50 + 10 * i)))
 
     def policy(obs):  # a goal tracker that swerves from near obstacles
@@ -178,17 +198,24 @@ def test_a_batched_rollout_equals_one_episode_per_robot(rng):
 
 
 def test_the_compiled_open_loop_equals_the_python_step_loop(rng):
-    arenas = [arena([{"type": "circle", "x": 120, "y": 50, "r": 10}, {"type": "box", "x": 60, "y": 70, "w": 20,
-                                                                       "h": 8, "angle_deg": 30}],
-                    moving=[{"r": 6, "waypoints": [[150, 10], [150, 90]], "speed": 8, "mode": "pingpong"}]),
-              arena(size=(250, 120))]
+    arenas = [
+        arena(
+            [
+                {"type": "circle", "x": 120, "y": 50, "r": 10},
+                {"type": "box", "x": 60, "y": 70, "w": 20, "h": 8, "angle_deg": 30},
+            ],
+            moving=[{"r": 6, "waypoints": [[150, 10], [150, 90]], "speed": 8, "mode": "pingpong"}],
+        ),
+        arena(size=(250, 120)),
+    ]
     B, T = 6, 40
     arena_of = np.array([0, 1, 0, 1, 0, 1])
     start = np.column_stack([rng.uniform(20, 60, B), rng.uniform(20, 80, B), rng.uniform(-1, 1, B)])
     wheel = rng.uniform(6.7, 16.7, (T, B, 2))
     model = sensor_model("groups")
-    poses, clear, d = KinematicWorld(arenas).drive(start.copy(), arena_of, wheel, model, dt_s=0.1,
-                                                   radius_cm=KHEPERA3.radius_cm, axle_cm=KHEPERA3.axle_length_cm)
+    poses, clear, d = KinematicWorld(arenas).drive(
+        start.copy(), arena_of, wheel, model, dt_s=0.1, radius_cm=KHEPERA3.radius_cm, axle_cm=KHEPERA3.axle_length_cm
+    )
     world, state = KinematicWorld(arenas), start.copy()
     for t in range(T + 1):
         world.update_moving(t * 0.1)

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
-
 from conftest import random_thetas
+
 from fuzzy import PAPER_INITIAL, PAPER_RULES, PAPER_TUNED, Navigator, evaluate, goal_command
 
 MODES = ["weighted_average", "centroid"]
@@ -9,8 +9,13 @@ MODES = ["weighted_average", "centroid"]
 
 def obs(d_f=150.0, d_l=150.0, d_r=150.0, bearing=0.0, distance=100.0, n=1):
     full = lambda v: np.full(n, float(v))  # noqa: E731
-    return {"d_f": full(d_f), "d_l": full(d_l), "d_r": full(d_r), "goal_bearing_rad": full(bearing),
-            "goal_distance_cm": full(distance)}
+    return {
+        "d_f": full(d_f),
+        "d_l": full(d_l),
+        "d_r": full(d_r),
+        "goal_bearing_rad": full(bearing),
+        "goal_distance_cm": full(distance),
+    }
 
 
 @pytest.mark.parametrize("defuzz", MODES)
@@ -45,7 +50,7 @@ def test_goal_rule_is_weighted_like_a_rule():
     cmd = goal_command(np.array([0.4]), nav.gain_per_rad)[0]
     # all far (150 cm): rule 1 fires at 1, the seven others at the Near tail
     v_r, v_l = nav(obs(bearing=0.4))
-    tail = 1.0 / (1.0 + 2.0 ** 5)  # gbell(150; 65, 2.5, 20)
+    tail = 1.0 / (1.0 + 2.0**5)  # gbell(150; 65, 2.5, 20)
     others = PAPER_RULES.consequents[1:]
     centres = np.where(others == 1, 16.7, 6.7).sum(axis=0)  # (m_r, m_l) centres of rules 2..8
     want = (cmd + tail * centres) / (1.0 + 7 * tail)
@@ -59,8 +64,11 @@ def test_goal_rule_is_weighted_like_a_rule():
 def test_speed_range_for_1e5_random_observations(rng, defuzz):
     n = 100_000
     random_obs = {
-        "d_f": rng.uniform(0, 400, n), "d_l": rng.uniform(0, 400, n), "d_r": rng.uniform(0, 400, n),
-        "goal_bearing_rad": rng.uniform(-np.pi, np.pi, n), "goal_distance_cm": rng.uniform(0, 300, n),
+        "d_f": rng.uniform(0, 400, n),
+        "d_l": rng.uniform(0, 400, n),
+        "d_r": rng.uniform(0, 400, n),
+        "goal_bearing_rad": rng.uniform(-np.pi, np.pi, n),
+        "goal_distance_cm": rng.uniform(0, 300, n),
     }
     for theta in (PAPER_INITIAL, PAPER_TUNED):
         v_r, v_l = Navigator(theta, defuzz=defuzz)(random_obs)
@@ -71,13 +79,18 @@ def test_speed_range_for_1e5_random_observations(rng, defuzz):
 
 def test_per_robot_thetas_equal_one_navigator_each(rng):
     thetas = random_thetas(rng, 5)
-    o = {"d_f": rng.uniform(20, 150, 5), "d_l": rng.uniform(20, 150, 5), "d_r": rng.uniform(20, 150, 5),
-         "goal_bearing_rad": rng.uniform(-1, 1, 5), "goal_distance_cm": np.full(5, 50.0)}
+    o = {
+        "d_f": rng.uniform(20, 150, 5),
+        "d_l": rng.uniform(20, 150, 5),
+        "d_r": rng.uniform(20, 150, 5),
+        "goal_bearing_rad": rng.uniform(-1, 1, 5),
+        "goal_distance_cm": np.full(5, 50.0),
+    }
     for defuzz in MODES:
         v_r, v_l = Navigator(thetas, defuzz=defuzz)(o)
         for b in range(5):
-            one = {k: v[b:b + 1] for k, v in o.items()}
-            r, l = Navigator(thetas[b], defuzz=defuzz)(one)
+            one = {k: v[b : b + 1] for k, v in o.items()}
+            r, l = Navigator(thetas[b], defuzz=defuzz)(one)  # noqa: E741 - r, l: the wheels
             assert abs(r[0] - v_r[b]) < 1e-12 and abs(l[0] - v_l[b]) < 1e-12
 
 

@@ -16,6 +16,7 @@ def test_every_paper_arena_has_a_file():
     assert sorted(PAPER_ARENAS) == sorted(p.stem for p in ENV_DIR.glob("*.yaml"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", PAPER_ARENAS)
 @pytest.mark.parametrize("sensors", ["groups", "narrow"])
 def test_the_untuned_controller_reaches_the_goal(name, sensors):
@@ -25,6 +26,7 @@ def test_the_untuned_controller_reaches_the_goal(name, sensors):
     assert m["reached"] == 1 and m["collided"] == 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", PAPER_ARENAS)
 def test_the_expert_reaches_the_goal(name):
     arena = load_env(ENV_DIR / f"{name}.yaml")

@@ -2,8 +2,19 @@ import numpy as np
 import pytest
 
 from fuzzy import (
-    LOWER, PAPER_INITIAL, PAPER_TUNED, PARAM_NAMES, UPPER, param_index, theta_from_dict, theta_from_table,
-    theta_from_yaml, theta_to_dict, theta_to_table, theta_to_yaml, validate_theta,
+    LOWER,
+    PAPER_INITIAL,
+    PAPER_TUNED,
+    PARAM_NAMES,
+    UPPER,
+    param_index,
+    theta_from_dict,
+    theta_from_table,
+    theta_from_yaml,
+    theta_to_dict,
+    theta_to_table,
+    theta_to_yaml,
+    validate_theta,
 )
 
 
@@ -30,7 +41,7 @@ def test_bounds_and_the_one_published_value_outside_them():
     assert (LOWER < UPPER).all()
     assert ((PAPER_INITIAL >= LOWER) & (PAPER_INITIAL <= UPPER)).all()
     outside = [PARAM_NAMES[i] for i in np.flatnonzero((PAPER_TUNED < LOWER) | (PAPER_TUNED > UPPER))]
-    # DESIGN names only m_l.low.c = 5.96; m_r.low.c = 6.515 is below 6.7 as well.
+    # docs/paper.md names only m_l.low.c = 5.96; m_r.low.c = 6.515 is below 6.7 as well.
     assert outside == ["m_r.low.c", "m_l.low.c"]
 
 

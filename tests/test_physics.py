@@ -17,29 +17,51 @@ PAPER_ARENAS = ["obstacles", "walls", "dynamic", "ref23_empty", "ref23_four", "r
 
 
 def empty_arena(width=300.0, height=300.0, **extra):
-    return load_env({"name": "empty", "arena": {"width": width, "height": height},
-                     "start": {"x": 40, "y": 150, "heading_deg": 0}, "goal": {"x": 280, "y": 280, "radius": 5},
-                     **extra})
+    return load_env(
+        {
+            "name": "empty",
+            "arena": {"width": width, "height": height},
+            "start": {"x": 40, "y": 150, "heading_deg": 0},
+            "goal": {"x": 280, "y": 280, "radius": 5},
+            **extra,
+        }
+    )
 
 
 def cluttered_arena():
-    return load_env({
-        "name": "cluttered", "arena": {"width": 250, "height": 250},
-        "start": {"x": 20, "y": 20, "heading_deg": 0}, "goal": {"x": 230, "y": 230, "radius": 5},
-        "obstacles": [{"type": "circle", "x": 80, "y": 70, "r": 12}, {"type": "circle", "x": 170, "y": 60, "r": 7},
-                      {"type": "circle", "x": 60, "y": 180, "r": 15},
-                      {"type": "box", "x": 130, "y": 130, "w": 30, "h": 14, "angle_deg": 27},
-                      {"type": "box", "x": 190, "y": 180, "w": 12, "h": 40, "angle_deg": -60},
-                      {"type": "wall", "from": [100, 230], "to": [170, 210], "thickness": 3}]})
+    return load_env(
+        {
+            "name": "cluttered",
+            "arena": {"width": 250, "height": 250},
+            "start": {"x": 20, "y": 20, "heading_deg": 0},
+            "goal": {"x": 230, "y": 230, "radius": 5},
+            "obstacles": [
+                {"type": "circle", "x": 80, "y": 70, "r": 12},
+                {"type": "circle", "x": 170, "y": 60, "r": 7},
+                {"type": "circle", "x": 60, "y": 180, "r": 15},
+                {"type": "box", "x": 130, "y": 130, "w": 30, "h": 14, "angle_deg": 27},
+                {"type": "box", "x": 190, "y": 180, "w": 12, "h": 40, "angle_deg": -60},
+                {"type": "wall", "from": [100, 230], "to": [170, 210], "thickness": 3},
+            ],
+        }
+    )
 
 
 def kinematic_ranges(arena, origins, angles):
     out = np.empty(len(origins))
-    cast_rays(origins, angles, arena.circle_array().reshape(-1, 3), arena.box_array().reshape(-1, 5), arena.width,
-              arena.height, out)
+    cast_rays(
+        origins,
+        angles,
+        arena.circle_array().reshape(-1, 3),
+        arena.box_array().reshape(-1, 5),
+        arena.width,
+        arena.height,
+        out,
+    )
     return out
 
 
+@pytest.mark.slow
 def test_rays_agree_within_2_mm_on_1000_random_rays():
     arena = cluttered_arena()
     rng = np.random.default_rng(7)
@@ -54,13 +76,16 @@ def test_rays_agree_within_2_mm_on_1000_random_rays():
     with PhysicsWorld(arena, start=(20, 20, 0.0)) as world:
         got = world.cast_rays(origins, np.column_stack([np.cos(angles), np.sin(angles)]), 400.0)
     error = np.abs(got - exact)
-    print(f"\n{len(exact)} rays: max error {error[~grazing].max() * 10:.4f} mm on {int((~grazing).sum())}, "
-          f"{int(grazing.sum())} grazing (max error there {error[grazing].max() * 10 if grazing.any() else 0:.1f} mm)")
+    print(
+        f"\n{len(exact)} rays: max error {error[~grazing].max() * 10:.4f} mm on {int((~grazing).sum())}, "
+        f"{int(grazing.sum())} grazing (max error there {error[grazing].max() * 10 if grazing.any() else 0:.1f} mm)"
+    )
     assert (~grazing).sum() >= 1000
     assert error[~grazing].max() <= 0.2
     assert grazing.mean() < 0.02
 
 
+@pytest.mark.slow
 def test_straight_at_10_cm_s_for_5_s():
     arena = empty_arena()
     with PhysicsWorld(arena, start=(40, 150, 0.0)) as world:
@@ -75,6 +100,7 @@ def test_straight_at_10_cm_s_for_5_s():
     assert roll <= 2 and pitch <= 2
 
 
+@pytest.mark.slow
 def test_turn_at_12_8_cm_s_for_10_s_matches_the_kinematic_heading():
     arena = empty_arena()
     speeds = np.tile([12.0, 8.0], (100, 1))
@@ -111,6 +137,7 @@ def clear_sequence(arena):
     raise AssertionError(f"no clear 20 s sequence in {arena.name}")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", PAPER_ARENAS)
 def test_20_s_open_loop_ends_within_2_percent_of_the_path(name):
     arena = load_env(ENV_DIR / f"{name}.yaml")
@@ -122,6 +149,7 @@ def test_20_s_open_loop_ends_within_2_percent_of_the_path(name):
     assert gap <= 0.02 * path
 
 
+@pytest.mark.slow
 def test_full_speed_into_a_wall_neither_tunnels_nor_lifts_and_is_flagged_at_once():
     arena = empty_arena()
     r = KHEPERA3.radius_cm
@@ -142,9 +170,11 @@ def test_full_speed_into_a_wall_neither_tunnels_nor_lifts_and_is_flagged_at_once
     assert worst[0] <= 2.0 and worst[1] <= 0.2  # no tipping, no lift
 
 
+@pytest.mark.slow
 def test_a_moving_obstacle_hitting_the_robot_is_a_contact():
-    arena = empty_arena(moving=[{"type": "circle", "r": 8, "waypoints": [[150, 40], [150, 260]], "speed": 10,
-                                 "mode": "pingpong"}])
+    arena = empty_arena(
+        moving=[{"type": "circle", "r": 8, "waypoints": [[150, 40], [150, 260]], "speed": 10, "mode": "pingpong"}]
+    )
     start = (150, 220, -math.pi / 2)  # driving down the obstacle's track toward it
     poses = open_loop(arena, np.tile([6.7, 6.7], (100, 1)), backend="pybullet", start=start)
     assert poses["touched"].any()
@@ -152,6 +182,7 @@ def test_a_moving_obstacle_hitting_the_robot_is_a_contact():
     assert not kin["touched"].any()  # the kinematic backend reads contact from the clearance instead
 
 
+@pytest.mark.slow
 def test_the_same_inputs_give_the_same_run_bit_for_bit():
     arena = load_env(ENV_DIR / "dynamic.yaml")
     a = run_episode(Navigator(PAPER_INITIAL), arena, backend="pybullet", profile="khepera_real", seed=3)
@@ -161,6 +192,7 @@ def test_the_same_inputs_give_the_same_run_bit_for_bit():
     assert a.metrics == b.metrics
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", PAPER_ARENAS)
 def test_the_untuned_controller_reaches_every_paper_arena_under_physics(name):
     arena = load_env(ENV_DIR / f"{name}.yaml")
@@ -170,6 +202,7 @@ def test_the_untuned_controller_reaches_every_paper_arena_under_physics(name):
     assert pb["path_length_cm"] == pytest.approx(kin["path_length_cm"], rel=0.03)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", PAPER_ARENAS)
 def test_the_expert_reaches_every_paper_arena_under_physics(name):
     arena = load_env(ENV_DIR / f"{name}.yaml")
@@ -178,14 +211,21 @@ def test_the_expert_reaches_every_paper_arena_under_physics(name):
 
 
 def test_collision_ends_a_physics_episode():
-    arena = load_env({"name": "box ahead", "arena": {"width": 200, "height": 200},
-                      "start": {"x": 30, "y": 100, "heading_deg": 0}, "goal": {"x": 180, "y": 180, "radius": 5},
-                      "obstacles": [{"type": "box", "x": 90, "y": 100, "w": 20, "h": 80}]})
+    arena = load_env(
+        {
+            "name": "box ahead",
+            "arena": {"width": 200, "height": 200},
+            "start": {"x": 30, "y": 100, "heading_deg": 0},
+            "goal": {"x": 180, "y": 180, "radius": 5},
+            "obstacles": [{"type": "box", "x": 90, "y": 100, "w": 20, "h": 80}],
+        }
+    )
     m = run_episode(lambda obs: (12.0, 12.0), arena, backend="pybullet").metrics
     assert m["collided"] == 1 and m["reached"] == 0
     assert m["path_length_cm"] == pytest.approx(80 - 30 - 6.5, abs=1.5)
 
 
+@pytest.mark.slow
 def test_a_wheel_radius_error_makes_the_physical_robot_curve_as_the_kinematic_one():
     arena = empty_arena()
     profile = robot_profile("ideal", wheel_scale_right=1.01)
@@ -204,8 +244,11 @@ def test_the_urdf_carries_the_profile():
     profile = robot_profile("khepera_real", seed=1)
     real = ET.fromstring(khepera3_urdf(profile=profile))
     assert nominal.count("<sphere") == 4 and 'name="wheel_left_joint" type="continuous"' in nominal
-    radius = {link.get("name"): float(link.find("collision/geometry/sphere").get("radius"))
-              for link in real.iter("link") if link.get("name").startswith("wheel")}
+    radius = {
+        link.get("name"): float(link.find("collision/geometry/sphere").get("radius"))
+        for link in real.iter("link")
+        if link.get("name").startswith("wheel")
+    }
     assert radius["wheel_right"] == pytest.approx(0.0212 * profile.wheel_scale_right, rel=1e-12)
     assert radius["wheel_left"] == pytest.approx(0.0212 * profile.wheel_scale_left, rel=1e-12)
     axle = [float(j.find("origin").get("xyz").split()[1]) for j in real.iter("joint") if j.get("type") == "continuous"]

@@ -12,8 +12,13 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).parents[1]
-TINY = ["tuning.pop_size=4", "tuning.max_iter=2", "tuning.training.arenas=[walls]", "tuning.training.sparse=0",
-        "tuning.training.starts_per_arena=1"]
+TINY = [
+    "tuning.pop_size=4",
+    "tuning.max_iter=2",
+    "tuning.training.arenas=[walls]",
+    "tuning.training.sparse=0",
+    "tuning.training.starts_per_arena=1",
+]
 
 
 def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None):
@@ -23,8 +28,14 @@ def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None):
         env["PYTHONPATH"] = os.pathsep.join([str(pythonpath), env.get("PYTHONPATH", "")])
     dirs = [f"hydra.run.dir={tmp_path / 'run'}", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
     given = {o.split("=")[0] for o in overrides}
-    cmd = [sys.executable, "-m", "pipeline", *(["-m"] if multirun else []), *overrides,
-           *(d for d in dirs if d.split("=")[0] not in given)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "pipeline",
+        *(["-m"] if multirun else []),
+        *overrides,
+        *(d for d in dirs if d.split("=")[0] not in given),
+    ]
     return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
 
 
@@ -36,6 +47,7 @@ def runs(uri, experiment="fuzzy-wdo"):
     return [] if exp is None else client.search_runs([exp.experiment_id], order_by=["attributes.start_time ASC"])
 
 
+@pytest.mark.slow
 def test_a_job_leaves_one_finished_run_with_params_metrics_tags_and_artifacts(tmp_path):
     done = pipeline(tmp_path, "env=walls", "controller=t1sfls", "sim=kinematic")
     assert done.returncode == 0, done.stderr
@@ -50,13 +62,26 @@ def test_a_job_leaves_one_finished_run_with_params_metrics_tags_and_artifacts(tm
     from mlflow.tracking import MlflowClient
 
     artifacts = {a.path for a in MlflowClient(uri).list_artifacts(run.info.run_id)}
-    assert {"config.yaml", "episodes.csv", "trajectory.png", "membership.png", "theta.yaml",
-            "trajectories"} <= artifacts
+    assert {
+        "config.yaml",
+        "episodes.csv",
+        "trajectory.png",
+        "membership.png",
+        "theta.yaml",
+        "trajectories",
+    } <= artifacts
 
 
+@pytest.mark.slow
 def test_the_same_command_twice_gives_the_same_metrics(tmp_path):
-    args = ["env=dynamic", "controller=t1sfls", "sim=pybullet", "episodes.count=2", "episodes.jitter_cm=5",
-            "episodes.noise_sd_cm=1"]
+    args = [
+        "env=dynamic",
+        "controller=t1sfls",
+        "sim=pybullet",
+        "episodes.count=2",
+        "episodes.jitter_cm=5",
+        "episodes.noise_sd_cm=1",
+    ]
     for _ in range(2):
         assert pipeline(tmp_path, *args).returncode == 0
     first, second = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
@@ -64,6 +89,7 @@ def test_the_same_command_twice_gives_the_same_metrics(tmp_path):
     assert first.data.metrics["episodes"] == 2.0
 
 
+@pytest.mark.slow
 def test_fwdo_tunes_once_then_reuses_and_params_from_loads_any_run(tmp_path):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     args = ["env=walls", "controller=fwdo", "sim=kinematic", *TINY]
@@ -78,8 +104,9 @@ def test_fwdo_tunes_once_then_reuses_and_params_from_loads_any_run(tmp_path):
     history = MlflowClient(uri).get_metric_history(tuned.info.run_id, "tune_best_cost")
     assert len(history) == 3  # the initial population and two iterations
     assert all(b.value <= a.value for a, b in zip(history, history[1:]))
-    given = pipeline(tmp_path, "env=obstacles", "controller=fwdo", "sim=kinematic",
-                     f"controller.params_from={tuned.info.run_id}")
+    given = pipeline(
+        tmp_path, "env=obstacles", "controller=fwdo", "sim=kinematic", f"controller.params_from={tuned.info.run_id}"
+    )
     assert given.returncode == 0, given.stderr
     assert runs(uri)[-1].data.tags["params_from"] == tuned.info.run_id
     # another seed is another tuning key: it tunes again
@@ -87,21 +114,31 @@ def test_fwdo_tunes_once_then_reuses_and_params_from_loads_any_run(tmp_path):
     assert runs(uri)[-1].data.tags["tuned"] == "here"
 
 
-@pytest.mark.parametrize("overrides, message", [
-    (["controller.gian=2"], "gian"),                                   # misspelt key (Hydra)
-    (["+controller.gain=2"], "controller.gain: Key 'gain' not in 'FuzzyController'"),  # a key no option has
-    (["seed=abc"], "seed"),                                            # wrong type (Hydra)
-    (["tuning.pop_size=1"], "tuning.pop_size must be >= 2"),
-    (["env=nowhere"], "nowhere"),                                      # unknown arena (Hydra)
-    (["controller.params_from=0123456789abcdef"], "controller.params_from"),
-    (["tuning.training.arenas=[atlantis]"], "unknown arena 'atlantis'"),
-])
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (["controller.gian=2"], "gian"),  # misspelt key (Hydra)
+        (["+controller.gain=2"], "controller.gain: Key 'gain' not in 'FuzzyController'"),  # a key no option has
+        (["seed=abc"], "seed"),  # wrong type (Hydra)
+        (["tuning.pop_size=1"], "tuning.pop_size must be >= 2"),
+        (["env=nowhere"], "nowhere"),  # unknown arena (Hydra)
+        (["controller.params_from=0123456789abcdef"], "controller.params_from"),
+        (["tuning.training.arenas=[atlantis]"], "unknown arena 'atlantis'"),
+    ],
+)
 def test_bad_configs_fail_with_one_clear_line_and_no_run(tmp_path, overrides, message):
     done = pipeline(tmp_path, "controller=fwdo", "sim=kinematic", *overrides)
     assert done.returncode != 0
     assert message in done.stderr
     assert "Traceback" not in done.stderr
     assert not (tmp_path / "mlflow.db").exists() or runs(f"sqlite:///{tmp_path / 'mlflow.db'}") == []
+
+
+def test_a_bad_setting_on_the_command_line_is_one_line_exit_2_and_no_run(tmp_path):
+    done = pipeline(tmp_path, "controller=fwdo", "sim=kinematic", "tuning.pop_size=1")
+    assert done.returncode == 2 and done.stderr.strip() == "error: tuning.pop_size must be >= 2, got 1"
+    assert not (tmp_path / "mlflow.db").exists()
 
 
 def user_arena(tmp_path, name: str, body: str) -> str:
@@ -112,18 +149,28 @@ def user_arena(tmp_path, name: str, body: str) -> str:
     return f"hydra.searchpath=[file://{tmp_path / 'extra'}]"
 
 
+@pytest.mark.slow
 def test_a_bad_arena_file_names_file_entry_and_fault(tmp_path):
-    searchpath = user_arena(tmp_path, "bad", "arena: {width: 200, height: 200}\nstart: {x: 20, y: 20}\n"
-                            "goal: {x: 180, y: 180}\nobstacles:\n  - {type: circle, x: 100, y: 100, r: -3}\n")
+    searchpath = user_arena(
+        tmp_path,
+        "bad",
+        "arena: {width: 200, height: 200}\nstart: {x: 20, y: 20}\n"
+        "goal: {x: 180, y: 180}\nobstacles:\n  - {type: circle, x: 100, y: 100, r: -3}\n",
+    )
     done = pipeline(tmp_path, "env=bad", searchpath, "controller=t1sfls", "sim=kinematic")
     assert done.returncode == 2
     assert "env 'bad'" in done.stderr and "obstacles[0]" in done.stderr and "Traceback" not in done.stderr
     assert not (tmp_path / "mlflow.db").exists() or runs(f"sqlite:///{tmp_path / 'mlflow.db'}") == []
 
 
+@pytest.mark.slow
 def test_a_user_arena_by_search_path_runs_and_trains(tmp_path):
-    searchpath = user_arena(tmp_path, "mine", "arena: {width: 200, height: 150}\nstart: {x: 20, y: 20}\n"
-                            "goal: {x: 180, y: 120}\nobstacles:\n  - {type: circle, x: 60, y: 110, r: 8}\n")
+    searchpath = user_arena(
+        tmp_path,
+        "mine",
+        "arena: {width: 200, height: 150}\nstart: {x: 20, y: 20}\n"
+        "goal: {x: 180, y: 120}\nobstacles:\n  - {type: circle, x: 60, y: 110, r: 8}\n",
+    )
     done = pipeline(tmp_path, "env=mine", searchpath, "controller=t1sfls", "sim=kinematic")
     assert done.returncode == 0, done.stderr
     assert runs(f"sqlite:///{tmp_path / 'mlflow.db'}")[0].data.tags["env"] == "mine"
@@ -154,14 +201,22 @@ class Spinner(Controller):
 '''
 
 
+@pytest.mark.slow
 def test_a_new_controller_is_a_config_file_and_a_class(tmp_path):
     (tmp_path / "toy_controllers.py").write_text(TOY)
     options = tmp_path / "extra" / "controller"
     options.mkdir(parents=True)
-    (options / "spinner.yaml").write_text("_target_: toy_controllers.Spinner\nname: spinner\nlabel: Spinner\n"
-                                          "turn_cm_s: -8.0\n")
-    done = pipeline(tmp_path, "controller=spinner", f"hydra.searchpath=[file://{tmp_path / 'extra'}]",
-                    "sim=kinematic", "env=ref23_empty", pythonpath=tmp_path)
+    (options / "spinner.yaml").write_text(
+        "_target_: toy_controllers.Spinner\nname: spinner\nlabel: Spinner\nturn_cm_s: -8.0\n"
+    )
+    done = pipeline(
+        tmp_path,
+        "controller=spinner",
+        f"hydra.searchpath=[file://{tmp_path / 'extra'}]",
+        "sim=kinematic",
+        "env=ref23_empty",
+        pythonpath=tmp_path,
+    )
     assert done.returncode == 0, done.stderr
     (run,) = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
     assert run.data.tags["controller"] == "spinner" and run.data.params["controller.turn_cm_s"] == "-8.0"
@@ -169,9 +224,17 @@ def test_a_new_controller_is_a_config_file_and_a_class(tmp_path):
     assert run.data.metrics["timeout"] == 1 and run.data.metrics["time_s"] == pytest.approx(60.0)  # it circles
 
 
+@pytest.mark.slow
 def test_a_joblib_multirun_on_a_new_store_gives_a_parent_with_four_finished_children(tmp_path):
-    done = pipeline(tmp_path, "env=walls,obstacles", "controller=t1sfls,fwdo", "hydra/launcher=joblib",
-                    "sim=kinematic", *TINY, multirun=True)
+    done = pipeline(
+        tmp_path,
+        "env=walls,obstacles",
+        "controller=t1sfls,fwdo",
+        "hydra/launcher=joblib",
+        "sim=kinematic",
+        *TINY,
+        multirun=True,
+    )
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
     found = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
@@ -180,7 +243,11 @@ def test_a_joblib_multirun_on_a_new_store_gives_a_parent_with_four_finished_chil
     children = [r for r in found if r.data.tags.get("mlflow.parentRunId") == parents[0].info.run_id]
     assert len(children) == 4 and all(c.info.status == "FINISHED" for c in children)
     assert {(c.data.tags["env"], c.data.tags["controller"]) for c in children} == {
-        ("walls", "t1sfls"), ("walls", "fwdo"), ("obstacles", "t1sfls"), ("obstacles", "fwdo")}
+        ("walls", "t1sfls"),
+        ("walls", "fwdo"),
+        ("obstacles", "t1sfls"),
+        ("obstacles", "fwdo"),
+    }
 
 
 def free_port() -> int:
@@ -195,10 +262,27 @@ def mlflow_server(tmp_path):
     env = {**os.environ, "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false"}
     env.pop("MLFLOW_TRACKING_URI", None)
     server = subprocess.Popen(
-        [sys.executable, "-m", "mlflow", "server", "--host", "127.0.0.1", "--port", str(port), "--workers", "1",
-         "--backend-store-uri", f"sqlite:///{tmp_path / 'server.db'}",
-         "--artifacts-destination", (tmp_path / "server-artifacts").as_uri()],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        [
+            sys.executable,
+            "-m",
+            "mlflow",
+            "server",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--workers",
+            "1",
+            "--backend-store-uri",
+            f"sqlite:///{tmp_path / 'server.db'}",
+            "--artifacts-destination",
+            (tmp_path / "server-artifacts").as_uri(),
+        ],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     uri = f"http://127.0.0.1:{port}"
     try:
         import urllib.request
@@ -211,7 +295,7 @@ def mlflow_server(tmp_path):
                         break
             except OSError:
                 if time.time() > deadline or server.poll() is not None:
-                    raise RuntimeError("mlflow server did not start")
+                    raise RuntimeError("mlflow server did not start") from None
                 time.sleep(0.5)
         yield uri
     finally:
@@ -222,9 +306,9 @@ def mlflow_server(tmp_path):
             server.kill()
 
 
+@pytest.mark.slow
 def test_runs_reach_a_real_mlflow_server_over_http(tmp_path, mlflow_server):
-    done = pipeline(tmp_path, "env=ref24_many", "controller=t1sfls", "sim=kinematic",
-                    f"tracking.uri={mlflow_server}")
+    done = pipeline(tmp_path, "env=ref24_many", "controller=t1sfls", "sim=kinematic", f"tracking.uri={mlflow_server}")
     assert done.returncode == 0, done.stderr
     (run,) = runs(mlflow_server)
     assert run.info.status == "FINISHED" and run.data.tags["env"] == "ref24_many"

@@ -12,9 +12,15 @@ R = KHEPERA3.radius_cm
 
 
 def arena(obstacles=(), start=(20, 50), goal=(180, 50), size=(200, 100), goal_radius=5):
-    return parse_arena({"name": "p", "arena": {"width": size[0], "height": size[1]},
-                        "start": {"x": start[0], "y": start[1]}, "goal": {"x": goal[0], "y": goal[1], "radius": goal_radius},
-                        "obstacles": list(obstacles)})
+    return parse_arena(
+        {
+            "name": "p",
+            "arena": {"width": size[0], "height": size[1]},
+            "start": {"x": start[0], "y": start[1]},
+            "goal": {"x": goal[0], "y": goal[1], "radius": goal_radius},
+            "obstacles": list(obstacles),
+        }
+    )
 
 
 def test_empty_arena_is_a_straight_line():
@@ -64,8 +70,10 @@ def test_goal_on_the_platform_edge_is_reached_within_its_radius():
 
 
 def test_robot_radius_matters():
-    walls = [{"type": "wall", "from": [100, 0], "to": [100, 44], "thickness": 2},
-             {"type": "wall", "from": [100, 56], "to": [100, 100], "thickness": 2}]
+    walls = [
+        {"type": "wall", "from": [100, 0], "to": [100, 44], "thickness": 2},
+        {"type": "wall", "from": [100, 56], "to": [100, 100], "thickness": 2},
+    ]
     assert optimal_path(arena(walls), robot_radius_cm=4.0).length_cm == pytest.approx(160, rel=1e-3)
     with pytest.raises(ArenaError, match="not reachable"):
         optimal_path(arena(walls), robot_radius_cm=6.5)

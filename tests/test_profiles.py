@@ -7,8 +7,15 @@ from sim import parse_arena, run_episode
 from sim.profiles import RobotProfile, robot_profile
 from sim.rollout import rollout
 
-ARENA = parse_arena({"name": "open", "arena": {"width": 600, "height": 600}, "start": {"x": 50, "y": 300},
-                     "goal": {"x": 590, "y": 590}, "max_time_s": 20})
+ARENA = parse_arena(
+    {
+        "name": "open",
+        "arena": {"width": 600, "height": 600},
+        "start": {"x": 50, "y": 300},
+        "goal": {"x": 590, "y": 590},
+        "max_time_s": 20,
+    }
+)
 
 
 def schedule():
@@ -74,8 +81,10 @@ def test_rollout_takes_the_profile_too():
     assert table["path_length_cm"][0] == pytest.approx(single.metrics["path_length_cm"], rel=1e-12)
 
 
-@pytest.mark.parametrize("kwargs, match", [({"axle_scale": 0}, "axle_scale"), ({"motor_tau_s": -1}, "motor_tau_s"),
-                                           ({"us_dropout": 1.0}, "us_dropout")])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [({"axle_scale": 0}, "axle_scale"), ({"motor_tau_s": -1}, "motor_tau_s"), ({"us_dropout": 1.0}, "us_dropout")],
+)
 def test_bad_profiles(kwargs, match):
     with pytest.raises(ValueError, match=match):
         RobotProfile(**kwargs)

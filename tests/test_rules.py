@@ -7,10 +7,19 @@ from fuzzy import PAPER_RULES, parse_rules
 
 def test_paper_rules_are_table_1():
     assert PAPER_RULES.to_strings() == [
-        "FFF -> HL", "NNN -> LH", "FNF -> LH", "FFN -> HL", "NFF -> LH", "NNF -> LH", "NFN -> HL", "FNN -> LH",
+        "FFF -> HL",
+        "NNN -> LH",
+        "FNF -> LH",
+        "FFN -> HL",
+        "NFF -> LH",
+        "NNF -> LH",
+        "NFN -> HL",
+        "FNN -> LH",
     ]
-    assert PAPER_RULES.to_list()[0] == {"if": {"d_f": "far", "d_l": "far", "d_r": "far"},
-                                        "then": {"m_r": "high", "m_l": "low"}}
+    assert PAPER_RULES.to_list()[0] == {
+        "if": {"d_f": "far", "d_l": "far", "d_r": "far"},
+        "then": {"m_r": "high", "m_l": "low"},
+    }
     assert PAPER_RULES.index_of("FFF") == 0 and PAPER_RULES.index_of("fnn") == 7
 
 

@@ -1,4 +1,4 @@
-"""Tuning pieces: the fitnesses, the cache key, every tuner at its budget through pymoo, the re-implemented baselines."""
+"""Tuning pieces: the fitnesses, the cache key, every tuner at its budget through pymoo, the [23]/[24] baselines."""
 
 from __future__ import annotations
 
@@ -18,10 +18,24 @@ from sim import load_env, run_episode
 
 ENV_DIR = Path(__file__).parents[1] / "conf" / "env"
 NAV = {"gain_per_rad": 2.0, "defuzz": "weighted_average", "and_op": "min"}
-TRAINING = TrainingConf(arenas=["walls"], sparse=1, dense=0, starts_per_arena=2, jitter_cm=5.0, jitter_deg=10.0,
-                        max_time_s=40.0, validation_sparse=1, validation_dense=0)
-TUNERS = [optimisers.WDO(name="wdo"), optimisers.PSO(name="pso"), optimisers.GA(name="ga"), optimisers.DE(name="de"),
-          optimisers.CMAES(name="cmaes")]
+TRAINING = TrainingConf(
+    arenas=["walls"],
+    sparse=1,
+    dense=0,
+    starts_per_arena=2,
+    jitter_cm=5.0,
+    jitter_deg=10.0,
+    max_time_s=40.0,
+    validation_sparse=1,
+    validation_dense=0,
+)
+TUNERS = [
+    optimisers.WDO(name="wdo"),
+    optimisers.PSO(name="pso"),
+    optimisers.GA(name="ga"),
+    optimisers.DE(name="de"),
+    optimisers.CMAES(name="cmaes"),
+]
 
 
 def budget(**overrides) -> TuningConf:
@@ -46,8 +60,11 @@ def test_the_rollout_fitness_rewards_reaching_and_penalises_failing(task):
     costs = fitness(np.stack([PAPER_INITIAL, PAPER_TUNED]))
     assert costs.shape == (2,)
     reached = table["reached"].to_numpy() == 1
-    expected = np.where(reached, 0.5 * table["path_ratio"] + 0.5 * table["time_s"] / (
-        table["optimal_length_cm"] / 16.7), 20.0 + table["goal_distance_cm"] / table["optimal_length_cm"]).mean()
+    expected = np.where(
+        reached,
+        0.5 * table["path_ratio"] + 0.5 * table["time_s"] / (table["optimal_length_cm"] / 16.7),
+        20.0 + table["goal_distance_cm"] / table["optimal_length_cm"],
+    ).mean()
     assert costs[0] == pytest.approx(expected, rel=1e-12)
     per_robot = episode_costs(table, 20.0)
     assert reached.any() and (~reached).any()  # this task has both
@@ -74,8 +91,9 @@ def test_the_cache_key_changes_with_what_changes_the_result(task):
     assert key != tuning.tune_key(budget(), TUNERS[1], NAV, "groups", 0, task)
     assert key != tuning.tune_key(budget(), wdo_, NAV, "narrow", 0, task)
     assert key != tuning.tune_key(budget(), wdo_, {**NAV, "gain_per_rad": 3.0}, "groups", 0, task)
-    assert key != tuning.tune_key(budget(), wdo_, NAV, "groups", 0,
-                                  tuning.training_task(replace(TRAINING, sparse=2), 0))
+    assert key != tuning.tune_key(
+        budget(), wdo_, NAV, "groups", 0, tuning.training_task(replace(TRAINING, sparse=2), 0)
+    )
 
 
 @pytest.mark.parametrize("tuner", TUNERS, ids=[t.name for t in TUNERS])
@@ -89,7 +107,8 @@ def test_every_tuner_spends_the_same_budget_from_the_untuned_controller(task, tu
     assert np.array_equal(lower, LOWER) and np.array_equal(upper, UPPER)
     assert (result.theta >= lower - 1e-9).all() and (result.theta <= upper + 1e-9).all()
     untuned = RolloutFitness(task, sensors="groups", failure_penalty=20.0, navigator_kw=NAV)(
-        np.clip(PAPER_INITIAL, lower, upper))[0]
+        np.clip(PAPER_INITIAL, lower, upper)
+    )[0]
     assert result.per_seed[0]["train_cost"] <= untuned + 1e-12  # seeded: never worse than where it started
     assert "validation_cost" in result.per_seed[0]
 
@@ -117,4 +136,9 @@ def test_wdo_through_pymoo_is_wdo_minimize_bit_for_bit(task):
 
 def test_wdo_defaults_come_from_wdo():
     assert (TUNERS[0].RT, TUNERS[0].g, TUNERS[0].alpha, TUNERS[0].c, TUNERS[0].u_max) == (
-        wdo.WDOSettings.RT, wdo.WDOSettings.g, wdo.WDOSettings.alpha, wdo.WDOSettings.c, wdo.WDOSettings.u_max)
+        wdo.WDOSettings.RT,
+        wdo.WDOSettings.g,
+        wdo.WDOSettings.alpha,
+        wdo.WDOSettings.c,
+        wdo.WDOSettings.u_max,
+    )

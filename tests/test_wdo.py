@@ -35,8 +35,12 @@ def transcription(fun, lower, upper, *, pop_size, n_iter, seed, RT=3.0, g=0.2, a
             a = np.argsort(draws[i - 1])  # the random permutation of the dimensions
             for d in range(npar):
                 velot = vel[i - 1, a[d]]
-                new_vel[i - 1, d] = ((1 - alp) * vel[i - 1, d] - g * pos[i - 1, d]
-                                     + abs(1 - 1 / i) * ((globalpos[d] - pos[i - 1, d]) * RT) + c * velot / i)
+                new_vel[i - 1, d] = (
+                    (1 - alp) * vel[i - 1, d]
+                    - g * pos[i - 1, d]
+                    + abs(1 - 1 / i) * ((globalpos[d] - pos[i - 1, d]) * RT)
+                    + c * velot / i
+                )
         vel = new_vel
         for i in range(pop_size):
             for d in range(npar):
@@ -172,8 +176,16 @@ def test_resume_is_bit_identical(tmp_path, stop_at):
     lower, upper = f.bounds(8)
     full = minimize(f, lower, upper, max_iter=40, seed=21)
     path = tmp_path / "wdo.npz"
-    part = minimize(f, lower, upper, max_iter=40, seed=21, checkpoint=path, checkpoint_every=5,
-                    callback=lambda s: s.iteration == stop_at)
+    part = minimize(
+        f,
+        lower,
+        upper,
+        max_iter=40,
+        seed=21,
+        checkpoint=path,
+        checkpoint_every=5,
+        callback=lambda s: s.iteration == stop_at,
+    )
     assert part.nit == stop_at and path.exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".wdo-")]  # nothing half-written left
     resumed = minimize(f, lower, upper, max_iter=40, seed=None, resume_from=path)
@@ -190,8 +202,9 @@ def test_periodic_checkpoint_resumes_too(tmp_path):
     state = wdo.load_state(path)
     assert int(state["iteration"]) == 12
     # rebuild the iteration-10 checkpoint by stopping there, then resume to 12
-    minimize(f, lower, upper, max_iter=12, seed=2, checkpoint=path, checkpoint_every=5,
-             callback=lambda s: s.iteration == 10)
+    minimize(
+        f, lower, upper, max_iter=12, seed=2, checkpoint=path, checkpoint_every=5, callback=lambda s: s.iteration == 10
+    )
     resumed = minimize(f, lower, upper, max_iter=12, resume_from=path)
     assert np.array_equal(resumed.history, full.history)
     with pytest.raises(ValueError, match="differ"):

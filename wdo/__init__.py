@@ -4,5 +4,13 @@ from . import benchmarks
 from .minimize import IterationState, OptimizeResult, minimize
 from .optimizer import WDOSettings, WindDrivenOptimizer, load_state, save_state
 
-__all__ = ["IterationState", "OptimizeResult", "minimize", "WDOSettings", "WindDrivenOptimizer", "load_state",
-           "save_state", "benchmarks"]
+__all__ = [
+    "IterationState",
+    "OptimizeResult",
+    "minimize",
+    "WDOSettings",
+    "WindDrivenOptimizer",
+    "load_state",
+    "save_state",
+    "benchmarks",
+]

@@ -34,8 +34,12 @@ def rosenbrock(x, shift=0.0):
 def ackley(x, shift=0.0):
     z = np.asarray(x) - shift
     d = z.shape[-1]
-    return (-20.0 * np.exp(-0.2 * np.sqrt(np.sum(z * z, axis=-1) / d))
-            - np.exp(np.sum(np.cos(2.0 * np.pi * z), axis=-1) / d) + 20.0 + np.e)
+    return (
+        -20.0 * np.exp(-0.2 * np.sqrt(np.sum(z * z, axis=-1) / d))
+        - np.exp(np.sum(np.cos(2.0 * np.pi * z), axis=-1) / d)
+        + 20.0
+        + np.e
+    )
 
 
 def griewank(x, shift=0.0):

@@ -55,11 +55,24 @@ class OptimizeResult:
 
 
 def minimize(
-    fun: Callable[[np.ndarray], np.ndarray], lower, upper, *, pop_size: int = WDOSettings.pop_size,
-    max_iter: int = 100, RT: float = WDOSettings.RT, g: float = WDOSettings.g, alpha: float = WDOSettings.alpha,
-    c: float = WDOSettings.c, u_max: float = WDOSettings.u_max, seed=None, x0=None,
-    callback: Callable[[IterationState], bool | None] | None = None, checkpoint: str | os.PathLike | None = None,
-    checkpoint_every: int = 10, resume_from: str | os.PathLike | None = None, keep_population: bool = False,
+    fun: Callable[[np.ndarray], np.ndarray],
+    lower,
+    upper,
+    *,
+    pop_size: int = WDOSettings.pop_size,
+    max_iter: int = 100,
+    RT: float = WDOSettings.RT,
+    g: float = WDOSettings.g,
+    alpha: float = WDOSettings.alpha,
+    c: float = WDOSettings.c,
+    u_max: float = WDOSettings.u_max,
+    seed=None,
+    x0=None,
+    callback: Callable[[IterationState], bool | None] | None = None,
+    checkpoint: str | os.PathLike | None = None,
+    checkpoint_every: int = 10,
+    resume_from: str | os.PathLike | None = None,
+    keep_population: bool = False,
 ) -> OptimizeResult:
     """Minimize ``fun`` over the box [lower, upper] with Wind Driven Optimization.
 
@@ -76,7 +89,7 @@ def minimize(
         ``maxit = 500`` is ``max_iter = 499``).
     seed : int, numpy.random.Generator or None
     x0 : array_like (k, D), optional
-        Candidates placed in the initial population (e.g. an untuned design).
+        Candidates placed in the initial population (e.g. an untuned controller).
     callback : callable, optional
         ``callback(IterationState)`` after every population; returning True stops.
     checkpoint : path, optional
@@ -125,7 +138,14 @@ def minimize(
                     save_state(checkpoint, opt.state(), history=np.asarray(history))
                 break
     return OptimizeResult(
-        x=opt.best_x, fun=opt.best_fun, nfev=opt.nfev, nit=opt.iteration, history=np.asarray(history),
-        n_nonfinite=opt.n_nonfinite, elapsed_s=time.perf_counter() - start, message=message,
-        success=bool(np.isfinite(opt.best_fun)), population=population,
+        x=opt.best_x,
+        fun=opt.best_fun,
+        nfev=opt.nfev,
+        nit=opt.iteration,
+        history=np.asarray(history),
+        n_nonfinite=opt.n_nonfinite,
+        elapsed_s=time.perf_counter() - start,
+        message=message,
+        success=bool(np.isfinite(opt.best_fun)),
+        population=population,
     )

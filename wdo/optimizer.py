@@ -98,8 +98,20 @@ class WindDrivenOptimizer:
     True
     """
 
-    def __init__(self, lower, upper, *, pop_size=WDOSettings.pop_size, RT=WDOSettings.RT, g=WDOSettings.g,
-                 alpha=WDOSettings.alpha, c=WDOSettings.c, u_max=WDOSettings.u_max, seed=None, x0=None):
+    def __init__(
+        self,
+        lower,
+        upper,
+        *,
+        pop_size=WDOSettings.pop_size,
+        RT=WDOSettings.RT,
+        g=WDOSettings.g,
+        alpha=WDOSettings.alpha,
+        c=WDOSettings.c,
+        u_max=WDOSettings.u_max,
+        seed=None,
+        x0=None,
+    ):
         self.lower, self.upper = check_bounds(lower, upper)
         self.settings = WDOSettings(pop_size=pop_size, RT=RT, g=g, alpha=alpha, c=c, u_max=u_max)
         self.rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
@@ -158,8 +170,12 @@ class WindDrivenOptimizer:
         rank = np.arange(1, P + 1, dtype=np.float64)[:, None]
         perm = np.argsort(self.rng.random((P, D)), axis=1)
         u_perm = np.take_along_axis(u, perm, axis=1)
-        u = (1.0 - s.alpha) * u - s.g * x + np.abs(1.0 - 1.0 / rank) * ((self.best_position - x) * s.RT) + (
-            s.c * u_perm / rank)
+        u = (
+            (1.0 - s.alpha) * u
+            - s.g * x
+            + np.abs(1.0 - 1.0 / rank) * ((self.best_position - x) * s.RT)
+            + (s.c * u_perm / rank)
+        )
         u = np.clip(u, -s.u_max, s.u_max)
         self.velocities = u
         self.positions = np.clip(x + u, -1.0, 1.0)
@@ -197,11 +213,16 @@ class WindDrivenOptimizer:
         if self._asked:
             raise RuntimeError("a checkpoint is taken between tell() and the next ask()")
         return {
-            "lower": self.lower, "upper": self.upper, "positions": self.positions, "velocities": self.velocities,
+            "lower": self.lower,
+            "upper": self.upper,
+            "positions": self.positions,
+            "velocities": self.velocities,
             "pressures": self.pressures,
             "best_position": np.full(self.dim, np.nan) if self.best_position is None else self.best_position,
-            "best_fun": np.float64(self.best_fun), "iteration": np.int64(self.iteration),
-            "nfev": np.int64(self.nfev), "n_nonfinite": np.int64(self.n_nonfinite),
+            "best_fun": np.float64(self.best_fun),
+            "iteration": np.int64(self.iteration),
+            "nfev": np.int64(self.nfev),
+            "n_nonfinite": np.int64(self.n_nonfinite),
             "settings": json.dumps(self.settings.__dict__),
             "rng_state": json.dumps(self.rng.bit_generator.state),
             "rng_name": type(self.rng.bit_generator).__name__,

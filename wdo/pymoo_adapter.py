@@ -29,9 +29,19 @@ class WDO(Algorithm):
     pop_size, RT, g, alpha, c, u_max, x0 : as in :func:`wdo.minimize`.
     """
 
-    def __init__(self, pop_size=WDOSettings.pop_size, RT=WDOSettings.RT, g=WDOSettings.g, alpha=WDOSettings.alpha,
-                 c=WDOSettings.c, u_max=WDOSettings.u_max, x0=None, output=SingleObjectiveOutput(), **kwargs):
-        super().__init__(output=output, **kwargs)
+    def __init__(
+        self,
+        pop_size=WDOSettings.pop_size,
+        RT=WDOSettings.RT,
+        g=WDOSettings.g,
+        alpha=WDOSettings.alpha,
+        c=WDOSettings.c,
+        u_max=WDOSettings.u_max,
+        x0=None,
+        output=None,
+        **kwargs,
+    ):
+        super().__init__(output=output or SingleObjectiveOutput(), **kwargs)
         if self.termination is None:
             self.termination = DefaultSingleObjectiveTermination()
         self.coefficients = dict(pop_size=pop_size, RT=RT, g=g, alpha=alpha, c=c, u_max=u_max)
@@ -41,8 +51,9 @@ class WDO(Algorithm):
     def _setup(self, problem, **kwargs):
         if problem.n_obj != 1 or problem.n_ieq_constr or problem.n_eq_constr:
             raise ValueError("WDO handles single-objective problems without constraints")
-        self.optimizer = WindDrivenOptimizer(problem.xl, problem.xu, seed=self.random_state, x0=self.x0,
-                                             **self.coefficients)
+        self.optimizer = WindDrivenOptimizer(
+            problem.xl, problem.xu, seed=self.random_state, x0=self.x0, **self.coefficients
+        )
 
     def _initialize_infill(self):
         return Population.new("X", self.optimizer.ask())

@@ -39,8 +39,17 @@ class ExpertPolicy:
 
     TURNS = (-1.0, -0.6, -0.3, 0.0, 0.3, 0.6, 1.0)
 
-    def __init__(self, env: Arena, *, cell_cm: float = 2.0, margin_cm: float = 8.0, lookahead_cm: float = 12.0,
-                 gain_per_rad: float = 3.0, horizon_s: float = 1.5, robot: Robot = KHEPERA3):
+    def __init__(
+        self,
+        env: Arena,
+        *,
+        cell_cm: float = 2.0,
+        margin_cm: float = 8.0,
+        lookahead_cm: float = 12.0,
+        gain_per_rad: float = 3.0,
+        horizon_s: float = 1.5,
+        robot: Robot = KHEPERA3,
+    ):
         self.env, self.robot = env, robot
         self.horizon_s = float(horizon_s)
         self.cell, self.lookahead, self.gain = float(cell_cm), float(lookahead_cm), float(gain_per_rad)
@@ -72,8 +81,8 @@ class ExpertPolicy:
         idx = np.arange(nx_ * ny_).reshape(nx_, ny_)
         rows, cols, vals = [], [], []
         for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
-            a = idx[max(0, -di):nx_ - max(0, di), max(0, -dj):ny_ - max(0, dj)]
-            b = idx[max(0, di):nx_ - max(0, -di) or None, max(0, dj):ny_ - max(0, -dj) or None]
+            a = idx[max(0, -di) : nx_ - max(0, di), max(0, -dj) : ny_ - max(0, dj)]
+            b = idx[max(0, di) : nx_ - max(0, -di) or None, max(0, dj) : ny_ - max(0, -dj) or None]
             a, b = a.ravel(), b.ravel()
             ok = free.ravel()[a] & free.ravel()[b]
             length = self.cell * math.hypot(di, dj)
@@ -84,8 +93,9 @@ class ExpertPolicy:
         from scipy.sparse import coo_matrix  # here, not at import: scipy.sparse costs 0.7 s to load
         from scipy.sparse.csgraph import dijkstra
 
-        graph = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                           shape=(nx_ * ny_,) * 2).tocsr()
+        graph = coo_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nx_ * ny_,) * 2
+        ).tocsr()
         gxg, gyg, gr = self.env.goal
         in_goal = free & (np.hypot(gx - gxg, gy - gyg) <= gr)
         if not in_goal.any():  # a goal closer to a wall than the radius: its nearest free cells
@@ -110,7 +120,12 @@ class ExpertPolicy:
             for di in (-1, 0, 1):
                 for dj in (-1, 0, 1):
                     a, b = i + di, j + dj
-                    if (di or dj) and 0 <= a < self.cost.shape[0] and 0 <= b < self.cost.shape[1] and self.cost[a, b] < best:
+                    if (
+                        (di or dj)
+                        and 0 <= a < self.cost.shape[0]
+                        and 0 <= b < self.cost.shape[1]
+                        and self.cost[a, b] < best
+                    ):
                         best, step = self.cost[a, b], (a, b)
             if step is None:
                 break
