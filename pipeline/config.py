@@ -257,7 +257,9 @@ def _check_known_keys(node, where: str) -> None:
     for key in node.keys():
         if known is not None and key not in known:
             raise ConfigError(f"{where}{key}: Key '{key}' not in '{cls.__name__}'")
-        _check_known_keys(node._get_node(key), f"{where}{key}.")
+        if OmegaConf.is_missing(node, key) or OmegaConf.is_interpolation(node, key):
+            continue
+        _check_known_keys(node[key], f"{where}{key}.")
 
 
 def load(cfg: DictConfig) -> Config:
