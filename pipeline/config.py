@@ -99,10 +99,12 @@ class TrainingConf:
 
 @dataclass
 class BoundsConf:
-    """Search bounds [[low a, b, c], [high a, b, c]] of the inputs' and the outputs' membership functions."""
+    """Search bounds (a, b, c) of the inputs' and the outputs' membership functions, alike for every term."""
 
-    inputs: List[Any] = field(default_factory=lambda: [list(b) for b in INPUT_BOUNDS])
-    outputs: List[Any] = field(default_factory=lambda: [list(b) for b in OUTPUT_BOUNDS])
+    input_low: List[float] = field(default_factory=lambda: list(INPUT_BOUNDS[0]))
+    input_high: List[float] = field(default_factory=lambda: list(INPUT_BOUNDS[1]))
+    output_low: List[float] = field(default_factory=lambda: list(OUTPUT_BOUNDS[0]))
+    output_high: List[float] = field(default_factory=lambda: list(OUTPUT_BOUNDS[1]))
 
     def __post_init__(self):
         self.vectors()  # bad bounds fail here, before any run exists
@@ -111,19 +113,11 @@ class BoundsConf:
         """(lower, upper), each (30,), in the parameter layout of ``fuzzy.params``."""
         from fuzzy.params import bounds
 
-        pairs = {}
-        for kind in ("inputs", "outputs"):
-            pair = getattr(self, kind)
-            try:
-                pairs[kind] = [[float(v) for v in side] for side in pair]
-                if len(pair) != 2 or any(len(side) != 3 for side in pair):
-                    raise ValueError
-            except (TypeError, ValueError):
-                raise ConfigError(
-                    f"tuning.bounds.{kind} must be [[low a, b, c], [high a, b, c]], got {pair!r}"
-                ) from None
+        for key in ("input_low", "input_high", "output_low", "output_high"):
+            if len(getattr(self, key)) != 3:
+                raise ConfigError(f"tuning.bounds.{key} must be [a, b, c], got {getattr(self, key)!r}")
         try:
-            return bounds(pairs["inputs"], pairs["outputs"])
+            return bounds((self.input_low, self.input_high), (self.output_low, self.output_high))
         except ValueError as error:
             raise ConfigError(f"tuning.bounds: {error}") from None
 

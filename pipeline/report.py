@@ -55,20 +55,7 @@ TITLES = {
     "table8": "Table 8 — Fuzzy-WDO against reference [24] (our re-implementation)",
     "table9": "Table 9 — 'experiment' (PyBullet, khepera_real profile): T1-SFLS against Fuzzy-WDO",
 }
-RUN_TAGS = (
-    "kind",
-    "controller",
-    "controller_label",
-    "env",
-    "sim",
-    "profile",
-    "sensors",
-    "suite_level",
-    "tuner",
-    "tune_key",
-    "tuned",
-    "params_from",
-)
+COLUMNS = ["run_id", "start", "kind", "controller", "env", "sim", "profile", "tuned", "params_from"]
 
 
 class Runs:
@@ -100,7 +87,7 @@ class Runs:
         """The finished jobs of the sweep ``table`` comes from (empty if none makes it)."""
         parent = self.source(table)
         if parent is None:
-            return pd.DataFrame(columns=["run_id", "start", *RUN_TAGS])
+            return pd.DataFrame(columns=COLUMNS)
         run_id = parent.info.run_id
         if run_id not in self._jobs:
             rows = []
@@ -110,17 +97,17 @@ class Runs:
                 order_by=["attributes.start_time DESC"],
                 filter_string=f"tags.mlflow.parentRunId = '{run_id}' and attributes.status = 'FINISHED'",
             ):
-                tags = r.data.tags
                 rows.append(
                     {
                         "run_id": r.info.run_id,
                         "start": r.info.start_time,
-                        **{k: tags.get(k, "") for k in RUN_TAGS},
                         "seed": r.data.params.get("seed"),
+                        **dict.fromkeys(COLUMNS[2:], ""),
+                        **r.data.tags,
                         **r.data.metrics,
                     }
                 )
-            self._jobs[run_id] = pd.DataFrame(rows, columns=None if rows else ["run_id", "start", *RUN_TAGS])
+            self._jobs[run_id] = pd.DataFrame(rows, columns=None if rows else COLUMNS)
         return self._jobs[run_id]
 
 

@@ -93,27 +93,7 @@ def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed:
     return hashlib.sha256(json.dumps(described, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
 
-class Progress:
-    """A tqdm bar over every iteration of every seed on a terminal; nothing in CI logs and pipes."""
-
-    def __init__(self, total: int, label: str):
-        self.bar = None
-        if sys.stderr.isatty():
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, desc=label, unit="it", leave=False)
-
-    def update(self, best: float) -> None:
-        if self.bar is not None:
-            self.bar.update(1)
-            self.bar.set_postfix(best=f"{best:.3f}")
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-
-def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, progress: Progress):
+def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, progress):
     """One seed of one tuner: (x (D,), cost, history of the best cost per iteration, evaluations).
 
     Every tuner spends exactly ``tuning.evaluations_per_seed`` evaluations: candidates asked for past the
@@ -140,7 +120,8 @@ def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, p
 
     def callback(algorithm):
         history.append(float(algorithm.opt.get("F").min()))
-        progress.update(history[-1])
+        progress.update(1)
+        progress.set_postfix(best=f"{history[-1]:.3f}")
 
     problem = Tuning()
     algorithm = optimiser.algorithm(tuning.pop_size, x0, lower, upper, np.random.default_rng(seed))
@@ -170,7 +151,12 @@ def tune(
     lower, upper = tuning.bounds.vectors()
     x0 = np.clip(PAPER_INITIAL, lower, upper)
     rounds = tuning.dagger_rounds if tuning.fitness == Fitness.crmse else 0
-    progress = Progress(len(tuning.seeds) * (rounds + 1) * (tuning.max_iter + 1), f"tuning ({optimiser.name})")
+    from tqdm import tqdm
+
+    iterations = len(tuning.seeds) * (rounds + 1) * (tuning.max_iter + 1)  # a bar on a terminal, none in logs
+    progress = tqdm(
+        total=iterations, desc=f"tuning ({optimiser.name})", unit="it", leave=False, disable=not sys.stderr.isatty()
+    )
     runs = []
     for seed in (base_seed + s for s in tuning.seeds):
         fun = fitness_for(tuning, navigator, sensors, task, seed)

@@ -39,16 +39,21 @@ def test_every_experiment_file_is_listed():
 
 @pytest.fixture(scope="module")
 def store(tmp_path_factory):
-    return tmp_path_factory.mktemp("experiments")
+    """A store that every experiment swept into, in the order listed (paper last), and what each sweep made."""
+    store = tmp_path_factory.mktemp("experiments")
+    uri = f"sqlite:///{store / 'mlflow.db'}"
+    made = {}
+    for name in EXPERIMENTS:
+        before = {r.info.run_id for r in runs(uri)}
+        done = pipeline(store, f"experiment={name}", *TINY, f"hydra.sweep.dir={store / name}", uri=uri)
+        made[name] = (done, [r for r in runs(uri) if r.info.run_id not in before])
+    return store, made
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_the_experiment_runs_as_one_sweep_of_finished_jobs(store, name):
-    uri = f"sqlite:///{store / 'mlflow.db'}"
-    before = {r.info.run_id for r in runs(uri)}
-    done = pipeline(store, f"experiment={name}", *TINY, f"hydra.sweep.dir={store / name}", uri=uri)
+    done, new = store[1][name]
     assert done.returncode == 0, done.stderr[-3000:]
-    new = [r for r in runs(uri) if r.info.run_id not in before]
     (parent,) = [r for r in new if r.data.tags.get("kind") == "sweep"]
     children = [r for r in new if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
     assert parent.info.status == "FINISHED"
@@ -58,6 +63,7 @@ def test_the_experiment_runs_as_one_sweep_of_finished_jobs(store, name):
 
 
 def test_the_report_builds_every_table_from_the_runs(store):
+    store = store[0]
     uri = f"sqlite:///{store / 'mlflow.db'}"
     out = store / "report"
     done = pipeline(store, "task=report", f"report.out_dir={out}", uri=uri)
@@ -81,6 +87,7 @@ def test_the_report_builds_every_table_from_the_runs(store):
 
 
 def test_an_ad_hoc_job_after_a_sweep_changes_no_table(store):
+    store = store[0]
     uri = f"sqlite:///{store / 'mlflow.db'}"
     before, after = store / "report_before", store / "report_after"
     assert pipeline(store, "task=report", f"report.out_dir={before}", uri=uri).returncode == 0
@@ -98,6 +105,7 @@ def test_an_ad_hoc_job_after_a_sweep_changes_no_table(store):
 
 
 def test_report_sweep_builds_every_table_from_that_sweep_only(store):
+    store = store[0]
     uri, out = f"sqlite:///{store / 'mlflow.db'}", store / "report_table6"
     assert pipeline(store, "task=report", "report.sweep=table6", f"report.out_dir={out}", uri=uri).returncode == 0
     assert sorted(p.name for p in out.glob("*.csv")) == ["table6.csv"]

@@ -141,6 +141,17 @@ def test_a_bad_setting_on_the_command_line_is_one_line_exit_2_and_no_run(tmp_pat
     assert not (tmp_path / "mlflow.db").exists()
 
 
+def test_a_multirun_is_a_parent_run_with_its_jobs_as_children(tmp_path):
+    done = pipeline(tmp_path, "env=walls,ref24_many", "controller=t1sfls", "sim=kinematic", multirun=True)
+    assert done.returncode == 0, done.stderr
+    found = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    (parent,) = [r for r in found if r.data.tags.get("kind") == "sweep"]
+    children = [r for r in found if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
+    assert parent.info.status == "FINISHED" and parent.data.tags["jobs"] == "2"
+    assert parent.data.tags["experiment"] == "" and parent.data.tags["tables"] == ""  # an ad-hoc sweep: no table
+    assert sorted(c.data.tags["env"] for c in children) == ["ref24_many", "walls"]
+
+
 def user_arena(tmp_path, name: str, body: str) -> str:
     """Write ``DIR/env/NAME.yaml`` and return the override that puts DIR on Hydra's search path."""
     arenas = tmp_path / "extra" / "env"
