@@ -29,7 +29,7 @@ SITUATIONS = {
 def main(out_dir: str = "outputs/fuzzy") -> int:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    print("T1-SFLS of the paper (fuzzy/). The full pipeline, `python -m pipeline`, is not built yet.\n")
+    print("T1-SFLS of the paper (fuzzy/); tuning and driving it: `python -m pipeline` (README).\n")
     both = pd.concat(
         {
             "before (Tables 2-3)": theta_to_table(PAPER_INITIAL),

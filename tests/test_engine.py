@@ -108,7 +108,6 @@ def test_agrees_with_skfuzzy_control_on_the_input_grid(rng):
     print(f"max |ours - skfuzzy| over {len(thetas)} thetas x 1000 inputs: {worst:.2e}")
 
 
-@pytest.mark.slow
 def test_skfuzzy_twin_one_at_a_time_equals_batched(rng):
     x = rng.integers(20, 151, (30, 3)).astype(float)
     twin = skfuzzy_twin(PAPER_TUNED)

@@ -46,3 +46,13 @@ def test_unsupported_files_fail_clearly(old, new, match):
     text = GOLDEN.read_text().replace(old, new, 1)
     with pytest.raises(ValueError, match=match):
         import_fis(text)
+
+
+def test_python_m_fuzzy_shows_the_controller_and_writes_its_figures_and_fis(tmp_path, capsys):
+    from fuzzy.__main__ import main
+
+    assert main(str(tmp_path)) == 0
+    shown = capsys.readouterr().out
+    assert "before (Tables 2-3)" in shown and "wall ahead" in shown
+    assert {p.name for p in tmp_path.iterdir()} >= {"membership.png", "control_surface.png", "paper_initial.fis"}
+    assert import_fis(tmp_path / "paper_initial.fis").theta.tolist() == PAPER_INITIAL.tolist()
