@@ -83,10 +83,10 @@ def steps_per_second(n_robots: int, n_steps: int) -> float:
     return float(np.median(rates))
 
 
-def compiled_steps_per_second(n_robots: int, n_steps: int) -> float:
+def compiled_steps_per_second(n_robots: int, n_steps: int, sensing: str = "rays") -> float:
     """The same work with the step loop compiled too (``KinematicWorld.drive``: constant wheel speeds)."""
     world = KinematicWorld([bench_arena()])
-    model = sensor_model("groups")
+    model = sensor_model("groups", sensing=sensing)
     rng = np.random.default_rng(1)
     wheel = np.broadcast_to(np.array([12.5, 11.5]), (n_steps, n_robots, 2))
     arena_of = np.zeros(n_robots, dtype=np.int64)
@@ -108,6 +108,30 @@ def compiled_steps_per_second(n_robots: int, n_steps: int) -> float:
     return float(np.median(rates))
 
 
+def closed_loop_steps_per_second(n_robots: int, *, compiled: bool, threads: int, sensing: str = "rays"):
+    """``sim.rollout`` as tuning runs it: a population of fuzzy navigators, one per robot, on 20 dense arenas."""
+    from numba import config
+
+    from fuzzy import LOWER, PAPER_INITIAL, UPPER, Navigator
+    from sim import generate_suite, rollout
+
+    arenas = generate_suite("dense", 20, seed=5)
+    rng = np.random.default_rng(1)
+    thetas = np.clip(PAPER_INITIAL + rng.normal(0, 0.05, (n_robots, 30)) * (UPPER - LOWER), LOWER, UPPER)
+    nav = Navigator(thetas)
+    policy = nav if compiled else (lambda obs: nav(obs))  # a plain callable has no compiled form
+    arena_of = np.arange(n_robots) % len(arenas)
+    model = sensor_model("groups", sensing=sensing)
+    config.NUMBA_NUM_THREADS = threads
+    rollout(policy, arenas, arena_of, sensors=model)
+    rates = []
+    for _ in range(5):
+        start = time.perf_counter()
+        table = rollout(policy, arenas, arena_of, sensors=model)
+        rates.append((table["time_s"] / 0.1 + 1).sum() / (time.perf_counter() - start))
+    return float(np.median(rates))
+
+
 def real_time_factor(arena, seconds: float = 20.0, repeats: int = 5) -> float:
     from sim.physics import PhysicsWorld
 
@@ -125,12 +149,22 @@ def real_time_factor(arena, seconds: float = 20.0, repeats: int = 5) -> float:
 
 
 def main():
-    print("kinematic backend, robot-steps/s, median of 5 (target: >= 100 k at B = 1, >= 2 M at B >= 100)")
-    print(f"{'robots':>8s} {'Python step loop':>17s} {'compiled loop':>15s}")
+    print("kinematic backend, open loop, robot-steps/s, median of 5, one core")
+    print(f"{'robots':>8s} {'Python step loop':>17s} {'compiled, rays':>15s} {'compiled, cones':>16s}")
     for n_robots, n_steps in ((1, 2000), (100, 200), (1000, 30)):
         print(
             f"{n_robots:8d} {steps_per_second(n_robots, n_steps):17,.0f} "
-            f"{compiled_steps_per_second(n_robots, max(n_steps, 200)):15,.0f}"
+            f"{compiled_steps_per_second(n_robots, max(n_steps, 200)):15,.0f} "
+            f"{compiled_steps_per_second(n_robots, max(n_steps, 200), 'cones'):16,.0f}"
+        )
+    print("\nclosed loop as tuning runs it (sim.rollout, a fuzzy navigator per robot, 20 dense arenas), robot-steps/s")
+    print(f"{'robots':>8s} {'Python-stepped':>15s} {'compiled 1 thread':>18s} {'2 threads':>10s} {'cones, 2':>9s}")
+    for n_robots in (1, 400):
+        print(
+            f"{n_robots:8d} {closed_loop_steps_per_second(n_robots, compiled=False, threads=1):15,.0f} "
+            f"{closed_loop_steps_per_second(n_robots, compiled=True, threads=1):18,.0f} "
+            f"{closed_loop_steps_per_second(n_robots, compiled=True, threads=2):10,.0f} "
+            f"{closed_loop_steps_per_second(n_robots, compiled=True, threads=2, sensing='cones'):9,.0f}"
         )
     from sim import load_env
 

@@ -27,6 +27,7 @@ from typing import Mapping
 
 import numpy as np
 
+from . import _kernels
 from .engine import compile_controller, validate_inputs
 from .params import OUTPUT_RANGE_CM_S
 from .rules import PAPER_RULES, parse_rules
@@ -78,6 +79,29 @@ class Navigator:
         self.per_robot = np.asarray(theta).ndim == 2
         self.gain_per_rad = float(gain_per_rad)
         self.goal_rule = self.rules.index_of(goal_rule)
+
+    def compiled(self):
+        """The compiled form for ``sim.rollout``: (step, params, memory size), or None in centroid mode.
+
+        ``step`` is :func:`fuzzy._kernels.navigator_step` (numba), ``params`` its
+        :class:`fuzzy._kernels.NavigatorParams`; its six memory slots are scratch.
+        """
+        c = self.controller
+        if c.defuzz != "weighted_average":
+            return None
+        firing = _kernels.Firing(c.input_params, bool(c.fast_pow), c.rules.antecedents, c.and_op == "product")
+        v_min, v_max = OUTPUT_RANGE_CM_S
+        params = _kernels.NavigatorParams(
+            firing,
+            c.rules.consequents,
+            c.output_centres,
+            int(self.goal_rule),
+            self.gain_per_rad,
+            v_min,
+            v_max,
+            0.5 * (v_min + v_max),
+        )
+        return _kernels.navigator_step, params, 6
 
     def __call__(self, obs: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """Wheel speeds for a batch of observations.

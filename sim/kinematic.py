@@ -16,25 +16,31 @@ from .raycast import ArenaArrays, clearance, extend_boxes
 from .sensors import SensorModel, observation, sense
 
 
-@njit(cache=True, error_model="numpy")
-def advance(state, v_r, v_l, dt, axle):
-    """Exact arcs: state (B, 3) x, y, heading advanced in place by wheel speeds (B,) cm/s for dt s.
+@njit(cache=True, inline="always", error_model="numpy")
+def move(state, b, v_r, v_l, dt, axle):
+    """Exact arc of robot b: state[b] = x, y, heading advanced in place by wheel speeds (cm/s) for dt s.
 
     v = (v_r + v_l) / 2 and omega = (v_r - v_l) / axle; the robot follows a
     circle of radius v / omega (a straight line when omega = 0).
     """
+    v = 0.5 * (v_r + v_l)
+    w = (v_r - v_l) / axle
+    th = state[b, 2]
+    if abs(w) < 1e-12:
+        state[b, 0] += v * dt * math.cos(th)
+        state[b, 1] += v * dt * math.sin(th)
+    else:
+        rad = v / w
+        state[b, 0] += rad * (math.sin(th + w * dt) - math.sin(th))
+        state[b, 1] -= rad * (math.cos(th + w * dt) - math.cos(th))
+    state[b, 2] = (th + w * dt + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True, error_model="numpy")
+def advance(state, v_r, v_l, dt, axle):
+    """Exact arcs of B robots (:func:`move`): state (B, 3), wheel speeds (B,) cm/s."""
     for b in range(state.shape[0]):
-        v = 0.5 * (v_r[b] + v_l[b])
-        w = (v_r[b] - v_l[b]) / axle
-        th = state[b, 2]
-        if abs(w) < 1e-12:
-            state[b, 0] += v * dt * math.cos(th)
-            state[b, 1] += v * dt * math.sin(th)
-        else:
-            rad = v / w
-            state[b, 0] += rad * (math.sin(th + w * dt) - math.sin(th))
-            state[b, 1] -= rad * (math.cos(th + w * dt) - math.cos(th))
-        state[b, 2] = (th + w * dt + math.pi) % (2.0 * math.pi) - math.pi
+        move(state, b, v_r[b], v_l[b], dt, axle)
 
 
 @njit(cache=True, error_model="numpy")

@@ -7,11 +7,16 @@ with (B, 30) parameters) drives B robots in one call.
 
 from __future__ import annotations
 
+import math
+from typing import NamedTuple
+
 import numpy as np
 import pandas as pd
 
+from .closed_loop import Body, Fleet, Outcome, run_parallel
 from .episode import METRICS, sensing_and_profile, summary_metrics
 from .kinematic import KinematicWorld, advance
+from .raycast import ArenaArrays
 from .robot import KHEPERA3, Robot
 from .sensors import SensorModel
 
@@ -58,13 +63,101 @@ def rollout(
         raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
     model, prof = sensing_and_profile(sensors, profile, robot, seed)
     world = KinematicWorld(arenas)
-    motor_r, motor_l = np.zeros(B), np.zeros(B)
     state = (
         np.array([arenas[a].start for a in arena_of], dtype=np.float64)
         if starts is None
         else np.array(starts, dtype=np.float64).reshape(B, 3)
     )
-    n_steps = np.array([int(round(arenas[a].max_time_s / dt_s)) for a in arena_of])
+    n_steps = np.array([int(round(arenas[a].max_time_s / dt_s)) for a in arena_of], dtype=np.int64)
+    compiled = policy.compiled() if hasattr(policy, "compiled") and not keep_trajectories else None
+    run = _run_compiled if compiled is not None else _run_python
+    totals, poses = run(
+        compiled or policy, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, keep_trajectories
+    )
+    rows = []
+    for b in range(B):
+        arena = arenas[arena_of[b]]
+        m = summary_metrics(
+            arena,
+            reached=bool(totals.reached[b]),
+            collided=bool(totals.collided[b]),
+            path_length_cm=float(totals.length[b]),
+            time_s=int(totals.end_step[b]) * dt_s,
+            turn_rad=float(totals.turn[b]),
+            min_clearance=float(totals.min_clear[b]),
+            robot=robot,
+        )
+        rows.append(
+            {
+                "arena": arena.name,
+                "robot": b,
+                **{k: m[k] for k in METRICS},
+                "goal_distance_cm": float(totals.goal_left[b]),
+            }
+        )
+    table = pd.DataFrame(rows)
+    return (table, np.stack(poses)) if keep_trajectories else table
+
+
+class Totals(NamedTuple):
+    """Per-robot episode totals, each (B,)."""
+
+    reached: np.ndarray
+    collided: np.ndarray
+    length: np.ndarray
+    turn: np.ndarray
+    min_clear: np.ndarray
+    end_step: np.ndarray
+    goal_left: np.ndarray
+
+
+def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, _keep):
+    """The whole rollout in one compiled call (``sim.closed_loop``)."""
+    step, params, memory_size = compiled
+    B, T = state.shape[0], int(n_steps.max())
+    times = dt_s * np.arange(T + 1)
+    moving = max(1, max(len(a.moving) for a in world.arenas))
+    track = np.zeros((T + 1, len(world.arenas), moving, 2))
+    for i, a in enumerate(world.arenas):
+        for k, mover in enumerate(a.moving):
+            track[:, i, k] = mover.position(times)
+    world.update_moving(0.0)  # the radii of the moving circles
+    w = world.packed
+    per_robot = ArenaArrays(
+        w.circles[arena_of].copy(),
+        w.n_circles[arena_of],
+        w.boxes[arena_of],
+        w.n_boxes[arena_of],
+        w.sizes[arena_of],
+        w.goals[arena_of],
+    )
+    rng = np.random.default_rng(seed)
+    S = model.headings.shape[0]
+    noisy = model.noise_sd_cm > 0 or model.dropout > 0
+    noise = np.stack([model.draw_noise(rng, B) for _ in range(T + 1)]) if noisy else np.zeros((1, 1, S))
+    lag = 1.0 - math.exp(-dt_s / prof.motor_tau_s) if prof.motor_tau_s > 0 else -1.0
+    motor = np.array([lag, prof.wheel_scale_right, prof.wheel_scale_left])
+    out = Outcome(np.zeros((B, 5)), np.zeros((B, 2), dtype=np.bool_))
+    fleet = Fleet(state, arena_of, n_steps, np.array([len(world.arenas[a].circles) for a in arena_of], np.int64))
+    body = Body(
+        float(dt_s),
+        float(robot.axle_length_cm * prof.axle_scale),
+        float(robot.radius_cm),
+        motor,
+        np.array([robot.v_min_cm_s, robot.v_max_cm_s]),
+    )
+    memory = np.zeros((B, max(1, memory_size)))
+    run_parallel(step, params, memory, fleet, per_robot, track, model.arrays, noise, body, out)
+    totals, flags = out
+    return Totals(
+        flags[:, 0], flags[:, 1], totals[:, 0], totals[:, 1], totals[:, 2], totals[:, 4].astype(np.int64), totals[:, 3]
+    ), None
+
+
+def _run_python(policy, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, keep_trajectories):
+    """The rollout stepped from Python: one policy call per control step for all robots still running."""
+    B = state.shape[0]
+    motor_r, motor_l = np.zeros(B), np.zeros(B)
     goal_r = world.goals[arena_of, 2]
     running = np.ones(B, dtype=bool)
     reached = np.zeros(B, dtype=bool)
@@ -102,21 +195,4 @@ def rollout(
         turn += np.where(running, np.abs((g_r - g_l) / (robot.axle_length_cm * prof.axle_scale)) * dt_s, 0.0)
         if keep_trajectories:
             poses.append(np.where(running[:, None], state, np.nan))
-    rows = []
-    for b in range(B):
-        arena = arenas[arena_of[b]]
-        m = summary_metrics(
-            arena,
-            reached=bool(reached[b]),
-            collided=bool(collided[b]),
-            path_length_cm=length[b],
-            time_s=end_step[b] * dt_s,
-            turn_rad=turn[b],
-            min_clearance=float(min_clear[b]),
-            robot=robot,
-        )
-        rows.append(
-            {"arena": arena.name, "robot": b, **{k: m[k] for k in METRICS}, "goal_distance_cm": float(goal_left[b])}
-        )
-    table = pd.DataFrame(rows)
-    return (table, np.stack(poses)) if keep_trajectories else table
+    return Totals(reached, collided, length, turn, min_clear, end_step, goal_left), poses

@@ -34,6 +34,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .cones import sector_nearest
 from .raycast import cast_subset, in_cone
 from .robot import KHEPERA3, Robot
 
@@ -59,6 +60,9 @@ class SensorArrays(NamedTuple):
     n_rays : (S,) rays used per sensor; cone : (S, 2) cos and sin of each cone's half angle;
     min_range, max_range : (S,) cm; group : (S,) 0 front, 1 left, 2 right, -1 none;
     goal_aware : read echoes at or beyond the goal, near its bearing, as far; cos_goal_angle : that angle's cosine.
+    exact : sense by exact cones (``sim.cones``), else by the ray fan; half : (S,) cone half angles (rad);
+    axis : (S,) sensor headings in the robot frame (rad); edges : (S, 2, 2) unit directions of each cone's edges
+    (offsets -half, +half) in the robot frame; goal_angle : the goal-aware angle (rad).
     """
 
     origin_dir: np.ndarray
@@ -70,6 +74,11 @@ class SensorArrays(NamedTuple):
     group: np.ndarray
     goal_aware: bool
     cos_goal_angle: float
+    exact: bool
+    half: np.ndarray
+    axis: np.ndarray
+    edges: np.ndarray
+    goal_angle: float
 
 
 @dataclass(frozen=True)
@@ -93,6 +102,7 @@ class SensorModel:
     goal_angle_rad: float
     noise_sd_cm: float = 0.0
     dropout: float = 0.0
+    sensing: str = "rays"
 
     @cached_property
     def arrays(self) -> SensorArrays:
@@ -107,7 +117,25 @@ class SensorModel:
             self.group,
             bool(self.goal_aware),
             math.cos(self.goal_angle_rad),
+            self.sensing == "cones",
+            self.half,
+            np.asarray(self.headings, dtype=np.float64),
+            np.stack(
+                [
+                    np.column_stack(
+                        [np.cos(self.headings + sign * self.half), np.sin(self.headings + sign * self.half)]
+                    )
+                    for sign in (-1.0, 1.0)
+                ],
+                axis=1,
+            ),
+            float(self.goal_angle_rad),
         )
+
+    @cached_property
+    def half(self) -> np.ndarray:
+        """(S,) each sensor's cone half angle (rad): its widest ray."""
+        return np.nanmax(np.abs(self.ray_offsets), axis=1)
 
     @cached_property
     def origin_dir(self) -> np.ndarray:
@@ -151,6 +179,7 @@ class SensorModel:
 
 
 SENSOR_MODELS = ("groups", "narrow", "paper_literal")
+SENSINGS = ("rays", "cones")  # the fan of rays in each cone (the default), or exact cones (sim.cones)
 
 
 def sensor_model(
@@ -162,6 +191,7 @@ def sensor_model(
     goal_angle_deg: float | None = None,
     noise_sd_cm: float = 0.0,
     dropout: float = 0.0,
+    sensing: str = "rays",
 ) -> SensorModel:
     """Build one of the sensor models ``groups``, ``narrow`` or ``paper_literal``.
 
@@ -171,7 +201,13 @@ def sensor_model(
     navigator reached 0 / 3 / 9 of 12 with 10 / 20 / 30 degrees (``groups``)
     and 2 / 10 / 10 (``narrow``); a tolerance narrower than the cone leaves its
     edge rays reading the walls beside the goal as obstacles.
+
+    ``sensing``: ``rays`` (default) reads the nearest echo of each sensor's fan of
+    rays (``rays_us``, ``rays_ir`` per cone), as PyBullet casts them; ``cones``
+    the nearest reflector in the whole cone (``sim.cones``: exact, no gaps between rays).
     """
+    if sensing not in SENSINGS:
+        raise ValueError(f"sensing must be one of {', '.join(SENSINGS)}, got {sensing!r}")
     if name not in SENSOR_MODELS:
         raise ValueError(f"sensor model must be one of {', '.join(SENSOR_MODELS)}, got {name!r}")
     us_half_deg = 15.0 if name == "groups" else 7.5
@@ -199,6 +235,7 @@ def sensor_model(
         goal_angle_rad=math.radians(goal_angle_deg),
         noise_sd_cm=noise_sd_cm,
         dropout=dropout,
+        sensing=sensing,
     )
 
 
@@ -238,6 +275,41 @@ def _clip_inputs(d):
         d[j] = min(max(d[j], D_MIN_CM), D_MAX_CM)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _cone_reading(
+    ox, oy, e1x, e1y, e2x, e2y, gamma, half, goal, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height
+):
+    """Nearest reflector in the cone between the unit edge directions e1 (offset -half) and e2 (+half).
+
+    ``goal`` = (goal_angle, threshold, gmx, gmy, gpx, gpy): goal-aware reading when threshold < inf.  Inside
+    the part of the cone within goal_angle of the goal's direction (at offset ``gamma`` from the cone's axis;
+    edges gm and gp, the goal's direction turned by -goal_angle and +goal_angle), a reflector at or beyond
+    ``threshold`` is no echo.
+    """
+    goal_angle, threshold, gmx, gmy, gpx, gpy = goal
+    if threshold == math.inf or gamma - goal_angle >= half or gamma + goal_angle <= -half:
+        return sector_nearest(
+            ox, oy, e1x, e1y, e2x, e2y, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height
+        )
+    lo_x, lo_y, hi_x, hi_y = e1x, e1y, e2x, e2y  # the goal's part of the cone
+    nearest = math.inf
+    if gamma - goal_angle > -half:
+        lo_x, lo_y = gmx, gmy
+        nearest = sector_nearest(
+            ox, oy, e1x, e1y, gmx, gmy, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height
+        )
+    if gamma + goal_angle < half:
+        hi_x, hi_y = gpx, gpy
+        nearest = min(
+            nearest,
+            sector_nearest(ox, oy, gpx, gpy, e2x, e2y, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height),
+        )
+    toward_goal = sector_nearest(
+        ox, oy, lo_x, lo_y, hi_x, hi_y, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height
+    )
+    return min(nearest, toward_goal) if toward_goal < threshold else nearest
+
+
 @njit(cache=True, error_model="numpy")
 def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, circle_idx, box_idx):
     """Readings of one robot in arena ``a``: ``ranges`` (S,) per sensor and ``d`` (3,) = d_f, d_l, d_r (clipped).
@@ -256,6 +328,20 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, circle_idx
     ch = math.cos(heading)
     sh = math.sin(heading)
     goal_dist, gux, guy = _goal_direction(x, y, goal_x, goal_y)
+    # the goal-aware part of the exact cones: the goal's direction turned by -/+ the goal angle (once per robot)
+    goal_rel = 0.0
+    goal = (0.0, math.inf, 0.0, 0.0, 0.0, 0.0)
+    if sensors.exact and sensors.goal_aware:
+        goal_rel = math.atan2(guy, gux) - heading
+        cg, sg = sensors.cos_goal_angle, math.sin(sensors.goal_angle)
+        goal = (
+            sensors.goal_angle,
+            goal_dist - goal_r - radius,
+            gux * cg + guy * sg,
+            -gux * sg + guy * cg,
+            gux * cg - guy * sg,
+            gux * sg + guy * cg,
+        )
     for j in range(3):
         d[j] = math.inf
     for s in range(origin_dir.shape[0]):
@@ -278,6 +364,30 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, circle_idx
             circle_idx,
             box_idx,
         )
+        if sensors.exact:
+            e = sensors.edges[s]
+            gamma = (goal_rel - sensors.axis[s] + math.pi) % (2.0 * math.pi) - math.pi
+            nearest = _cone_reading(
+                ox,
+                oy,
+                ch * e[0, 0] - sh * e[0, 1],
+                sh * e[0, 0] + ch * e[0, 1],
+                ch * e[1, 0] - sh * e[1, 1],
+                sh * e[1, 0] + ch * e[1, 1],
+                gamma,
+                sensors.half[s],
+                goal,
+                circles,
+                circle_idx,
+                n_ci,
+                boxes,
+                box_idx,
+                n_bi,
+                width,
+                height,
+            )
+            _record(s, nearest, noise, sensors.min_range, sensors.max_range, sensors.group, ranges, d)
+            continue
         nearest = math.inf
         for k in range(sensors.n_rays[s]):
             dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]

@@ -1,0 +1,155 @@
+"""The compiled closed loop: sensing, the policy, motion and the episode totals of B robots in one numba call.
+
+A policy may offer a compiled form through ``policy.compiled()``, which returns
+``(step, params, memory_size)`` or None:
+
+- ``step(params, b, obs, memory, out)`` is a numba function: robot b's
+  observation ``obs`` (8,) = d_f, d_l, d_r (cm), goal bearing (rad, robot frame,
+  positive left), goal distance (cm), x, y, heading (cm, rad) -> wheel speeds
+  written into ``out`` (2,) = v_r, v_l (cm/s);
+- ``params`` is anything numba can pass (a NamedTuple of arrays): per-robot
+  parameters are rows the step picks by ``b``;
+- ``memory`` is robot b's own float64 row of ``memory_size`` slots, zero at the
+  start, kept between steps (a mode, a hit point, recent positions, ...).
+
+``sim`` defines this protocol and imports nothing of the packages that
+implement it.  Robots run in parallel: :func:`run_parallel` splits them into
+contiguous chunks, one thread each (``NUMBA_NUM_THREADS``, default every core;
+the kernel releases the GIL).  Each robot's episode runs start to end in one
+thread, so results do not depend on the thread count.  (numba's ``prange``
+cannot take the policy's parameter tuple into its parallel region.)
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple
+
+import numpy as np
+from numba import config, njit
+
+from .kinematic import move
+from .raycast import clearance
+from .sensors import sense
+
+OBS_SIZE = 8
+
+
+class Fleet(NamedTuple):
+    """The robots: ``state`` (B, 3) start poses, advanced in place; ``arena_of`` (B,) int64 (rows of the track);
+    ``n_steps`` (B,) int64 step limits; ``n_static`` (B,) static circles in each robot's world row."""
+
+    state: np.ndarray
+    arena_of: np.ndarray
+    n_steps: np.ndarray
+    n_static: np.ndarray
+
+
+class Body(NamedTuple):
+    """The robot's body: control step ``dt`` (s), ``axle`` and ``radius`` (cm), ``motor`` (3,) = lag factor per
+    step (< 0: none), right and left wheel scale, ``v_limits`` (2,) the wheel limits (cm/s)."""
+
+    dt: float
+    axle: float
+    radius: float
+    motor: np.ndarray
+    v_limits: np.ndarray
+
+
+class Outcome(NamedTuple):
+    """Out, per robot: ``totals`` (B, 5) = path length (cm), turning (rad), min clearance (cm), goal distance
+    left (cm), end step; ``flags`` (B, 2) = reached, collided."""
+
+    totals: np.ndarray
+    flags: np.ndarray
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def closed_loop(step, params, memory, fleet, world, track, sensors, noise, body, out, first, last):
+    """Run robots ``first <= b < last`` until each reaches its goal, collides or runs out of steps.
+
+    Parameters
+    ----------
+    step, params : the policy's compiled form (module docstring).  memory : (B, M) float64, in place.
+    fleet : :class:`Fleet`.  world : ``sim.raycast.ArenaArrays`` with one row per robot (robot b in row b;
+        its moving circles are written into its own row).
+    track : (T + 1, A, K, 2) the moving circles' centres per step and arena.
+    sensors : ``sim.sensors.SensorArrays``.
+    noise : (T + 1, B, S) range noise per step (NaN: a dropped echo), or (1, 1, S) zeros for none.
+    body : :class:`Body`.  out : :class:`Outcome`, written.
+    """
+    state, arena_of, n_steps, n_static = fleet
+    dt, axle, radius, motor, v_limits = body
+    totals, flags = out
+    S = sensors.origin_dir.shape[0]
+    for b in range(first, last):
+        ranges = np.empty(S)
+        d = np.empty(3)
+        obs = np.empty(OBS_SIZE)
+        cmd = np.empty(2)
+        circle_idx = np.empty(world.circles.shape[1], dtype=np.int64)
+        box_idx = np.empty(world.boxes.shape[1], dtype=np.int64)
+        a = arena_of[b]
+        goal_x, goal_y, goal_r = world.goals[b, 0], world.goals[b, 1], world.goals[b, 2]
+        width, height = world.sizes[b, 0], world.sizes[b, 1]
+        motor_r, motor_l = 0.0, 0.0
+        length, turn, min_clear = 0.0, 0.0, math.inf
+        for t in range(n_steps[b] + 1):
+            for k in range(world.n_circles[b] - n_static[b]):
+                world.circles[b, n_static[b] + k, 0] = track[t, a, k, 0]
+                world.circles[b, n_static[b] + k, 1] = track[t, a, k, 1]
+            x, y, heading = state[b, 0], state[b, 1], state[b, 2]
+            row = noise[t, b] if noise.shape[0] > 1 else noise[0, 0]
+            sense(x, y, heading, b, radius, sensors, world, row, ranges, d, circle_idx, box_idx)
+            clear = (
+                clearance(x, y, world.circles[b], world.n_circles[b], world.boxes[b], world.n_boxes[b], width, height)
+                - radius
+            )
+            min_clear = min(min_clear, clear)
+            dx, dy = goal_x - x, goal_y - y
+            goal_distance = math.hypot(dx, dy)
+            reached = goal_distance <= goal_r
+            collided = not reached and clear < 0.0
+            if reached or collided or t >= n_steps[b]:
+                flags[b, 0] = reached
+                flags[b, 1] = collided
+                totals[b, 3] = goal_distance
+                totals[b, 4] = t
+                break
+            obs[0], obs[1], obs[2] = d[0], d[1], d[2]
+            obs[3] = (math.atan2(dy, dx) - heading + math.pi) % (2.0 * math.pi) - math.pi
+            obs[4] = goal_distance
+            obs[5], obs[6], obs[7] = x, y, heading
+            step(params, b, obs, memory[b], cmd)
+            v_r = min(max(cmd[0], v_limits[0]), v_limits[1])
+            v_l = min(max(cmd[1], v_limits[0]), v_limits[1])
+            if motor[0] >= 0.0:
+                motor_r = motor_r + motor[0] * (v_r - motor_r)
+                motor_l = motor_l + motor[0] * (v_l - motor_l)
+            else:
+                motor_r, motor_l = v_r, v_l
+            g_r, g_l = motor_r * motor[1], motor_l * motor[2]
+            move(state, b, g_r, g_l, dt, axle)
+            length += math.hypot(state[b, 0] - x, state[b, 1] - y)
+            turn += abs((g_r - g_l) / axle) * dt
+        totals[b, 0] = length
+        totals[b, 1] = turn
+        totals[b, 2] = min_clear
+
+
+def run_parallel(*args, threads: int | None = None) -> None:
+    """:func:`closed_loop` over every robot on ``threads`` threads (default numba's).
+
+    Robots go in contiguous chunks, eight per thread, handed out as threads come free: episodes end at
+    different times, and small chunks keep both cores busy to the end.
+    """
+    B = args[3].state.shape[0]
+    n = max(1, min(B, threads or config.NUMBA_NUM_THREADS))
+    if n == 1:
+        closed_loop(*args, 0, B)
+        return
+    bounds = np.linspace(0, B, min(B, 8 * n) + 1).astype(np.int64)
+    with ThreadPoolExecutor(n) as pool:
+        for done in [pool.submit(closed_loop, *args, int(lo), int(hi)) for lo, hi in zip(bounds[:-1], bounds[1:])]:
+            done.result()

@@ -1,0 +1,88 @@
+"""Exact cone sensing against the ray fan it replaces: never farther than any ray, equal to a dense fan."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from sim import KHEPERA3, generate_suite, sensor_model
+from sim.cones import disc_in_sector, segment_in_sector
+from sim.kinematic import KinematicWorld
+
+R = KHEPERA3.radius_cm
+
+
+@pytest.fixture(scope="module")
+def poses():
+    arenas = generate_suite("dense", 8, seed=3) + generate_suite("sparse", 8, seed=4)
+    rng = np.random.default_rng(0)
+    B = 1500
+    arena_of = rng.integers(0, len(arenas), B)
+    state = np.column_stack([rng.uniform(10, 240, B), rng.uniform(10, 240, B), rng.uniform(-np.pi, np.pi, B)])
+    return KinematicWorld(arenas), state, arena_of
+
+
+def dense_fan(model, rays: int):
+    offsets = np.stack([np.linspace(-h, h, rays) for h in model.half])
+    return dataclasses.replace(model, ray_offsets=offsets, sensing="rays")
+
+
+@pytest.mark.parametrize("name", ["groups", "narrow", "paper_literal"])
+def test_a_cone_reads_no_farther_than_any_ray_and_as_a_dense_fan(poses, name):
+    world, state, arena_of = poses
+    cones = sensor_model(name, sensing="cones")
+    exact, clear = world.observe(state, arena_of, cones, R)
+    free = clear > 0  # a robot inside an obstacle reads 0 either way
+    for fan, tolerance in ((sensor_model(name), None), (dense_fan(cones, 401), 1.0)):
+        rays, _ = world.observe(state, arena_of, fan, R)
+        diff = (rays["ranges"] - exact["ranges"])[free]
+        assert diff.min() >= -1e-9  # the cone sees whatever any of its rays sees
+        if tolerance is not None:  # 401 rays over 30 degrees: 0.075 degree gaps, about 0.5 cm at 4 m
+            assert diff.max() < tolerance and np.quantile(diff, 0.999) < 0.15
+    assert (exact["d_f"] >= 20).all() and (exact["d_f"] <= 150).all()
+
+
+def test_the_cone_sees_a_disc_between_the_rays_of_a_fan():
+    world = KinematicWorld(generate_suite("sparse", 1, seed=1))
+    # a small disc 100 cm ahead, 3 degrees off the axis: between the 0 and 7.5 degree rays of 'narrow'
+    x, y = 30.0, 30.0
+    world.circles[0, 0] = [x + R + 100 * np.cos(np.radians(3.75)), y + 100 * np.sin(np.radians(3.75)), 2.0]
+    world.n_circles[0] = max(world.n_circles[0], 1)
+    state = np.array([[x, y, 0.0]])
+    cone, _ = world.observe(state, np.zeros(1, np.int64), sensor_model("paper_literal", sensing="cones"), R)
+    fan, _ = world.observe(state, np.zeros(1, np.int64), sensor_model("paper_literal"), R)
+    assert cone["d_f"][0] == pytest.approx(98.0, abs=0.1) and fan["d_f"][0] > 140
+
+
+def test_sector_geometry_by_hand():
+    c45, s45 = np.cos(np.pi / 4), np.sin(np.pi / 4)
+    # the sector of +-45 degrees around +x from the origin
+    u1, u2 = (c45, -s45), (c45, s45)
+    assert disc_in_sector(0.0, 0.0, *u1, *u2, 10.0, 0.0, 2.0) == pytest.approx(8.0)  # nearest point inside
+    assert disc_in_sector(0.0, 0.0, *u1, *u2, 0.0, 10.0, 2.0) == np.inf  # behind an edge
+    # a disc straddling the upper edge: nearest point of the part inside is on the edge ray
+    edge = disc_in_sector(0.0, 0.0, *u1, *u2, 5.0, 8.0, 3.0)  # the 45-degree ray's chord: 13/sqrt2 - sqrt(4.5)
+    assert edge == pytest.approx(13 / np.sqrt(2) - np.sqrt(4.5))
+    assert segment_in_sector(0.0, 0.0, *u1, *u2, 5.0, -20.0, 5.0, 20.0) == pytest.approx(5.0)
+    assert segment_in_sector(0.0, 0.0, *u1, *u2, 5.0, 6.0, 5.0, 20.0) == np.inf  # above the sector
+    assert segment_in_sector(0.0, 0.0, *u1, *u2, 5.0, 2.0, 5.0, 20.0) == pytest.approx(np.hypot(5.0, 2.0))
+
+
+def test_goal_aware_noise_and_dropout_work_for_cones_as_for_rays(poses):
+    world, state, arena_of = poses
+    aware, _ = world.observe(state, arena_of, sensor_model("narrow", sensing="cones"), R)
+    literal, _ = world.observe(state, arena_of, sensor_model("paper_literal", sensing="cones"), R)
+    assert (aware["ranges"] >= literal["ranges"] - 1e-9).all()  # the goal-aware reading only removes echoes
+    assert (aware["ranges"] > literal["ranges"] + 1).any()
+    noisy = sensor_model("groups", sensing="cones", noise_sd_cm=2.0, dropout=0.1)
+    a, _ = world.observe(state, arena_of, noisy, R, np.random.default_rng(5))
+    b, _ = world.observe(state, arena_of, noisy, R, np.random.default_rng(5))
+    clean, _ = world.observe(state, arena_of, sensor_model("groups", sensing="cones"), R)
+    assert np.array_equal(a["ranges"], b["ranges"]) and not np.array_equal(a["ranges"], clean["ranges"])
+
+
+def test_an_unknown_sensing_is_refused():
+    with pytest.raises(ValueError, match="sensing must be one of rays, cones"):
+        sensor_model("groups", sensing="sonar")
