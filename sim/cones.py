@@ -73,7 +73,7 @@ def segment_in_sector(ox, oy, u1x, u1y, u2x, u2y, ax, ay, bx, by):
     return math.sqrt(qx * qx + qy * qy)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def box_in_sector(ox, oy, u1x, u1y, u2x, u2y, box):
     """Distance to a rotated box (an extended box row: x, y, half width, half height, angle, cos, sin, ...)."""
     bx, by, hw, hh, cs, sn = box[0], box[1], box[2], box[3], box[5], box[6]
@@ -95,7 +95,7 @@ def box_in_sector(ox, oy, u1x, u1y, u2x, u2y, box):
     return best
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def walls_in_sector(ox, oy, u1x, u1y, u2x, u2y, width, height):
     """Distance to the arena's walls enclosing [0, width] x [0, height]; a wall is tested only if the sector
     (narrower than 180 degrees, so between its edges) has directions toward it."""
@@ -111,7 +111,7 @@ def walls_in_sector(ox, oy, u1x, u1y, u2x, u2y, width, height):
     return best
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def sector_nearest(ox, oy, u1x, u1y, u2x, u2y, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height):
     """Nearest reflector inside the sector from the unit edge direction u1 counter-clockwise to u2.
 

@@ -275,7 +275,7 @@ def _clip_inputs(d):
         d[j] = min(max(d[j], D_MIN_CM), D_MAX_CM)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _cone_reading(
     ox, oy, e1x, e1y, e2x, e2y, gamma, half, goal, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height
 ):
