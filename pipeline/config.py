@@ -178,10 +178,14 @@ class ReportConf:
 
 @dataclass
 class Config:
+    """The root of a job's config (see docs/pipeline.md for every key)."""
+
     task: Task = Task.run
     seed: int = 0
     sensors: Sensors = Sensors.groups
     tables: List[str] = field(default_factory=list)  # the report tables an experiment's sweep makes
+    figures: bool = True  # a job's own trajectory and membership figures (the report draws what it shows)
+    threads: Optional[int] = None  # threads for this job's compiled rollouts (default: numba's, every core)
     controller: Any = MISSING  # built by pipeline.config.build
     env: EnvConf = MISSING
     sim: Any = MISSING

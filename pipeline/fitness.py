@@ -49,9 +49,11 @@ def episode_costs(table, failure_penalty: float) -> np.ndarray:
 
 
 class RolloutFitness:
-    def __init__(self, task: Task, *, sensors: str, failure_penalty: float, navigator_kw: dict, seed: int = 0):
+    def __init__(
+        self, task: Task, *, sensors: str, failure_penalty: float, navigator_kw: dict, seed: int = 0, threads=None
+    ):
         self.task, self.sensors, self.failure_penalty = task, sensors, failure_penalty
-        self.navigator_kw, self.seed = navigator_kw, seed
+        self.navigator_kw, self.seed, self.threads = navigator_kw, seed, threads
 
     def rollout(self, thetas: np.ndarray):
         """The rollout table of P candidates x R pairs (robot index = p * R + r)."""
@@ -65,6 +67,7 @@ class RolloutFitness:
             starts=np.tile(self.task.starts, (P, 1)),
             sensors=self.sensors,
             seed=self.seed,
+            threads=self.threads,
         )
 
     def __call__(self, thetas: np.ndarray) -> np.ndarray:

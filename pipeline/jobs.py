@@ -177,6 +177,7 @@ def _tune_here(conf: Config, task, key: str, run, out: Path, ctx: JobContext) ->
         task,
         validation,
         base_seed=conf.seed,
+        threads=conf.threads,
     )
     run.log_history("tune_best_cost", result.history)
     run.log_metrics(
@@ -218,7 +219,8 @@ def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool) -
         run.log_metrics({f"episode_{k}": v for k, v in m.items() if math.isfinite(v)}, step=i)
     table.to_csv(out / "episodes.csv", index=False)
     run.log_artifact(out / "episodes.csv")
-    _figures(conf.controller, arena, episodes, theta, run, out, membership=membership)
+    if conf.figures:
+        _figures(conf.controller, arena, episodes, theta, run, out, membership=membership)
     _print_summary(conf.controller.label, arena.name, conf.sim.backend, summary)
     return summary
 
@@ -246,7 +248,14 @@ def _suite(conf: Config, theta, run, out: Path) -> dict:
         ]
         table = pd.DataFrame(rows)
     else:
-        table = rollout(c.policy(None, theta), suite, np.arange(len(suite)), sensors=str(conf.sensors), seed=conf.seed)
+        table = rollout(
+            c.policy(None, theta),
+            suite,
+            np.arange(len(suite)),
+            sensors=str(conf.sensors),
+            seed=conf.seed,
+            threads=conf.threads,
+        )
     table.to_csv(out / "suite.csv", index=False)
     run.log_artifact(out / "suite.csv")
     n = len(table)

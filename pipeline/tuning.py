@@ -129,10 +129,15 @@ def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, p
     return np.asarray(result.X, dtype=np.float64).reshape(-1), float(np.min(result.F)), history, problem.spent
 
 
-def fitness_for(tuning: TuningConf, navigator: dict, sensors: str, task: Task, seed: int):
+def fitness_for(tuning: TuningConf, navigator: dict, sensors: str, task: Task, seed: int, threads=None):
     if tuning.fitness == Fitness.rollout:
         return RolloutFitness(
-            task, sensors=sensors, failure_penalty=tuning.failure_penalty, navigator_kw=navigator, seed=seed
+            task,
+            sensors=sensors,
+            failure_penalty=tuning.failure_penalty,
+            navigator_kw=navigator,
+            seed=seed,
+            threads=threads,
         )
     return CrmseFitness(task, sensors=sensors, navigator_kw=navigator, dagger_rounds=tuning.dagger_rounds, seed=seed)
 
@@ -145,6 +150,7 @@ def tune(
     task: Task,
     validation: Task | None,
     base_seed: int = 0,
+    threads: int | None = None,
 ) -> TuneResult:
     """Tune with every seed ``base_seed + s`` for s in ``tuning.seeds``; pick the winner (see the module docstring)."""
     sensors = str(sensors)
@@ -159,7 +165,7 @@ def tune(
     )
     runs = []
     for seed in (base_seed + s for s in tuning.seeds):
-        fun = fitness_for(tuning, navigator, sensors, task, seed)
+        fun = fitness_for(tuning, navigator, sensors, task, seed, threads)
         x, cost, history, nfev = run_tuner(fun, optimiser, tuning, seed, x0, lower, upper, progress)
         for _ in range(rounds):
             fun.aggregate(x)  # label the states this candidate visits, then fit again from it
@@ -169,7 +175,12 @@ def tune(
         entry = {"seed": seed, "train_cost": cost, "nfev": nfev}
         if validation is not None:
             check = RolloutFitness(
-                validation, sensors=sensors, failure_penalty=tuning.failure_penalty, navigator_kw=navigator, seed=seed
+                validation,
+                sensors=sensors,
+                failure_penalty=tuning.failure_penalty,
+                navigator_kw=navigator,
+                seed=seed,
+                threads=threads,
             )
             entry["validation_cost"] = float(check(x)[0])
             entry["validation_success"] = check.success(x)

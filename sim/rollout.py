@@ -33,6 +33,7 @@ def rollout(
     robot: Robot = KHEPERA3,
     seed: int = 0,
     keep_trajectories: bool = False,
+    threads: int | None = None,
 ):
     """Run B robots until each reaches its goal, collides or runs out of its arena's time.
 
@@ -47,6 +48,8 @@ def rollout(
     profile : 'ideal', 'khepera_real' or a RobotProfile (one for every robot).
     keep_trajectories : bool
         Also return the poses, (T, B, 3), NaN after a robot finishes.
+    threads : int, optional
+        Threads of the compiled closed loop (default ``NUMBA_NUM_THREADS``); the results do not depend on it.
 
     Returns
     -------
@@ -71,6 +74,8 @@ def rollout(
     n_steps = np.array([int(round(arenas[a].max_time_s / dt_s)) for a in arena_of], dtype=np.int64)
     compiled = policy.compiled() if hasattr(policy, "compiled") and not keep_trajectories else None
     run = _run_compiled if compiled is not None else _run_python
+    if compiled is not None:
+        compiled = (*compiled, threads)
     totals, poses = run(
         compiled or policy, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, keep_trajectories
     )
@@ -113,7 +118,7 @@ class Totals(NamedTuple):
 
 def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, _keep):
     """The whole rollout in one compiled call (``sim.closed_loop``)."""
-    step, params, memory_size = compiled
+    step, params, memory_size, threads = compiled
     B, T = state.shape[0], int(n_steps.max())
     times = dt_s * np.arange(T + 1)
     moving = max(1, max(len(a.moving) for a in world.arenas))
@@ -147,7 +152,7 @@ def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps,
         np.array([robot.v_min_cm_s, robot.v_max_cm_s]),
     )
     memory = np.zeros((B, max(1, memory_size)))
-    run_parallel(step, params, memory, fleet, per_robot, track, model.arrays, noise, body, out)
+    run_parallel(step, params, memory, fleet, per_robot, track, model.arrays, noise, body, out, threads=threads)
     totals, flags = out
     return Totals(
         flags[:, 0], flags[:, 1], totals[:, 0], totals[:, 1], totals[:, 2], totals[:, 4].astype(np.int64), totals[:, 3]

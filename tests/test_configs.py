@@ -142,3 +142,16 @@ def test_a_job_that_fails_or_is_interrupted_ends_its_run_so(tmp_path, monkeypatc
     (run,) = client.search_runs([client.get_experiment_by_name("fuzzy-wdo").experiment_id])
     assert run.info.status == status
     assert ("boom" in run.data.tags["error"]) if status == "FAILED" else "interrupted" in run.data.tags["error"]
+
+
+def test_figures_off_logs_the_episodes_without_the_jobs_own_figures(tmp_path):
+    from mlflow.tracking import MlflowClient
+
+    from pipeline import jobs
+
+    summary = jobs.run_job(job_config(tmp_path, "controller=t1sfls", "sim=kinematic", "figures=false", "threads=1"))
+    assert summary["reached"] == 1.0
+    client = MlflowClient(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    (run,) = client.search_runs([client.get_experiment_by_name("fuzzy-wdo").experiment_id])
+    artifacts = {a.path for a in client.list_artifacts(run.info.run_id)}
+    assert "episodes.csv" in artifacts and "theta.yaml" not in artifacts and "trajectory.png" not in artifacts

@@ -6,6 +6,7 @@ defaults:
   - override /tuning: tables
   - override /episodes: paper
 tables: [tables4_5, table6, fig10, table7, table8, table9, tables10_11]
+figures: false  # the report draws the figures it shows
 hydra:
   mode: MULTIRUN
   sweeper:

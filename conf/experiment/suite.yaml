@@ -12,6 +12,7 @@ suite:
   count: 50
 # Each job seed (0, 1, 2) is one tuning (WDO seeds seed + 0, 10, 20, the winner picked on the
 # validation pool): the spread over those three is the spread over WDO seeds.
+figures: false  # the report draws the figures it shows
 hydra:
   mode: MULTIRUN
   sweeper:

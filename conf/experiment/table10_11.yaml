@@ -5,6 +5,7 @@ defaults:
   - override /tuning: tables
   - override /episodes: paper
 tables: [tables10_11]
+figures: false  # the report draws the figures it shows
 hydra:
   mode: MULTIRUN
   sweeper:

@@ -6,6 +6,7 @@ defaults:
   - override /episodes: paper
   - override /sim: kinematic
 tables: [table6]
+figures: false  # the report draws the figures it shows
 hydra:
   mode: MULTIRUN
   sweeper:

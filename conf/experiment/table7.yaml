@@ -5,6 +5,7 @@ defaults:
   - override /episodes: paper
   - override /sim: kinematic
 tables: [table7]
+figures: false  # the report draws the figures it shows
 hydra:
   mode: MULTIRUN
   sweeper:

@@ -5,6 +5,7 @@ defaults:
   - override /episodes: paper
   - override /sim: pybullet_real
 tables: [table9]
+figures: false  # the report draws the figures it shows
 hydra:
   mode: MULTIRUN
   sweeper:

@@ -4,6 +4,7 @@ defaults:
   - override /tuning: tables
 task: tune
 tables: [tables4_5]
+figures: false  # the report draws the figures it shows
 hydra:
   mode: MULTIRUN
   sweeper:

@@ -5,6 +5,7 @@ defaults:
   - override /tuning: tables
 task: tune
 tables: [tuners]
+figures: false  # the report draws the figures it shows
 hydra:
   mode: MULTIRUN
   sweeper:
