@@ -11,7 +11,7 @@ ultrasonic cone, 3 per infrared, 52 rays), checks contacts and advances the
 exact arc; the policy drives straight at 12 cm/s with a small turn.  Robots
 run in a 250 x 250 cm arena with 6 circles, 3 boxes and 2 moving circles.
 
-PyBullet: one robot, the same sensing (52 rays by ``rayTestBatch``), 240 Hz
+PyBullet: one robot, the same sensing (52 rays by ``rayTestBatch``), 360 Hz
 physics under a 10 Hz control step, contacts; real-time factor = simulated
 seconds per wall second, in the bench arena and in the static paper arena
 ``walls``.

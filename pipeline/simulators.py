@@ -7,6 +7,7 @@ from enum import StrEnum
 from typing import ClassVar
 
 from sim import PROFILES, run_episode
+from sim.physics import PhysicsSettings
 
 from .config import positive
 from .errors import ConfigError
@@ -43,8 +44,8 @@ class Kinematic:
 class PyBullet(Kinematic):
     """PyBullet physics: the robot as a rigid body on motor-driven wheels."""
 
-    physics_hz: float = 240.0
-    solver_iterations: int = 10
+    physics_hz: float = PhysicsSettings.physics_hz
+    solver_iterations: int = PhysicsSettings.solver_iterations
     backend: ClassVar[str] = "pybullet"
 
     def __post_init__(self):
@@ -57,8 +58,6 @@ class PyBullet(Kinematic):
             raise ConfigError(f"sim.solver_iterations must be >= 1, got {self.solver_iterations}")
 
     def episode(self, policy, arena, *, seed: int, start, sensors):
-        from sim.physics import PhysicsSettings
-
         physics = PhysicsSettings(physics_hz=self.physics_hz, solver_iterations=self.solver_iterations)
         return run_episode(
             policy,

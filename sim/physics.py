@@ -8,7 +8,7 @@ What makes a small PyBullet robot drive true (measured here; docs/simulation.md)
 spherical wheels (a plain URDF cylinder becomes a convex hull), wheel and floor
 friction 1 with no rolling or spinning friction, frictionless casters that are
 *compliant* (two rigid casters share the weight with the wheels arbitrarily and
-make runs chaotic), wheels and casters touching only the floor, 1/240 s steps
+make runs chaotic), wheels and casters touching only the floor, 1/360 s steps
 with 50 solver iterations.  Rays (``rayTestBatch``) belong to collision group 1
 and hit a body only if the body's mask has bit 1, so the floor, the robot and
 its wheels are invisible to the sensors by their masks.
@@ -58,7 +58,9 @@ class PhysicsSettings:
     (the push stays below the weight's righting moment over the casters).
     """
 
-    physics_hz: float = 240.0
+    # the lowest rate whose paths on the six paper arenas stay within 0.5 % of 960 Hz physics
+    # (bench/physics_rate.py: 360 Hz 0.05 %, 300 Hz 0.55 %, 240 Hz 0.57 %)
+    physics_hz: float = 360.0
     solver_iterations: int = 10
     wheel_torque_nm: float = 0.05
     friction: float = 1.0

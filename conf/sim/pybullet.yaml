@@ -1,4 +1,4 @@
-# PyBullet physics, the nominal robot: 240 Hz physics under the 10 Hz control step.
+# PyBullet physics, the nominal robot: 360 Hz physics under the 10 Hz control step.
 defaults:
   - /schema/sim@_here_: PyBullet
   - _self_
