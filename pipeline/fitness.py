@@ -93,19 +93,23 @@ class CrmseFitness:
         obs, labels = [], []
         for r in range(self.task.size):
             a = int(self.task.arena_of[r])
-            poses = rollout(
-                self.experts[a],
-                self.task.arenas,
-                [a],
-                starts=self.task.starts[r : r + 1],
-                sensors=self.sensors,
-                keep_trajectories=True,
-            )[1][:, 0]
-            poses = poses[~np.isnan(poses[:, 0])]
-            o, v = self._label(a, poses)
+            o, v = self._label(a, self._visited(self.experts[a], r))
             obs.append(o)
             labels.append(v)
         return self._stack(obs), np.concatenate(labels)
+
+    def _visited(self, policy, r: int) -> np.ndarray:
+        """The poses (T, 3) ``policy`` drives through from training pair r, until its episode ends."""
+        a = int(self.task.arena_of[r])
+        poses = rollout(
+            policy,
+            self.task.arenas,
+            [a],
+            starts=self.task.starts[r : r + 1],
+            sensors=self.sensors,
+            keep_trajectories=True,
+        )[1][:, 0]
+        return poses[~np.isnan(poses[:, 0])]
 
     def _label(self, a: int, poses: np.ndarray):
         world = KinematicWorld([self.task.arenas[a]])
@@ -124,16 +128,7 @@ class CrmseFitness:
         policy = Navigator(theta, **self.navigator_kw)
         obs, labels = [self.obs], [self.labels]
         for r in range(self.task.size):
-            a = int(self.task.arena_of[r])
-            poses = rollout(
-                policy,
-                self.task.arenas,
-                [a],
-                starts=self.task.starts[r : r + 1],
-                sensors=self.sensors,
-                keep_trajectories=True,
-            )[1][:, 0]
-            o, v = self._label(a, poses[~np.isnan(poses[:, 0])])
+            o, v = self._label(int(self.task.arena_of[r]), self._visited(policy, r))
             obs.append(o)
             labels.append(v)
         self.obs, self.labels = self._stack(obs), np.concatenate(labels)

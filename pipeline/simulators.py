@@ -37,7 +37,12 @@ class Kinematic:
             sensors=sensors,
             profile=str(self.profile),
             start=start,
+            physics=self.physics(),
         )
+
+    def physics(self) -> PhysicsSettings | None:
+        """The backend's physics settings (none for kinematics)."""
+        return None
 
 
 @dataclass
@@ -57,16 +62,5 @@ class PyBullet(Kinematic):
         if self.solver_iterations < 1:
             raise ConfigError(f"sim.solver_iterations must be >= 1, got {self.solver_iterations}")
 
-    def episode(self, policy, arena, *, seed: int, start, sensors):
-        physics = PhysicsSettings(physics_hz=self.physics_hz, solver_iterations=self.solver_iterations)
-        return run_episode(
-            policy,
-            arena,
-            backend=self.backend,
-            seed=seed,
-            dt_s=self.dt_s,
-            sensors=sensors,
-            profile=str(self.profile),
-            start=start,
-            physics=physics,
-        )
+    def physics(self) -> PhysicsSettings:
+        return PhysicsSettings(physics_hz=self.physics_hz, solver_iterations=self.solver_iterations)

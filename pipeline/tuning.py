@@ -129,16 +129,20 @@ def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, p
     return np.asarray(result.X, dtype=np.float64).reshape(-1), float(np.min(result.F)), history, problem.spent
 
 
+def rollout_fitness(tuning: TuningConf, navigator: dict, sensors: str, task: Task, seed: int, threads=None):
+    return RolloutFitness(
+        task,
+        sensors=sensors,
+        failure_penalty=tuning.failure_penalty,
+        navigator_kw=navigator,
+        seed=seed,
+        threads=threads,
+    )
+
+
 def fitness_for(tuning: TuningConf, navigator: dict, sensors: str, task: Task, seed: int, threads=None):
     if tuning.fitness == Fitness.rollout:
-        return RolloutFitness(
-            task,
-            sensors=sensors,
-            failure_penalty=tuning.failure_penalty,
-            navigator_kw=navigator,
-            seed=seed,
-            threads=threads,
-        )
+        return rollout_fitness(tuning, navigator, sensors, task, seed, threads)
     return CrmseFitness(task, sensors=sensors, navigator_kw=navigator, dagger_rounds=tuning.dagger_rounds, seed=seed)
 
 
@@ -174,14 +178,7 @@ def tune(
             nfev += n
         entry = {"seed": seed, "train_cost": cost, "nfev": nfev}
         if validation is not None:
-            check = RolloutFitness(
-                validation,
-                sensors=sensors,
-                failure_penalty=tuning.failure_penalty,
-                navigator_kw=navigator,
-                seed=seed,
-                threads=threads,
-            )
+            check = rollout_fitness(tuning, navigator, sensors, validation, seed, threads)
             entry["validation_cost"] = float(check(x)[0])
             entry["validation_success"] = check.success(x)
         runs.append((entry, x, history))

@@ -73,12 +73,14 @@ def rollout(
     )
     n_steps = np.array([int(round(arenas[a].max_time_s / dt_s)) for a in arena_of], dtype=np.int64)
     compiled = policy.compiled() if hasattr(policy, "compiled") and not keep_trajectories else None
-    run = _run_compiled if compiled is not None else _run_python
     if compiled is not None:
-        compiled = (*compiled, threads)
-    totals, poses = run(
-        compiled or policy, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, keep_trajectories
-    )
+        totals, poses = _run_compiled(
+            compiled, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, threads
+        )
+    else:
+        totals, poses = _run_python(
+            policy, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, keep_trajectories
+        )
     rows = []
     for b in range(B):
         arena = arenas[arena_of[b]]
@@ -116,9 +118,9 @@ class Totals(NamedTuple):
     goal_left: np.ndarray
 
 
-def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, _keep):
+def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, threads):
     """The whole rollout in one compiled call (``sim.closed_loop``)."""
-    step, params, memory_size, threads = compiled
+    step, params, memory_size = compiled
     B, T = state.shape[0], int(n_steps.max())
     times = dt_s * np.arange(T + 1)
     moving = max(1, max(len(a.moving) for a in world.arenas))
