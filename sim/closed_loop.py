@@ -13,25 +13,20 @@ A policy may offer a compiled form through ``policy.compiled()``, which returns
   start, kept between steps (a mode, a hit point, recent positions, ...).
 
 ``sim`` defines this protocol and imports nothing of the packages that
-implement it.  Robots run in parallel: :func:`run_parallel` splits them into
-contiguous chunks, one thread each (``NUMBA_NUM_THREADS``, default every core;
-the kernel releases the GIL).  Each robot's episode runs start to end in one
-thread, so results do not depend on the thread count.  (numba's ``prange``
-cannot take the policy's parameter tuple into its parallel region.)
+implement it.  Robots run in parallel (``sim.parallel.run_parallel``).
 """
 
 from __future__ import annotations
 
 import math
-from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numpy as np
-from numba import config, njit
+from numba import njit
 
 from .kinematic import move
 from .raycast import clearance
-from .sensors import sense
+from .sensors import scratch_for, sense
 
 OBS_SIZE = 8
 
@@ -66,7 +61,7 @@ class Outcome(NamedTuple):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def closed_loop(step, params, memory, fleet, world, track, sensors, noise, body, out, first, last):
+def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only, noise, body, out, first, last):
     """Run robots ``first <= b < last`` until each reaches its goal, collides or runs out of steps.
 
     Parameters
@@ -75,7 +70,8 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, noise, body,
     fleet : :class:`Fleet`.  world : ``sim.raycast.ArenaArrays`` with one row per robot (robot b in row b;
         its moving circles are written into its own row).
     track : (T + 1, A, K, 2) the moving circles' centres per step and arena.
-    sensors : ``sim.sensors.SensorArrays``.
+    sensors : ``sim.sensors.SensorArrays``.  inputs_only : sense only what d_f, d_l, d_r need (the policy reads
+        nothing else).
     noise : (T + 1, B, S) range noise per step (NaN: a dropped echo), or (1, 1, S) zeros for none.
     body : :class:`Body`.  out : :class:`Outcome`, written.
     """
@@ -88,8 +84,7 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, noise, body,
         d = np.empty(3)
         obs = np.empty(OBS_SIZE)
         cmd = np.empty(2)
-        circle_idx = np.empty(world.circles.shape[1], dtype=np.int64)
-        box_idx = np.empty(world.boxes.shape[1], dtype=np.int64)
+        scratch = scratch_for(world)
         a = arena_of[b]
         goal_x, goal_y, goal_r = world.goals[b, 0], world.goals[b, 1], world.goals[b, 2]
         width, height = world.sizes[b, 0], world.sizes[b, 1]
@@ -101,14 +96,14 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, noise, body,
                 world.circles[b, n_static[b] + k, 1] = track[t, a, k, 1]
             x, y, heading = state[b, 0], state[b, 1], state[b, 2]
             row = noise[t, b] if noise.shape[0] > 1 else noise[0, 0]
-            sense(x, y, heading, b, radius, sensors, world, row, ranges, d, circle_idx, box_idx)
+            sense(x, y, heading, b, radius, sensors, world, row, ranges, d, scratch, inputs_only)
             clear = (
                 clearance(x, y, world.circles[b], world.n_circles[b], world.boxes[b], world.n_boxes[b], width, height)
                 - radius
             )
             min_clear = min(min_clear, clear)
             dx, dy = goal_x - x, goal_y - y
-            goal_distance = math.hypot(dx, dy)
+            goal_distance = math.sqrt(dx * dx + dy * dy)  # not math.hypot: a libm call, several times slower
             reached = goal_distance <= goal_r
             collided = not reached and clear < 0.0
             if reached or collided or t >= n_steps[b]:
@@ -131,25 +126,8 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, noise, body,
                 motor_r, motor_l = v_r, v_l
             g_r, g_l = motor_r * motor[1], motor_l * motor[2]
             move(state, b, g_r, g_l, dt, axle)
-            length += math.hypot(state[b, 0] - x, state[b, 1] - y)
+            length += math.sqrt((state[b, 0] - x) ** 2 + (state[b, 1] - y) ** 2)
             turn += abs((g_r - g_l) / axle) * dt
         totals[b, 0] = length
         totals[b, 1] = turn
         totals[b, 2] = min_clear
-
-
-def run_parallel(*args, threads: int | None = None) -> None:
-    """:func:`closed_loop` over every robot on ``threads`` threads (default numba's).
-
-    Robots go in contiguous chunks, eight per thread, handed out as threads come free: episodes end at
-    different times, and small chunks keep both cores busy to the end.
-    """
-    B = args[3].state.shape[0]
-    n = max(1, min(B, threads or config.NUMBA_NUM_THREADS))
-    if n == 1:
-        closed_loop(*args, 0, B)
-        return
-    bounds = np.linspace(0, B, min(B, 8 * n) + 1).astype(np.int64)
-    with ThreadPoolExecutor(n) as pool:
-        for done in [pool.submit(closed_loop, *args, int(lo), int(hi)) for lo, hi in zip(bounds[:-1], bounds[1:])]:
-            done.result()

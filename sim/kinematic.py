@@ -12,8 +12,9 @@ import math
 import numpy as np
 from numba import njit
 
+from .parallel import run_parallel
 from .raycast import ArenaArrays, clearance, extend_boxes
-from .sensors import SensorModel, observation, sense
+from .sensors import SensorModel, observation, scratch_for, sense
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -44,10 +45,13 @@ def advance(state, v_r, v_l, dt, axle):
 
 
 @njit(cache=True, error_model="numpy")
-def sense_all(state, arena_of, radius, sensors, world, noise, ranges, d, clear):
-    """Sensing (``sim.sensors.sense``) and clearance (B,) cm of B robots, robot b in arena ``arena_of[b]``."""
-    circle_idx = np.empty(world.circles.shape[1], dtype=np.int64)
-    box_idx = np.empty(world.boxes.shape[1], dtype=np.int64)
+def sense_all(state, arena_of, radius, sensors, world, noise, ranges, d, clear, inputs_only):
+    """Sensing (``sim.sensors.sense``) and clearance (B,) cm of B robots, robot b in arena ``arena_of[b]``.
+
+    ``inputs_only``: read only what d_f, d_l, d_r need (a runtime flag: passed as a constant, numba
+    specializes on it and the exact cones measured three times slower).
+    """
+    scratch = scratch_for(world)
     for b in range(state.shape[0]):
         a = arena_of[b]
         sense(
@@ -61,8 +65,8 @@ def sense_all(state, arena_of, radius, sensors, world, noise, ranges, d, clear):
             noise[b],
             ranges[b],
             d[b],
-            circle_idx,
-            box_idx,
+            scratch,
+            inputs_only,
         )
         clear[b] = (
             clearance(
@@ -79,26 +83,64 @@ def sense_all(state, arena_of, radius, sensors, world, noise, ranges, d, clear):
         )
 
 
-@njit(cache=True, error_model="numpy")
-def drive_kernel(state, arena_of, wheel, dt, axle, track, n_static, radius, sensors, world, poses, clear, d):
-    """T open-loop steps of B robots, each sensing then advancing; see :meth:`KinematicWorld.drive`.
+@njit(cache=True, nogil=True, error_model="numpy")
+def drive_kernel(
+    state,
+    arena_of,
+    wheel,
+    dt,
+    axle,
+    track,
+    n_static,
+    radius,
+    sensors,
+    inputs_only,
+    world,
+    poses,
+    clear,
+    d,
+    first,
+    last,
+):
+    """T open-loop steps of robots ``first <= b < last``, each sensing then advancing; see
+    :meth:`KinematicWorld.drive`.
 
-    ``track`` (T + 1, A, M, 2): the moving circles' centres per step, written
-    into ``world.circles`` after each arena's ``n_static`` static ones.
+    ``inputs_only``: sense only what d_f, d_l, d_r need (a runtime flag: see :func:`sense_all`).
+    ``world`` has one row per robot (:meth:`KinematicWorld.per_robot`): robot b's moving circles, from
+    ``track`` (T + 1, A, M, 2) the centres per step and arena, go into row b after its ``n_static[b]`` static ones.
+    Each robot runs start to end in one call, so robots can run on several threads.
     """
-    B, S = state.shape[0], sensors.origin_dir.shape[0]
-    noise = np.zeros((B, S))
-    ranges = np.empty((B, S))
-    circles = world.circles
-    for t in range(wheel.shape[0] + 1):
-        for a in range(track.shape[1]):
-            for k in range(world.n_circles[a] - n_static[a]):
-                circles[a, n_static[a] + k, 0] = track[t, a, k, 0]
-                circles[a, n_static[a] + k, 1] = track[t, a, k, 1]
-        sense_all(state, arena_of, radius, sensors, world, noise, ranges, d[t], clear[t])
-        poses[t] = state
-        if t < wheel.shape[0]:
-            advance(state, wheel[t, :, 0], wheel[t, :, 1], dt, axle)
+    T, S = wheel.shape[0], sensors.origin_dir.shape[0]
+    noise = np.zeros(S)
+    ranges = np.empty(S)
+    inputs = np.empty(3)
+    scratch = scratch_for(world)
+    for b in range(first, last):
+        a = arena_of[b]
+        for t in range(T + 1):
+            for k in range(world.n_circles[b] - n_static[b]):
+                world.circles[b, n_static[b] + k, 0] = track[t, a, k, 0]
+                world.circles[b, n_static[b] + k, 1] = track[t, a, k, 1]
+            x, y = state[b, 0], state[b, 1]
+            sense(x, y, state[b, 2], b, radius, sensors, world, noise, ranges, inputs, scratch, inputs_only)
+            clear[t, b] = (
+                clearance(
+                    x,
+                    y,
+                    world.circles[b],
+                    world.n_circles[b],
+                    world.boxes[b],
+                    world.n_boxes[b],
+                    world.sizes[b, 0],
+                    world.sizes[b, 1],
+                )
+                - radius
+            )
+            for j in range(3):
+                poses[t, b, j] = state[b, j]
+                d[t, b, j] = inputs[j]
+            if t < T:
+                move(state, b, wheel[t, b, 0], wheel[t, b, 1], dt, axle)
 
 
 class KinematicWorld:
@@ -145,6 +187,7 @@ class KinematicWorld:
         radius_cm: float,
         axle_cm: float,
         t0_s: float = 0.0,
+        threads: int | None = None,
     ):
         """Compiled open loop: B robots hold the given wheel speeds, sensing every step.
 
@@ -161,34 +204,57 @@ class KinematicWorld:
         (d_f, d_l, d_r) at every step, the last after the final move.
         No stopping on contact: this is the simulator's hot loop with no
         Python in it (a trivial policy), for benchmarks and open-loop studies.
+        Robots run on ``threads`` threads (default numba's), with the same
+        results for any number.
         """
         wheel = np.ascontiguousarray(wheel_speeds, dtype=np.float64)
         T, B = wheel.shape[0], state.shape[0]
         if wheel.shape != (T, B, 2) or not np.isfinite(wheel).all():
             raise ValueError(f"wheel_speeds must be finite, shape (T, {B}, 2), got {wheel.shape}")
-        times = t0_s + dt_s * np.arange(T + 1)
-        track = np.zeros((T + 1, len(self.arenas), max(1, max(len(a.moving) for a in self.arenas)), 2))
-        for i, a in enumerate(self.arenas):
-            for k, mover in enumerate(a.moving):
-                track[:, i, k] = mover.position(times)
-                self.circles[i, self._n_static[i] + k, 2] = mover.r
+        arena_of = np.asarray(arena_of, dtype=np.int64)
         poses, clear, d = np.empty((T + 1, B, 3)), np.empty((T + 1, B)), np.empty((T + 1, B, 3))
-        drive_kernel(
+        run_parallel(
+            drive_kernel,
+            B,
             state,
-            np.asarray(arena_of, dtype=np.int64),
+            arena_of,
             wheel,
             float(dt_s),
             float(axle_cm),
-            track,
-            np.array(self._n_static, dtype=np.int64),
+            self.track(t0_s + dt_s * np.arange(T + 1)),
+            np.array([self._n_static[a] for a in arena_of], dtype=np.int64),
             float(radius_cm),
             model.arrays,
-            self.packed,
+            True,  # it returns only the inputs
+            self.per_robot(arena_of),
             poses,
             clear,
             d,
+            threads=threads,
         )
         return poses, clear, d
+
+    def track(self, times: np.ndarray) -> np.ndarray:
+        """The moving circles' centres (T, A, M, 2) cm at the given times (T,) s, per arena (zeros past its own)."""
+        track = np.zeros((len(times), len(self.arenas), max(1, max(len(a.moving) for a in self.arenas)), 2))
+        for i, a in enumerate(self.arenas):
+            for k, mover in enumerate(a.moving):
+                track[:, i, k] = mover.position(times)
+        return track
+
+    def per_robot(self, arena_of: np.ndarray) -> ArenaArrays:
+        """The geometry with one row per robot (robot b's arena in row b, its circles its own copy), so each
+        robot's moving circles can be placed independently (robots on several threads)."""
+        self.update_moving(0.0)  # the radii of the moving circles
+        w = self.packed
+        return ArenaArrays(
+            w.circles[arena_of].copy(),
+            w.n_circles[arena_of],
+            w.boxes[arena_of],
+            w.n_boxes[arena_of],
+            w.sizes[arena_of],
+            w.goals[arena_of],
+        )
 
     def observe(self, state, arena_of, model: SensorModel, radius_cm: float, rng: np.random.Generator | None = None):
         """Observations of B robots and their clearance (B,) cm.
@@ -202,5 +268,5 @@ class KinematicWorld:
         ranges = np.empty((B, S))
         d = np.empty((B, 3))
         clear = np.empty(B)
-        sense_all(state, arena_of, float(radius_cm), model.arrays, self.packed, noise, ranges, d, clear)
+        sense_all(state, arena_of, float(radius_cm), model.arrays, self.packed, noise, ranges, d, clear, False)
         return observation(state, self.goals[arena_of], d, ranges), clear

@@ -242,7 +242,11 @@ class PhysicsWorld:
             else -1
         )
         body = c.createMultiBody(
-            0, shape, visual, basePosition=[*centre_m, 0.0], baseOrientation=c.getQuaternionFromEuler([0, 0, angle_rad])
+            0,
+            shape,
+            visual,
+            basePosition=[*centre_m, 0.0],
+            baseOrientation=c.getQuaternionFromEuler([0, 0, angle_rad]),
         )
         self._filter(body, -1, _SEEN)
         return body
@@ -324,7 +328,11 @@ class PhysicsWorld:
                 contactDamping=s.caster_damping,
             )
         c.setJointMotorControlArray(
-            self.body, self._wheels, self._pb.VELOCITY_CONTROL, targetVelocities=[0, 0], forces=[s.wheel_torque_nm] * 2
+            self.body,
+            self._wheels,
+            self._pb.VELOCITY_CONTROL,
+            targetVelocities=[0, 0],
+            forces=[s.wheel_torque_nm] * 2,
         )
         for _ in range(int(round(0.25 * s.physics_hz))):  # let it settle on its wheels and casters
             c.stepSimulation()

@@ -103,7 +103,7 @@ def ray_walls(ox, oy, dx, dy, width, height):
     return min(max((width - ox) * inv_x, -ox * inv_x), max((height - oy) * inv_y, -oy * inv_y))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height):
     """Nearest hit along the unit ray (o, d), cm, against the listed circles and
     (extended) boxes and the arena's walls."""
@@ -139,7 +139,7 @@ def _disc_meets_cone(vx, vy, ax, ay, cos_half, sin_half, reach, rho):
     return gap <= rho + 1e-9
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def in_cone(ox, oy, ax, ay, cos_half, sin_half, reach, circles, n_circles, boxes, n_boxes, circle_idx, box_idx):
     """Indices of the obstacles (bounding circles for boxes) that meet a sensor's cone.
 
@@ -201,7 +201,7 @@ def box_signed_distance(px, py, bx, by, hw, hh, cs, sn):
     return math.sqrt(max(lx, 0.0) ** 2 + max(ly, 0.0) ** 2) + min(max(lx, ly), 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def clearance(px, py, circles, n_circles, boxes, n_boxes, width, height):
     """Signed distance from a point to the nearest obstacle or wall (negative inside), cm; boxes extended."""
     d = min(min(px, width - px), min(py, height - py))
@@ -209,7 +209,8 @@ def clearance(px, py, circles, n_circles, boxes, n_boxes, width, height):
         d = min(d, math.sqrt((px - circles[i, 0]) ** 2 + (py - circles[i, 1]) ** 2) - circles[i, 2])
     for i in range(n_boxes):
         d = min(
-            d, box_signed_distance(px, py, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5], boxes[i, 6])
+            d,
+            box_signed_distance(px, py, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5], boxes[i, 6]),
         )
     return d
 

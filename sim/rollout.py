@@ -13,10 +13,10 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from .closed_loop import Body, Fleet, Outcome, run_parallel
+from .closed_loop import Body, Fleet, Outcome, closed_loop
 from .episode import METRICS, sensing_and_profile, summary_metrics
 from .kinematic import KinematicWorld, advance
-from .raycast import ArenaArrays
+from .parallel import run_parallel
 from .robot import KHEPERA3, Robot
 from .sensors import SensorModel
 
@@ -65,7 +65,8 @@ def rollout(
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
     model, prof = sensing_and_profile(sensors, profile, robot, seed)
-    world = KinematicWorld(arenas)
+    used, local = np.unique(arena_of, return_inverse=True)  # pack only the arenas driven in
+    world = KinematicWorld([arenas[a] for a in used])
     state = (
         np.array([arenas[a].start for a in arena_of], dtype=np.float64)
         if starts is None
@@ -74,12 +75,10 @@ def rollout(
     n_steps = np.array([int(round(arenas[a].max_time_s / dt_s)) for a in arena_of], dtype=np.int64)
     compiled = policy.compiled() if hasattr(policy, "compiled") and not keep_trajectories else None
     if compiled is not None:
-        totals, poses = _run_compiled(
-            compiled, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, threads
-        )
+        totals, poses = _run_compiled(compiled, world, model, prof, robot, state, local, n_steps, dt_s, seed, threads)
     else:
         totals, poses = _run_python(
-            policy, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, keep_trajectories
+            policy, world, model, prof, robot, state, local, n_steps, dt_s, seed, keep_trajectories
         )
     rows = []
     for b in range(B):
@@ -94,15 +93,8 @@ def rollout(
             min_clearance=float(totals.min_clear[b]),
             robot=robot,
         )
-        rows.append(
-            {
-                "arena": arena.name,
-                "robot": b,
-                **{k: m[k] for k in METRICS},
-                "goal_distance_cm": float(totals.goal_left[b]),
-            }
-        )
-    table = pd.DataFrame(rows)
+        rows.append([arena.name, b, *(m[k] for k in METRICS), float(totals.goal_left[b])])
+    table = pd.DataFrame(rows, columns=["arena", "robot", *METRICS, "goal_distance_cm"])
     return (table, np.stack(poses)) if keep_trajectories else table
 
 
@@ -122,22 +114,8 @@ def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps,
     """The whole rollout in one compiled call (``sim.closed_loop``)."""
     step, params, memory_size = compiled
     B, T = state.shape[0], int(n_steps.max())
-    times = dt_s * np.arange(T + 1)
-    moving = max(1, max(len(a.moving) for a in world.arenas))
-    track = np.zeros((T + 1, len(world.arenas), moving, 2))
-    for i, a in enumerate(world.arenas):
-        for k, mover in enumerate(a.moving):
-            track[:, i, k] = mover.position(times)
-    world.update_moving(0.0)  # the radii of the moving circles
-    w = world.packed
-    per_robot = ArenaArrays(
-        w.circles[arena_of].copy(),
-        w.n_circles[arena_of],
-        w.boxes[arena_of],
-        w.n_boxes[arena_of],
-        w.sizes[arena_of],
-        w.goals[arena_of],
-    )
+    track = world.track(dt_s * np.arange(T + 1))
+    per_robot = world.per_robot(arena_of)
     rng = np.random.default_rng(seed)
     S = model.headings.shape[0]
     noisy = model.noise_sd_cm > 0 or model.dropout > 0
@@ -154,10 +132,31 @@ def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps,
         np.array([robot.v_min_cm_s, robot.v_max_cm_s]),
     )
     memory = np.zeros((B, max(1, memory_size)))
-    run_parallel(step, params, memory, fleet, per_robot, track, model.arrays, noise, body, out, threads=threads)
+    run_parallel(
+        closed_loop,
+        B,
+        step,
+        params,
+        memory,
+        fleet,
+        per_robot,
+        track,
+        model.arrays,
+        True,
+        noise,
+        body,
+        out,
+        threads=threads,
+    )
     totals, flags = out
     return Totals(
-        flags[:, 0], flags[:, 1], totals[:, 0], totals[:, 1], totals[:, 2], totals[:, 4].astype(np.int64), totals[:, 3]
+        flags[:, 0],
+        flags[:, 1],
+        totals[:, 0],
+        totals[:, 1],
+        totals[:, 2],
+        totals[:, 4].astype(np.int64),
+        totals[:, 3],
     ), None
 
 

@@ -34,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .cones import sector_nearest
+from .cones import cone_nearest, nearest_first
 from .raycast import cast_subset, in_cone
 from .robot import KHEPERA3, Robot
 
@@ -248,17 +248,25 @@ def _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, goal_aware, cos
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _record(s, nearest, noise, min_range, max_range, group, ranges, d):
-    """Sensor ``s``'s reading from its nearest echo: noise or dropout, range limits, its group's input."""
-    if math.isnan(noise[s]):
+def _reading(nearest, noise, min_range, max_range):
+    """A sensor's range and its input to its group (inf: none) from its nearest echo (cm), with its noise (NaN:
+    a dropped echo) and range limits."""
+    if math.isnan(noise):
         nearest = math.inf
     elif nearest < math.inf:
-        nearest = max(nearest + noise[s], 0.0)
-    echo = nearest <= max_range[s]
-    ranges[s] = max(nearest, min_range[s]) if echo else max_range[s]
+        nearest = max(nearest + noise, 0.0)
+    if nearest <= max_range:
+        return max(nearest, min_range), max(nearest, min_range)
+    return max_range, math.inf
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _record(s, nearest, noise, min_range, max_range, group, ranges, d):
+    """Sensor ``s``'s reading from its nearest echo: noise or dropout, range limits, its group's input."""
+    ranges[s], contribution = _reading(nearest, noise[s], min_range[s], max_range[s])
     g = group[s]
-    if g >= 0 and echo:
-        d[g] = min(d[g], max(nearest, min_range[s]))
+    if g >= 0:
+        d[g] = min(d[g], contribution)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -275,51 +283,85 @@ def _clip_inputs(d):
         d[j] = min(max(d[j], D_MIN_CM), D_MAX_CM)
 
 
-@njit(cache=True, error_model="numpy")
-def _cone_reading(
-    ox, oy, e1x, e1y, e2x, e2y, gamma, half, goal, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height
-):
-    """Nearest reflector in the cone between the unit edge directions e1 (offset -half) and e2 (+half).
+@njit(cache=True, inline="always", error_model="numpy")
+def _bound(s, max_range, noise, inputs_only):
+    """Beyond this distance (cm) sensor s's nearest echo is not used: its range, or the inputs' largest value,
+    less its noise."""
+    return (min(max_range[s], D_MAX_CM) if inputs_only else max_range[s]) - noise[s]
 
-    ``goal`` = (goal_angle, threshold, gmx, gmy, gpx, gpy): goal-aware reading when threshold < inf.  Inside
-    the part of the cone within goal_angle of the goal's direction (at offset ``gamma`` from the cone's axis;
-    edges gm and gp, the goal's direction turned by -goal_angle and +goal_angle), a reflector at or beyond
-    ``threshold`` is no echo.
-    """
-    goal_angle, threshold, gmx, gmy, gpx, gpy = goal
-    if threshold == math.inf or gamma - goal_angle >= half or gamma + goal_angle <= -half:
-        return sector_nearest(
-            ox, oy, e1x, e1y, e2x, e2y, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height
-        )
-    lo_x, lo_y, hi_x, hi_y = e1x, e1y, e2x, e2y  # the goal's part of the cone
-    nearest = math.inf
-    if gamma - goal_angle > -half:
-        lo_x, lo_y = gmx, gmy
-        nearest = sector_nearest(
-            ox, oy, e1x, e1y, gmx, gmy, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height
-        )
-    if gamma + goal_angle < half:
-        hi_x, hi_y = gpx, gpy
-        nearest = min(
-            nearest,
-            sector_nearest(ox, oy, gpx, gpy, e2x, e2y, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height),
-        )
-    toward_goal = sector_nearest(
-        ox, oy, lo_x, lo_y, hi_x, hi_y, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height
+
+class Scratch(NamedTuple):
+    """Working space of :func:`sense` for arenas of up to C circles and X boxes: ``circle_idx`` (C,) and
+    ``box_idx`` (X,) int64, the obstacles in a ray fan's cone; ``order`` (C + X,) int64 and ``keys`` (C + X,),
+    the exact cones' nearest-first list."""
+
+    circle_idx: np.ndarray
+    box_idx: np.ndarray
+    order: np.ndarray
+    keys: np.ndarray
+
+
+@njit(cache=True, error_model="numpy")
+def scratch_for(world):
+    """:class:`Scratch` for the arenas of ``world`` (``sim.raycast.ArenaArrays``)."""
+    C, X = world.circles.shape[1], world.boxes.shape[1]
+    return Scratch(
+        np.empty(C, dtype=np.int64), np.empty(X, dtype=np.int64), np.empty(C + X, dtype=np.int64), np.empty(C + X)
     )
-    return min(nearest, toward_goal) if toward_goal < threshold else nearest
 
 
-@njit(cache=True, error_model="numpy")
-def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, circle_idx, box_idx):
+@njit(cache=True, inline="always", error_model="numpy")
+def _cone_reading(ox, oy, e1x, e1y, e2x, e2y, toward_goal, goal, bound, slack, circles, n_circles, boxes, near, w, h):
+    """Nearest reflector in the cone between the unit edge directions e1 (clockwise) and e2; any value above
+    ``bound`` when none is within it.
+
+    ``goal`` = (threshold, gmx, gmy, gpx, gpy): goal-aware reading when threshold < inf.  Inside the part of
+    the cone within the goal angle of the goal's direction (edges gm and gp, that direction turned clockwise
+    and counter-clockwise by the goal angle), a reflector at or beyond ``threshold`` is no echo;
+    ``toward_goal``: whether that part meets the cone.  So the whole cone's nearest reflector is the reading
+    when it is nearer than the threshold; otherwise the reading is the nearest on the cone's sides outside
+    the goal's part.  ``near`` = (order, keys, n): the obstacles by ``sim.cones.nearest_first`` from a point
+    ``slack`` from the apex.
+    """
+    order, keys, n = near
+    threshold, gmx, gmy, gpx, gpy = goal
+    reading = math.inf
+    for part in range(3):  # the whole cone, then its clockwise and counter-clockwise sides outside the goal's part
+        u1x, u1y, u2x, u2y = e1x, e1y, e2x, e2y
+        if part == 1:
+            if e1x * gmy - e1y * gmx <= 0.0:  # gm is not counter-clockwise of e1: no clockwise side
+                continue
+            u2x, u2y = gmx, gmy
+        elif part == 2:
+            if gpx * e2y - gpy * e2x <= 0.0:
+                continue
+            u1x, u1y = gpx, gpy
+        nearest = cone_nearest(
+            ox, oy, u1x, u1y, u2x, u2y, bound, slack, circles, n_circles, boxes, order, keys, n, w, h
+        )
+        if part > 0:
+            reading = min(reading, nearest)
+        elif nearest < threshold or nearest > bound or not toward_goal:
+            return nearest
+    return reading
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, inputs_only):
     """Readings of one robot in arena ``a``: ``ranges`` (S,) per sensor and ``d`` (3,) = d_f, d_l, d_r (clipped).
 
     ``sensors``: :class:`SensorArrays`; ``world``: ``sim.raycast.ArenaArrays``.
     Directions come precomputed and are turned by the robot's heading, so
-    there is one sine and cosine per robot, not per ray.  Each sensor's rays
-    are cast only at the obstacles that meet its cone.  ``noise`` (S,) is added
-    to each sensor's echo (cm; NaN marks a dropped echo); ``circle_idx`` and
-    ``box_idx`` are scratch space of at least as many circles and boxes as the arena has.
+    there is one sine and cosine per robot, not per ray.  ``noise`` (S,) is added
+    to each sensor's echo (cm; NaN marks a dropped echo); ``scratch`` is
+    :class:`Scratch` for this world.
+
+    Exact cones look no farther than a reading that can still matter: the sensor's
+    range, or with ``inputs_only`` the inputs' 150 cm, for sensors in a group only
+    (the others' ``ranges`` are then NaN); a dropped echo is not sensed at all.
+    They search the obstacles nearest first and stop where the rest lie farther
+    than the reading so far.  The ray fan casts each sensor's rays only at the
+    obstacles that meet its cone.
     """
     circles, n_circles, boxes, n_boxes = world.circles[a], world.n_circles[a], world.boxes[a], world.n_boxes[a]
     width, height = world.sizes[a, 0], world.sizes[a, 1]
@@ -329,13 +371,10 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, circle_idx
     sh = math.sin(heading)
     goal_dist, gux, guy = _goal_direction(x, y, goal_x, goal_y)
     # the goal-aware part of the exact cones: the goal's direction turned by -/+ the goal angle (once per robot)
-    goal_rel = 0.0
-    goal = (0.0, math.inf, 0.0, 0.0, 0.0, 0.0)
+    cg, sg = sensors.cos_goal_angle, math.sin(sensors.goal_angle)
+    goal = (math.inf, 0.0, 0.0, 0.0, 0.0)
     if sensors.exact and sensors.goal_aware:
-        goal_rel = math.atan2(guy, gux) - heading
-        cg, sg = sensors.cos_goal_angle, math.sin(sensors.goal_angle)
         goal = (
-            sensors.goal_angle,
             goal_dist - goal_r - radius,
             gux * cg + guy * sg,
             -gux * sg + guy * cg,
@@ -344,11 +383,48 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, circle_idx
         )
     for j in range(3):
         d[j] = math.inf
+    order, keys, n_near = scratch.order, scratch.keys, 0
+    if sensors.exact:
+        reach = 0.0
+        for s in range(origin_dir.shape[0]):
+            if not (inputs_only and sensors.group[s] < 0) and not math.isnan(noise[s]):
+                reach = max(reach, _bound(s, sensors.max_range, noise, inputs_only))
+        n_near = nearest_first(x, y, reach + radius, circles, n_circles, boxes, n_boxes, order, keys)
     for s in range(origin_dir.shape[0]):
+        if sensors.exact and inputs_only and sensors.group[s] < 0:
+            ranges[s] = math.nan
+            continue
         ax = ch * origin_dir[s, 0] - sh * origin_dir[s, 1]
         ay = sh * origin_dir[s, 0] + ch * origin_dir[s, 1]
         ox = x + radius * ax
         oy = y + radius * ay
+        if sensors.exact:
+            nearest = math.inf
+            if not math.isnan(noise[s]):
+                bound = _bound(s, sensors.max_range, noise, inputs_only)
+                e = sensors.edges[s]
+                # the goal's part meets the cone when the goal lies within half + goal angle of the axis
+                cos_meet = sensors.cone[s, 0] * cg - sensors.cone[s, 1] * sg
+                nearest = _cone_reading(
+                    ox,
+                    oy,
+                    ch * e[0, 0] - sh * e[0, 1],
+                    sh * e[0, 0] + ch * e[0, 1],
+                    ch * e[1, 0] - sh * e[1, 1],
+                    sh * e[1, 0] + ch * e[1, 1],
+                    ax * gux + ay * guy > cos_meet,
+                    goal,
+                    bound,
+                    radius,
+                    circles,
+                    n_circles,
+                    boxes,
+                    (order, keys, n_near),
+                    width,
+                    height,
+                )
+            _record(s, nearest, noise, sensors.min_range, sensors.max_range, sensors.group, ranges, d)
+            continue
         n_ci, n_bi = in_cone(
             ox,
             oy,
@@ -361,38 +437,16 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, circle_idx
             n_circles,
             boxes,
             n_boxes,
-            circle_idx,
-            box_idx,
+            scratch.circle_idx,
+            scratch.box_idx,
         )
-        if sensors.exact:
-            e = sensors.edges[s]
-            gamma = (goal_rel - sensors.axis[s] + math.pi) % (2.0 * math.pi) - math.pi
-            nearest = _cone_reading(
-                ox,
-                oy,
-                ch * e[0, 0] - sh * e[0, 1],
-                sh * e[0, 0] + ch * e[0, 1],
-                ch * e[1, 0] - sh * e[1, 1],
-                sh * e[1, 0] + ch * e[1, 1],
-                gamma,
-                sensors.half[s],
-                goal,
-                circles,
-                circle_idx,
-                n_ci,
-                boxes,
-                box_idx,
-                n_bi,
-                width,
-                height,
-            )
-            _record(s, nearest, noise, sensors.min_range, sensors.max_range, sensors.group, ranges, d)
-            continue
         nearest = math.inf
         for k in range(sensors.n_rays[s]):
             dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]
             dy = sh * ray_dir[s, k, 0] + ch * ray_dir[s, k, 1]
-            t = cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi, width, height)
+            t = cast_subset(
+                ox, oy, dx, dy, circles, scratch.circle_idx, n_ci, boxes, scratch.box_idx, n_bi, width, height
+            )
             nearest = min(
                 nearest,
                 _goal_masked(

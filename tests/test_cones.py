@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from sim import KHEPERA3, generate_suite, sensor_model
-from sim.cones import disc_in_sector, segment_in_sector
-from sim.kinematic import KinematicWorld
+from sim.cones import disc_in_sector, sector_nearest, segment_in_sector
+from sim.kinematic import KinematicWorld, sense_all
 
 R = KHEPERA3.radius_cm
 
@@ -86,3 +86,51 @@ def test_goal_aware_noise_and_dropout_work_for_cones_as_for_rays(poses):
 def test_an_unknown_sensing_is_refused():
     with pytest.raises(ValueError, match="sensing must be one of rays, cones"):
         sensor_model("groups", sensing="sonar")
+
+
+def reference_ranges(world, state, arena_of, model):
+    """Each sensor's range from :func:`sim.cones.sector_nearest` over every obstacle (no culling, no goal)."""
+    w = world.packed
+    out = np.empty((state.shape[0], model.headings.shape[0]))
+    for b, (x, y, heading) in enumerate(state):
+        a = arena_of[b]
+        for s, axis in enumerate(heading + model.headings):
+            lo, hi = axis - model.half[s], axis + model.half[s]
+            t = sector_nearest(
+                x + R * np.cos(axis),
+                y + R * np.sin(axis),
+                np.cos(lo),
+                np.sin(lo),
+                np.cos(hi),
+                np.sin(hi),
+                w.circles[a],
+                w.n_circles[a],
+                w.boxes[a],
+                w.n_boxes[a],
+                w.sizes[a, 0],
+                w.sizes[a, 1],
+            )
+            out[b, s] = max(t, model.min_range[s]) if t <= model.max_range[s] else model.max_range[s]
+    return out
+
+
+def test_the_culled_search_reads_what_testing_every_obstacle_reads(poses):
+    world, state, arena_of = poses
+    model = sensor_model("paper_literal", sensing="cones")
+    fast, _ = world.observe(state[:400], arena_of[:400], model, R)
+    np.testing.assert_allclose(fast["ranges"], reference_ranges(world, state[:400], arena_of[:400], model), atol=1e-9)
+
+
+@pytest.mark.parametrize("noisy", [False, True])
+def test_sensing_only_the_inputs_gives_the_same_inputs(poses, noisy):
+    """The closed loop senses only the grouped sensors, no farther than the inputs' 150 cm: same d_f, d_l, d_r."""
+    world, state, arena_of = poses
+    model = sensor_model("groups", sensing="cones", noise_sd_cm=3.0 if noisy else 0.0, dropout=0.1 if noisy else 0.0)
+    B, S = state.shape[0], model.headings.shape[0]
+    noise = model.draw_noise(np.random.default_rng(2), B)
+    d = {}
+    for inputs_only in (False, True):
+        ranges, d[inputs_only], clear = np.empty((B, S)), np.empty((B, 3)), np.empty(B)
+        sense_all(state, arena_of, R, model.arrays, world.packed, noise, ranges, d[inputs_only], clear, inputs_only)
+        assert np.isnan(ranges).any() == inputs_only  # the ungrouped sensors are not read
+    np.testing.assert_array_equal(d[True], d[False])

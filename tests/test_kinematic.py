@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from sim import KHEPERA3, parse_arena
+from sim import KHEPERA3, generate_suite, parse_arena
 from sim import raycast as rc
 from sim.episode import METRICS, run_episode
 from sim.kinematic import KinematicWorld, advance
@@ -228,3 +228,20 @@ def test_the_compiled_open_loop_equals_the_python_step_loop(rng):
     assert (clear < 0).any() or clear.min() < 30  # the robots came near something: the check saw geometry
     with pytest.raises(ValueError, match="wheel_speeds"):
         KinematicWorld(arenas).drive(start.copy(), arena_of, wheel[:, :3], model, dt_s=0.1, radius_cm=6.5, axle_cm=9.16)
+
+
+def test_the_open_loop_gives_the_same_bits_on_one_thread_and_two(rng):
+    arenas = generate_suite("dense", 3, seed=8)
+    B, T = 40, 60
+    arena_of = np.arange(B) % 3
+    start = np.column_stack([rng.uniform(20, 230, B), rng.uniform(20, 230, B), rng.uniform(-3, 3, B)])
+    wheel = rng.uniform(6.7, 16.7, (T, B, 2))
+    model = sensor_model("groups", sensing="cones")
+    runs = [
+        KinematicWorld(arenas).drive(
+            start.copy(), arena_of, wheel, model, dt_s=0.1, radius_cm=6.5, axle_cm=9.16, threads=n
+        )
+        for n in (1, 2)
+    ]
+    for one, two in zip(*runs):
+        assert np.array_equal(one, two)
