@@ -231,6 +231,7 @@ class KinematicWorld:
             clear,
             d,
             threads=threads,
+            chunks_per_thread=1,  # every robot runs T steps
         )
         return poses, clear, d
 
