@@ -23,12 +23,13 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from fuzzy.params import INPUT_BOUNDS, OUTPUT_BOUNDS
-from sim import LEVELS, SENSOR_MODELS
+from sim import LEVELS, SENSINGS, SENSOR_MODELS, SensorModel, sensor_model
 
 from .errors import ConfigError
 
 Task = StrEnum("Task", ["run", "tune", "suite", "report"])
 Sensors = StrEnum("Sensors", list(SENSOR_MODELS))
+Sensing = StrEnum("Sensing", list(SENSINGS))
 Fitness = StrEnum("Fitness", ["rollout", "crmse"])
 Level = StrEnum("Level", sorted(LEVELS))
 
@@ -183,6 +184,7 @@ class Config:
     task: Task = Task.run
     seed: int = 0
     sensors: Sensors = Sensors.groups
+    sensing: Sensing = Sensing.cones  # how the kinematic backend senses (tuning included); PyBullet casts its rays
     tables: List[str] = field(default_factory=list)  # the report tables an experiment's sweep makes
     figures: bool = True  # a job's own trajectory and membership figures (the report draws what it shows)
     threads: Optional[int] = None  # threads for this job's compiled rollouts (default: numba's, every core)
@@ -195,6 +197,14 @@ class Config:
     tracking: TrackingConf = field(default_factory=TrackingConf)
     suite: SuiteConf = field(default_factory=SuiteConf)
     report: ReportConf = field(default_factory=ReportConf)
+
+    def sensor_model(self, noise_sd_cm: float = 0.0) -> SensorModel:
+        """The sensor model ``sensors`` read the ``sensing`` way."""
+        return sensor_model(str(self.sensors), sensing=str(self.sensing), noise_sd_cm=noise_sd_cm)
+
+    def sensing_key(self) -> str:
+        """The sensors as a tuning's cache key names them."""
+        return f"{self.sensors}, {self.sensing}"
 
 
 def register() -> None:

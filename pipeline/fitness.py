@@ -50,7 +50,7 @@ def episode_costs(table, failure_penalty: float) -> np.ndarray:
 
 class RolloutFitness:
     def __init__(
-        self, task: Task, *, sensors: str, failure_penalty: float, navigator_kw: dict, seed: int = 0, threads=None
+        self, task: Task, *, sensors, failure_penalty: float, navigator_kw: dict, seed: int = 0, threads=None
     ):
         self.task, self.sensors, self.failure_penalty = task, sensors, failure_penalty
         self.navigator_kw, self.seed, self.threads = navigator_kw, seed, threads
@@ -81,9 +81,9 @@ class RolloutFitness:
 
 
 class CrmseFitness:
-    def __init__(self, task: Task, *, sensors: str, navigator_kw: dict, dagger_rounds: int = 0, seed: int = 0):
+    def __init__(self, task: Task, *, sensors, navigator_kw: dict, dagger_rounds: int = 0, seed: int = 0):
         self.task, self.sensors, self.navigator_kw, self.seed = task, sensors, navigator_kw, seed
-        self.model = sensor_model(sensors)
+        self.model = sensor_model(sensors) if isinstance(sensors, str) else sensors
         self.experts = [ExpertPolicy(a) for a in task.arenas]
         self.dagger_rounds = dagger_rounds
         self.obs, self.labels = self._expert_states()

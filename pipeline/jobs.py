@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from sim import METRICS, run_episode, sensor_model
+from sim import METRICS, run_episode
 
 from . import arenas as arena_pool
 from . import tracking, tuning
@@ -85,6 +85,7 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
         "sim": conf.sim.backend,
         "profile": str(conf.sim.profile),
         "sensors": str(conf.sensors),
+        "sensing": str(conf.sensing),
         "suite_level": str(conf.suite.level) if kind == "suite" else "",
         "git_commit": git_commit(),
         "figure": arena.figure or "",
@@ -155,7 +156,7 @@ def _source(conf: Config, task, uri: str, out: Path) -> Source:
         return Source(_load_theta(path), {"params_from": c.params_from, "tuned": "given"})
     if conf.task != Task.tune and not c.tuned:
         return Source(c.preset(), {})
-    key = tuning.tune_key(conf.tuning, conf.optimiser, c.navigator_settings(), conf.sensors, conf.seed, task)
+    key = tuning.tune_key(conf.tuning, conf.optimiser, c.navigator_settings(), conf.sensing_key(), conf.seed, task)
     if conf.task != Task.tune:
         found = tracking.newest_finished_run(uri, conf.tracking.experiment, f"tags.tune_key = '{key}'")
         if found is not None:
@@ -173,7 +174,7 @@ def _tune_here(conf: Config, task, key: str, run, out: Path, ctx: JobContext) ->
         conf.tuning,
         conf.optimiser,
         conf.controller.navigator_settings(),
-        conf.sensors,
+        conf.sensor_model(),
         task,
         validation,
         base_seed=conf.seed,
@@ -196,7 +197,7 @@ def _tune_here(conf: Config, task, key: str, run, out: Path, ctx: JobContext) ->
 def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool) -> dict:
     """``episodes.count`` episodes from jittered starts with seeded noise; mean and spread logged."""
     e = conf.episodes
-    model = sensor_model(str(conf.sensors), noise_sd_cm=e.noise_sd_cm)
+    model = conf.sensor_model(noise_sd_cm=e.noise_sd_cm)
     rng = np.random.default_rng(conf.seed)
     starts = arena_pool.jittered_starts(arena, e.count, e.jitter_cm, e.jitter_deg, rng)
     policy = conf.controller.policy(arena, theta)
@@ -243,7 +244,7 @@ def _suite(conf: Config, theta, run, out: Path) -> dict:
     suite = arena_pool.generated(s.level, s.count, arena_pool.SUITE_SEED + (0 if s.level == "sparse" else 1))
     if c.needs_map:
         rows = [
-            dict(arena=a.name, robot=i, **run_episode(c.policy(a, theta), a, sensors=str(conf.sensors)).metrics)
+            dict(arena=a.name, robot=i, **run_episode(c.policy(a, theta), a, sensors=conf.sensor_model()).metrics)
             for i, a in enumerate(suite)
         ]
         table = pd.DataFrame(rows)
@@ -252,7 +253,7 @@ def _suite(conf: Config, theta, run, out: Path) -> dict:
             c.policy(None, theta),
             suite,
             np.arange(len(suite)),
-            sensors=str(conf.sensors),
+            sensors=conf.sensor_model(),
             seed=conf.seed,
             threads=conf.threads,
         )

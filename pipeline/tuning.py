@@ -129,7 +129,7 @@ def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, p
     return np.asarray(result.X, dtype=np.float64).reshape(-1), float(np.min(result.F)), history, problem.spent
 
 
-def rollout_fitness(tuning: TuningConf, navigator: dict, sensors: str, task: Task, seed: int, threads=None):
+def rollout_fitness(tuning: TuningConf, navigator: dict, sensors, task: Task, seed: int, threads=None):
     return RolloutFitness(
         task,
         sensors=sensors,
@@ -140,7 +140,7 @@ def rollout_fitness(tuning: TuningConf, navigator: dict, sensors: str, task: Tas
     )
 
 
-def fitness_for(tuning: TuningConf, navigator: dict, sensors: str, task: Task, seed: int, threads=None):
+def fitness_for(tuning: TuningConf, navigator: dict, sensors, task: Task, seed: int, threads=None):
     if tuning.fitness == Fitness.rollout:
         return rollout_fitness(tuning, navigator, sensors, task, seed, threads)
     return CrmseFitness(task, sensors=sensors, navigator_kw=navigator, dagger_rounds=tuning.dagger_rounds, seed=seed)
@@ -150,14 +150,13 @@ def tune(
     tuning: TuningConf,
     optimiser,
     navigator: dict,
-    sensors: str,
+    sensors,
     task: Task,
     validation: Task | None,
     base_seed: int = 0,
     threads: int | None = None,
 ) -> TuneResult:
     """Tune with every seed ``base_seed + s`` for s in ``tuning.seeds``; pick the winner (see the module docstring)."""
-    sensors = str(sensors)
     lower, upper = tuning.bounds.vectors()
     x0 = np.clip(PAPER_INITIAL, lower, upper)
     rounds = tuning.dagger_rounds if tuning.fitness == Fitness.crmse else 0

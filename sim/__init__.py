@@ -17,7 +17,7 @@ from .policies import ExpertPolicy
 from .profiles import PROFILES, RobotProfile, robot_profile
 from .robot import KHEPERA3, Robot, Sensor
 from .rollout import rollout
-from .sensors import SENSOR_MODELS, SensorModel, sensor_model
+from .sensors import SENSINGS, SENSOR_MODELS, SensorModel, sensor_model
 
 __all__ = [
     "Arena",
@@ -48,6 +48,7 @@ __all__ = [
     "ExpertPolicy",
     "RobotProfile",
     "robot_profile",
+    "SENSINGS",
     "SENSOR_MODELS",
     "PROFILES",
 ]

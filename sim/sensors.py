@@ -102,7 +102,7 @@ class SensorModel:
     goal_angle_rad: float
     noise_sd_cm: float = 0.0
     dropout: float = 0.0
-    sensing: str = "rays"
+    sensing: str = "cones"
 
     @cached_property
     def arrays(self) -> SensorArrays:
@@ -179,7 +179,7 @@ class SensorModel:
 
 
 SENSOR_MODELS = ("groups", "narrow", "paper_literal")
-SENSINGS = ("rays", "cones")  # the fan of rays in each cone (the default), or exact cones (sim.cones)
+SENSINGS = ("cones", "rays")  # exact cones (sim.cones; the default), or the fan of rays in each cone
 
 
 def sensor_model(
@@ -191,7 +191,7 @@ def sensor_model(
     goal_angle_deg: float | None = None,
     noise_sd_cm: float = 0.0,
     dropout: float = 0.0,
-    sensing: str = "rays",
+    sensing: str = "cones",
 ) -> SensorModel:
     """Build one of the sensor models ``groups``, ``narrow`` or ``paper_literal``.
 
@@ -202,9 +202,10 @@ def sensor_model(
     and 2 / 10 / 10 (``narrow``); a tolerance narrower than the cone leaves its
     edge rays reading the walls beside the goal as obstacles.
 
-    ``sensing``: ``rays`` (default) reads the nearest echo of each sensor's fan of
-    rays (``rays_us``, ``rays_ir`` per cone), as PyBullet casts them; ``cones``
-    the nearest reflector in the whole cone (``sim.cones``: exact, no gaps between rays).
+    ``sensing``: ``cones`` (default) reads the nearest reflector in the whole cone
+    (``sim.cones``: exact, no gaps between rays); ``rays`` the nearest echo of each
+    sensor's fan of rays (``rays_us``, ``rays_ir`` per cone), as PyBullet casts them
+    (the PyBullet backend always casts the fan, whatever this says).
     """
     if sensing not in SENSINGS:
         raise ValueError(f"sensing must be one of {', '.join(SENSINGS)}, got {sensing!r}")

@@ -35,7 +35,7 @@ def test_a_cone_reads_no_farther_than_any_ray_and_as_a_dense_fan(poses, name):
     cones = sensor_model(name, sensing="cones")
     exact, clear = world.observe(state, arena_of, cones, R)
     free = clear > 0  # a robot inside an obstacle reads 0 either way
-    for fan, tolerance in ((sensor_model(name), None), (dense_fan(cones, 401), 1.0)):
+    for fan, tolerance in ((sensor_model(name, sensing="rays"), None), (dense_fan(cones, 401), 1.0)):
         rays, _ = world.observe(state, arena_of, fan, R)
         diff = (rays["ranges"] - exact["ranges"])[free]
         assert diff.min() >= -1e-9  # the cone sees whatever any of its rays sees
@@ -52,7 +52,7 @@ def test_the_cone_sees_a_disc_between_the_rays_of_a_fan():
     world.n_circles[0] = max(world.n_circles[0], 1)
     state = np.array([[x, y, 0.0]])
     cone, _ = world.observe(state, np.zeros(1, np.int64), sensor_model("paper_literal", sensing="cones"), R)
-    fan, _ = world.observe(state, np.zeros(1, np.int64), sensor_model("paper_literal"), R)
+    fan, _ = world.observe(state, np.zeros(1, np.int64), sensor_model("paper_literal", sensing="rays"), R)
     assert cone["d_f"][0] == pytest.approx(98.0, abs=0.1) and fan["d_f"][0] > 140
 
 
@@ -84,7 +84,7 @@ def test_goal_aware_noise_and_dropout_work_for_cones_as_for_rays(poses):
 
 
 def test_an_unknown_sensing_is_refused():
-    with pytest.raises(ValueError, match="sensing must be one of rays, cones"):
+    with pytest.raises(ValueError, match="sensing must be one of cones, rays"):
         sensor_model("groups", sensing="sonar")
 
 

@@ -64,6 +64,7 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["sim.dt_s=0.013"], "whole number of physics steps"),
         (["sim.profile=wobbly"], "expected one of [ideal, khepera_real]"),
         (["sensors=sonar"], "expected one of [groups, narrow, paper_literal]"),
+        (["sensing=sonar"], "expected one of [cones, rays]"),
         (["episodes.count=0"], "episodes.count must be >= 1"),
         (["suite.level=hard"], "suite.level"),
     ],
@@ -120,6 +121,9 @@ def test_the_job_name_and_defaults():
         "wdo",
     )
     assert conf.controller.tuned and conf.episodes.count == 1 and conf.tuning.pop_size == 10
+    assert conf.sensor_model().sensing == "cones" and conf.sensing_key() == "groups, cones"
+    rays = load(composed("sensing=rays"))
+    assert rays.sensor_model().sensing == "rays" and rays.sensing_key() != conf.sensing_key()
 
 
 def job_config(tmp_path, *overrides):
