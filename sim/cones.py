@@ -32,12 +32,12 @@ from numba import njit
 from .raycast import INF, ray_circle, ray_walls
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _cross(ax, ay, bx, by):
     return ax * by - ay * bx
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def disc_in_sector(ox, oy, u1x, u1y, u2x, u2y, cx, cy, r):
     """Distance from the apex (ox, oy) to the part of the disc (cx, cy, r) inside the sector, inf if none."""
     vx = cx - ox
@@ -50,7 +50,7 @@ def disc_in_sector(ox, oy, u1x, u1y, u2x, u2y, cx, cy, r):
     return min(ray_circle(ox, oy, u1x, u1y, cx, cy, r), ray_circle(ox, oy, u2x, u2y, cx, cy, r))
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _clip(t0, t1, f0, df):
     """Narrow [t0, t1] to where f0 + t df >= 0."""
     if df > 0.0:
@@ -95,12 +95,16 @@ def box_in_sector(ox, oy, u1x, u1y, u2x, u2y, bx, by, hw, hh, cs, sn):
     a1x, a1y = u1x * cs + u1y * sn, -u1x * sn + u1y * cs
     a2x, a2y = u2x * cs + u2y * sn, -u2x * sn + u2y * cs
     best = INF
-    if abs(px) > hw:
-        side = hw if px > 0.0 else -hw
-        best = segment_in_sector(px, py, a1x, a1y, a2x, a2y, side, -hh, side, hh)
-    if abs(py) > hh:
-        side = hh if py > 0.0 else -hh
-        best = min(best, segment_in_sector(px, py, a1x, a1y, a2x, a2y, -hw, side, hw, side))
+    for side in range(2):  # the x side, then the y side, each if it faces the apex (one inlined copy)
+        if side == 0 and abs(px) > hw:
+            sx = hw if px > 0.0 else -hw
+            ax, ay, bx, by = sx, -hh, sx, hh
+        elif side == 1 and abs(py) > hh:
+            sy = hh if py > 0.0 else -hh
+            ax, ay, bx, by = -hw, sy, hw, sy
+        else:
+            continue
+        best = min(best, segment_in_sector(px, py, a1x, a1y, a2x, a2y, ax, ay, bx, by))
     return best
 
 
@@ -140,7 +144,7 @@ def walls_in_sector(ox, oy, u1x, u1y, u2x, u2y, width, height, bound=INF):
     return best
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _may_improve(vx, vy, rho, u1x, u1y, u2x, u2y, best):
     """Whether a disc of radius rho centred at v from the apex can meet the sector nearer than ``best``."""
     if _cross(u1x, u1y, vx, vy) < -rho or _cross(vx, vy, u2x, u2y) < -rho:

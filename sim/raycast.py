@@ -39,7 +39,7 @@ class ArenaArrays(NamedTuple):
     goals: np.ndarray
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ray_circle(ox, oy, dx, dy, cx, cy, r):
     """Distance along the unit ray (o, d) to the circle, inf if it misses.
 
@@ -62,7 +62,7 @@ def extend_boxes(boxes: np.ndarray) -> np.ndarray:
     return np.column_stack([boxes, np.cos(boxes[:, 4]), np.sin(boxes[:, 4]), np.hypot(boxes[:, 2], boxes[:, 3])])
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _slab(p, u, h, t_near, t_far):
     """Clip [t_near, t_far] to where p + t u lies in [-h, h]; t_near > t_far means empty."""
     if u == 0.0:
@@ -77,7 +77,7 @@ def _slab(p, u, h, t_near, t_far):
     return max(t_near, t1), min(t_far, t2)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ray_box(ox, oy, dx, dy, bx, by, hw, hh, cs, sn):
     """Distance along the unit ray to a rotated box (slab method in its frame)."""
     px = (ox - bx) * cs + (oy - by) * sn
@@ -93,7 +93,7 @@ def ray_box(ox, oy, dx, dy, bx, by, hw, hh, cs, sn):
     return max(t_near, 0.0)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ray_walls(ox, oy, dx, dy, width, height):
     """Distance along the unit ray to the arena's enclosing walls (0 if outside); branch-free inside."""
     if ox <= 0.0 or oy <= 0.0 or ox >= width or oy >= height:
@@ -123,7 +123,7 @@ def cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi,
     return t
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _disc_meets_cone(vx, vy, ax, ay, cos_half, sin_half, reach, rho):
     """Whether a disc (centre at v from the apex, radius rho) meets the cone of unit axis a,
     half-angle (cos, sin) and length reach.  Conservative by 1e-9 cm."""
@@ -194,7 +194,7 @@ def cast_rays(origins, angles, circles, boxes, width, height, out):
     )
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def box_signed_distance(px, py, bx, by, hw, hh, cs, sn):
     lx = abs((px - bx) * cs + (py - by) * sn) - hw
     ly = abs(-(px - bx) * sn + (py - by) * cs) - hh

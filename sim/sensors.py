@@ -240,7 +240,7 @@ def sensor_model(
     )
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, goal_aware, cos_goal_angle):
     """The goal-aware reading of one ray: an echo toward the goal from at or beyond it is no echo."""
     if goal_aware and dx * gux + dy * guy >= cos_goal_angle and t + radius >= goal_dist - goal_r:
@@ -248,7 +248,7 @@ def _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, goal_aware, cos
     return t
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _reading(nearest, noise, min_range, max_range):
     """A sensor's range and its input to its group (inf: none) from its nearest echo (cm), with its noise (NaN:
     a dropped echo) and range limits."""
@@ -270,7 +270,7 @@ def _record(s, nearest, noise, min_range, max_range, group, ranges, d):
         d[g] = min(d[g], contribution)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _goal_direction(x, y, goal_x, goal_y):
     goal_dist = math.sqrt((goal_x - x) ** 2 + (goal_y - y) ** 2)
     gux = (goal_x - x) / goal_dist if goal_dist > 0 else 1.0
@@ -347,7 +347,7 @@ def _cone_reading(ox, oy, e1x, e1y, e2x, e2y, toward_goal, goal, bound, slack, c
     return reading
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, inputs_only):
     """Readings of one robot in arena ``a``: ``ranges`` (S,) per sensor and ``d`` (3,) = d_f, d_l, d_r (clipped).
 

@@ -9,6 +9,7 @@ import pytest
 from fuzzy import PAPER_INITIAL, Navigator
 from sim import KHEPERA3, ExpertPolicy, load_env, open_loop, robot_profile, run_episode, sensor_model
 from sim.backends import KinematicRobot
+from sim.kinematic import KinematicWorld
 from sim.physics import PhysicsSettings, PhysicsWorld, khepera3_urdf
 from sim.raycast import cast_rays
 
@@ -59,6 +60,27 @@ def kinematic_ranges(arena, origins, angles):
         out,
     )
     return out
+
+
+def test_pybullet_sensing_reads_as_the_kinematic_fan_and_never_nearer_than_the_cones():
+    """On the same poses: PyBullet's ray fan (rayTestBatch) against the kinematic fan and the exact cones."""
+    arena = cluttered_arena()
+    world = KinematicWorld([arena])
+    rng = np.random.default_rng(4)
+    fan, cones = sensor_model("groups", sensing="rays"), sensor_model("groups", sensing="cones")
+    compared = 0
+    while compared < 12:
+        start = (rng.uniform(15, 235), rng.uniform(15, 235), rng.uniform(-math.pi, math.pi))
+        if world.observe(np.array([start]), np.zeros(1, np.int64), cones, KHEPERA3.radius_cm)[1][0] < 3.0:
+            continue  # in or against an obstacle
+        with PhysicsWorld(arena, start=start) as body:
+            bullet, _ = body.observe(fan)
+            pose = body.pose()[None, :]  # where it settled
+        kinematic_fan, _ = world.observe(pose, np.zeros(1, np.int64), fan, KHEPERA3.radius_cm)
+        exact, _ = world.observe(pose, np.zeros(1, np.int64), cones, KHEPERA3.radius_cm)
+        np.testing.assert_allclose(bullet["ranges"], kinematic_fan["ranges"], atol=0.2)  # 2 mm, as the rays agree
+        assert (exact["ranges"] <= bullet["ranges"] + 0.2).all()  # a cone sees whatever its rays see
+        compared += 1
 
 
 @pytest.mark.slow
