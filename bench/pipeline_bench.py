@@ -96,9 +96,8 @@ def main() -> None:
     print("\na kinematic run job (t1sfls on walls, one episode; median of 5), seconds")
     for figures in (False, True):
         whole, alone = job_fixed_cost(figures)
-        print(
-            f"  figures {'on ' if figures else 'off'}: job {whole:5.2f}, its episode {alone:5.3f}, fixed {whole - alone:5.2f}"
-        )
+        label = "on " if figures else "off"
+        print(f"  figures {label}: job {whole:5.2f}, its episode {alone:5.3f}, fixed {whole - alone:5.2f}")
     print("\ncompiling: task=tune env=walls controller=fwdo sim=kinematic in a fresh process, seconds")
     with tempfile.TemporaryDirectory() as folder:
         cold = quick_tune_wall(f"{folder}/numba", f"{folder}/a.db")

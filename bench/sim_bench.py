@@ -1,15 +1,22 @@
-"""Speed of the kinematic backend: robot-steps per second (sensing, integration,
-a trivial policy), one core.
+"""Speed of the kinematic backend: robot-steps per second, medians of 7, this machine.
 
     python bench/sim_bench.py
 
-Two loops: the Python step loop that ``run_episode`` and ``rollout`` use
-(any Python policy), and ``KinematicWorld.drive``, the same work with the
-step loop compiled (constant wheel speeds as the trivial policy).
-Each robot-step senses all 14 sensors (the ``groups`` model: 5 rays per
-ultrasonic cone, 3 per infrared, 52 rays), checks contacts and advances the
-exact arc; the policy drives straight at 12 cm/s with a small turn.  Robots
-run in a 250 x 250 cm arena with 6 circles, 3 boxes and 2 moving circles.
+Open loop (sensing, contacts, the exact arc; a trivial policy driving at
+12 cm/s with a small turn), robots in a 250 x 250 cm arena with 6 circles,
+3 boxes and 2 moving circles, the ``groups`` sensors:
+
+- the Python step loop that ``run_episode`` and a Python policy's ``rollout``
+  use (every sensor read, the old path);
+- ``KinematicWorld.drive``, the step loop compiled, with the ray fan (5 rays per
+  ultrasonic cone, 3 per infrared, 52 rays) and with exact cones, on one
+  thread and on two.  ``drive`` returns the inputs only, so it reads only the
+  grouped sensors, no farther than the inputs' 150 cm.
+
+Closed loop as tuning runs it: ``sim.rollout`` with a population
+``fuzzy.Navigator`` (one parameter vector per robot) on 20 dense arenas,
+stepped from Python (the old path) and compiled, fan and cones, one and two
+threads.
 
 PyBullet: one robot, the same sensing (52 rays by ``rayTestBatch``), 360 Hz
 physics under a 10 Hz control step, contacts; real-time factor = simulated
@@ -21,8 +28,6 @@ from __future__ import annotations
 
 import os
 import time
-
-os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
@@ -60,7 +65,7 @@ def bench_arena():
 def steps_per_second(n_robots: int, n_steps: int) -> float:
     arena = bench_arena()
     world = KinematicWorld([arena])
-    model = sensor_model("groups")
+    model = sensor_model("groups", sensing="rays")  # the old path: the fan, every sensor
     rng = np.random.default_rng(1)
     state = np.column_stack(
         [rng.uniform(20, 230, n_robots), rng.uniform(20, 230, n_robots), rng.uniform(-np.pi, np.pi, n_robots)]
@@ -76,14 +81,14 @@ def steps_per_second(n_robots: int, n_steps: int) -> float:
 
     run(2)
     rates = []
-    for _ in range(5):
+    for _ in range(7):
         start = time.perf_counter()
         run(n_steps)
         rates.append(n_robots * n_steps / (time.perf_counter() - start))
     return float(np.median(rates))
 
 
-def compiled_steps_per_second(n_robots: int, n_steps: int, sensing: str = "rays") -> float:
+def compiled_steps_per_second(n_robots: int, n_steps: int, sensing: str, threads: int) -> float:
     """The same work with the step loop compiled too (``KinematicWorld.drive``: constant wheel speeds)."""
     world = KinematicWorld([bench_arena()])
     model = sensor_model("groups", sensing=sensing)
@@ -96,22 +101,27 @@ def compiled_steps_per_second(n_robots: int, n_steps: int, sensing: str = "rays"
             [rng.uniform(20, 230, n_robots), rng.uniform(20, 230, n_robots), rng.uniform(-np.pi, np.pi, n_robots)]
         )
         world.drive(
-            state, arena_of, wheel, model, dt_s=0.1, radius_cm=KHEPERA3.radius_cm, axle_cm=KHEPERA3.axle_length_cm
+            state,
+            arena_of,
+            wheel,
+            model,
+            dt_s=0.1,
+            radius_cm=KHEPERA3.radius_cm,
+            axle_cm=KHEPERA3.axle_length_cm,
+            threads=threads,
         )
 
     run()
     rates = []
-    for _ in range(5):
+    for _ in range(7):
         start = time.perf_counter()
         run()
         rates.append(n_robots * n_steps / (time.perf_counter() - start))
     return float(np.median(rates))
 
 
-def closed_loop_steps_per_second(n_robots: int, *, compiled: bool, threads: int, sensing: str = "rays"):
+def closed_loop_steps_per_second(n_robots: int, *, compiled: bool, threads: int, sensing: str):
     """``sim.rollout`` as tuning runs it: a population of fuzzy navigators, one per robot, on 20 dense arenas."""
-    from numba import config
-
     from fuzzy import LOWER, PAPER_INITIAL, UPPER, Navigator
     from sim import generate_suite, rollout
 
@@ -122,12 +132,11 @@ def closed_loop_steps_per_second(n_robots: int, *, compiled: bool, threads: int,
     policy = nav if compiled else (lambda obs: nav(obs))  # a plain callable has no compiled form
     arena_of = np.arange(n_robots) % len(arenas)
     model = sensor_model("groups", sensing=sensing)
-    config.NUMBA_NUM_THREADS = threads
-    rollout(policy, arenas, arena_of, sensors=model)
+    rollout(policy, arenas, arena_of, sensors=model, threads=threads)
     rates = []
-    for _ in range(5):
+    for _ in range(7 if compiled else 3):
         start = time.perf_counter()
-        table = rollout(policy, arenas, arena_of, sensors=model)
+        table = rollout(policy, arenas, arena_of, sensors=model, threads=threads)
         rates.append((table["time_s"] / 0.1 + 1).sum() / (time.perf_counter() - start))
     return float(np.median(rates))
 
@@ -149,27 +158,30 @@ def real_time_factor(arena, seconds: float = 20.0, repeats: int = 5) -> float:
 
 
 def main():
-    print("kinematic backend, open loop, robot-steps/s, median of 5, one core")
-    print(f"{'robots':>8s} {'Python step loop':>17s} {'compiled, rays':>15s} {'compiled, cones':>16s}")
-    for n_robots, n_steps in ((1, 2000), (100, 200), (1000, 30)):
-        print(
-            f"{n_robots:8d} {steps_per_second(n_robots, n_steps):17,.0f} "
-            f"{compiled_steps_per_second(n_robots, max(n_steps, 200)):15,.0f} "
-            f"{compiled_steps_per_second(n_robots, max(n_steps, 200), 'cones'):16,.0f}"
-        )
+    print("kinematic backend, open loop, robot-steps/s (median of 7)")
+    print(
+        f"{'robots':>7s} {'Python loop':>12s} {'fan, 1 thread':>14s} {'cones, 1 thread':>16s} {'cones, 2 threads':>17s}"
+    )
+    for n_robots, n_steps in ((1, 2000), (100, 200), (1000, 50)):
+        python = steps_per_second(n_robots, n_steps)
+        fan = compiled_steps_per_second(n_robots, max(n_steps, 200), "rays", 1)
+        one = compiled_steps_per_second(n_robots, max(n_steps, 200), "cones", 1)
+        two = compiled_steps_per_second(n_robots, max(n_steps, 200), "cones", 2)
+        print(f"{n_robots:7d} {python:12,.0f} {fan:14,.0f} {one:16,.0f} {two:17,.0f}  x{one / python:3.0f}")
     print("\nclosed loop as tuning runs it (sim.rollout, a fuzzy navigator per robot, 20 dense arenas), robot-steps/s")
-    print(f"{'robots':>8s} {'Python-stepped':>15s} {'compiled 1 thread':>18s} {'2 threads':>10s} {'cones, 2':>9s}")
+    print(
+        f"{'robots':>7s} {'Python step':>15s} {'fan, 1 thread':>14s} {'cones, 1 thread':>16s} {'cones, 2 threads':>17s}"
+    )
     for n_robots in (1, 400):
-        print(
-            f"{n_robots:8d} {closed_loop_steps_per_second(n_robots, compiled=False, threads=1):15,.0f} "
-            f"{closed_loop_steps_per_second(n_robots, compiled=True, threads=1):18,.0f} "
-            f"{closed_loop_steps_per_second(n_robots, compiled=True, threads=2):10,.0f} "
-            f"{closed_loop_steps_per_second(n_robots, compiled=True, threads=2, sensing='cones'):9,.0f}"
-        )
+        python = closed_loop_steps_per_second(n_robots, compiled=False, threads=1, sensing="rays")
+        fan = closed_loop_steps_per_second(n_robots, compiled=True, threads=1, sensing="rays")
+        one = closed_loop_steps_per_second(n_robots, compiled=True, threads=1, sensing="cones")
+        two = closed_loop_steps_per_second(n_robots, compiled=True, threads=2, sensing="cones")
+        print(f"{n_robots:7d} {python:15,.0f} {fan:14,.0f} {one:16,.0f} {two:17,.0f}  x{one / python:3.0f}")
     from sim import load_env
 
     walls = load_env(os.path.join(os.path.dirname(__file__), "..", "conf", "env", "walls.yaml"))
-    print("\nPyBullet, B = 1, real-time factor (median of 5 x 20 s; target >= 100x)")
+    print("\nPyBullet, B = 1, real-time factor (median of 5 x 20 s)")
     for label, arena in (("bench arena (9 static, 2 moving)", bench_arena()), ("walls (paper arena, static)", walls)):
         print(f"  {label:34s} {real_time_factor(arena):6.0f}x")
 

@@ -13,7 +13,6 @@ defaults:
   - episodes: single
   - _self_
   - optional experiment: null
-  - override hydra/launcher: basic
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none
 

@@ -19,7 +19,8 @@ register()
 
 
 def options(group: str) -> list[str]:
-    return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
+    """A group's options; files starting with ``_`` are parts the options share."""
+    return sorted(p.stem for p in (CONF / group).glob("*.yaml") if not p.stem.startswith("_"))
 
 
 def composed(*overrides, hydra_config=False):
@@ -97,6 +98,7 @@ def test_every_experiment_composes_as_a_multirun():
         cfg = composed(f"experiment={name}", hydra_config=True)
         assert str(cfg.hydra.mode).endswith("MULTIRUN"), name
         assert cfg.hydra.sweeper.params, name
+        assert cfg.hydra.launcher._target_.endswith("JoblibLauncher") and cfg.threads == 1, name  # every core
 
 
 @pytest.mark.parametrize("launcher", ["basic", "joblib", "slurm", "ray"])

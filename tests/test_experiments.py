@@ -34,7 +34,7 @@ def sweep_size(name: str) -> int:
 
 
 def test_every_experiment_file_is_listed():
-    assert sorted(EXPERIMENTS) == sorted(p.stem for p in CONF.glob("*.yaml"))
+    assert sorted(EXPERIMENTS) == sorted(p.stem for p in CONF.glob("*.yaml") if not p.stem.startswith("_"))
 
 
 @pytest.fixture(scope="module")

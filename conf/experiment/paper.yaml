@@ -3,6 +3,7 @@
 # simulation (kinematic ideal) and 'experiment' (PyBullet khepera_real).  The report picks each
 # table's cells from these runs: python -m pipeline task=report.
 defaults:
+  - _on_every_core
   - override /tuning: tables
   - override /episodes: paper
 tables: [tables4_5, table6, fig10, table7, table8, table9, tables10_11]

@@ -4,6 +4,7 @@
 # (each seed its own tuning).  The report gives success, collision and timeout rates with 95 %
 # intervals, the median path ratio to T1-SFLS on arenas both reach, path / optimal and SPL.
 defaults:
+  - _on_every_core
   - override /tuning: tables
   - override /sim: kinematic
 task: suite

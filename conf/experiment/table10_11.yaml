@@ -2,6 +2,7 @@
 # Tables 10-11: simulation against experiment on the same arenas: kinematic ideal
 # against PyBullet khepera_real, path length (10) and time (11), per controller.
 defaults:
+  - _on_every_core
   - override /tuning: tables
   - override /episodes: paper
 tables: [tables10_11]

@@ -2,6 +2,7 @@
 # Table 6 (Figs 8, 9): T1-SFLS against Fuzzy-WDO in simulation, path length and time.
 # Each cell: 5 episodes (jittered starts, 1 cm sensor noise), mean and spread.
 defaults:
+  - _on_every_core
   - override /tuning: tables
   - override /episodes: paper
   - override /sim: kinematic

@@ -1,6 +1,7 @@
 # @package _global_
 # Table 7 (Figs 11-14): Fuzzy-WDO against our re-implementation of reference [23].
 defaults:
+  - _on_every_core
   - override /tuning: tables
   - override /episodes: paper
   - override /sim: kinematic

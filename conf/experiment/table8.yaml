@@ -1,6 +1,7 @@
 # @package _global_
 # Table 8 (Figs 15-16): Fuzzy-WDO against our re-implementation of reference [24].
 defaults:
+  - _on_every_core
   - override /tuning: tables
   - override /episodes: paper
   - override /sim: kinematic

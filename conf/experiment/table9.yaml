@@ -1,6 +1,7 @@
 # @package _global_
 # Table 9 (Figs 18, 19): the 'real robot' runs, here PyBullet with the khepera_real profile.
 defaults:
+  - _on_every_core
   - override /tuning: tables
   - override /episodes: paper
   - override /sim: pybullet_real

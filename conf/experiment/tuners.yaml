@@ -2,6 +2,7 @@
 # WDO against pymoo's PSO, GA, DE and CMA-ES at equal budgets (same training task,
 # same seeds, same validation pool, each population seeded with the untuned controller).
 defaults:
+  - _on_every_core
   - override /tuning: tables
 task: tune
 tables: [tuners]
