@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 
 from .kinematic import move
-from .raycast import clearance
+from .raycast import clearance_in
 from .sensors import scratch_for, sense
 
 OBS_SIZE = 8
@@ -87,7 +87,6 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
         scratch = scratch_for(world)
         a = arena_of[b]
         goal_x, goal_y, goal_r = world.goals[b, 0], world.goals[b, 1], world.goals[b, 2]
-        width, height = world.sizes[b, 0], world.sizes[b, 1]
         motor_r, motor_l = 0.0, 0.0
         length, turn, min_clear = 0.0, 0.0, math.inf
         for t in range(n_steps[b] + 1):
@@ -97,10 +96,7 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
             x, y, heading = state[b, 0], state[b, 1], state[b, 2]
             row = noise[t, b] if noise.shape[0] > 1 else noise[0, 0]
             sense(x, y, heading, b, radius, sensors, world, row, ranges, d, scratch, inputs_only)
-            clear = (
-                clearance(x, y, world.circles[b], world.n_circles[b], world.boxes[b], world.n_boxes[b], width, height)
-                - radius
-            )
+            clear = clearance_in(world, b, x, y) - radius
             min_clear = min(min_clear, clear)
             dx, dy = goal_x - x, goal_y - y
             goal_distance = math.sqrt(dx * dx + dy * dy)  # not math.hypot: a libm call, several times slower

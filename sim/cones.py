@@ -109,6 +109,13 @@ def box_in_sector(ox, oy, u1x, u1y, u2x, u2y, bx, by, hw, hh, cs, sn):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def box_row_in_sector(ox, oy, u1x, u1y, u2x, u2y, boxes, k):
+    """:func:`box_in_sector` of row k of extended boxes (``sim.raycast.extend_boxes``)."""
+    b = boxes[k]
+    return box_in_sector(ox, oy, u1x, u1y, u2x, u2y, b[0], b[1], b[2], b[3], b[5], b[6])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def walls_in_sector(ox, oy, u1x, u1y, u2x, u2y, width, height, bound=INF):
     """Distance to the arena's walls enclosing [0, width] x [0, height] (0 from outside them); any value above
     ``bound`` when they lie beyond it.
@@ -203,23 +210,7 @@ def cone_nearest(ox, oy, u1x, u1y, u2x, u2y, bound, slack, circles, n_circles, b
         else:
             k = i - n_circles
             if _may_improve(boxes[k, 0] - ox, boxes[k, 1] - oy, boxes[k, 7], u1x, u1y, u2x, u2y, limit):
-                best = min(
-                    best,
-                    box_in_sector(
-                        ox,
-                        oy,
-                        u1x,
-                        u1y,
-                        u2x,
-                        u2y,
-                        boxes[k, 0],
-                        boxes[k, 1],
-                        boxes[k, 2],
-                        boxes[k, 3],
-                        boxes[k, 5],
-                        boxes[k, 6],
-                    ),
-                )
+                best = min(best, box_row_in_sector(ox, oy, u1x, u1y, u2x, u2y, boxes, k))
         limit = min(limit, best)
         j += 1
     return best
@@ -232,21 +223,5 @@ def sector_nearest(ox, oy, u1x, u1y, u2x, u2y, circles, n_circles, boxes, n_boxe
     for i in range(n_circles):
         best = min(best, disc_in_sector(ox, oy, u1x, u1y, u2x, u2y, circles[i, 0], circles[i, 1], circles[i, 2]))
     for i in range(n_boxes):
-        best = min(
-            best,
-            box_in_sector(
-                ox,
-                oy,
-                u1x,
-                u1y,
-                u2x,
-                u2y,
-                boxes[i, 0],
-                boxes[i, 1],
-                boxes[i, 2],
-                boxes[i, 3],
-                boxes[i, 5],
-                boxes[i, 6],
-            ),
-        )
+        best = min(best, box_row_in_sector(ox, oy, u1x, u1y, u2x, u2y, boxes, i))
     return best

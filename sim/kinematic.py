@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from .parallel import run_parallel
-from .raycast import ArenaArrays, clearance, extend_boxes
+from .raycast import ArenaArrays, clearance_in, extend_boxes
 from .sensors import SensorModel, observation, scratch_for, sense
 
 
@@ -68,19 +68,7 @@ def sense_all(state, arena_of, radius, sensors, world, noise, ranges, d, clear, 
             scratch,
             inputs_only,
         )
-        clear[b] = (
-            clearance(
-                state[b, 0],
-                state[b, 1],
-                world.circles[a],
-                world.n_circles[a],
-                world.boxes[a],
-                world.n_boxes[a],
-                world.sizes[a, 0],
-                world.sizes[a, 1],
-            )
-            - radius
-        )
+        clear[b] = clearance_in(world, a, state[b, 0], state[b, 1]) - radius
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -123,19 +111,7 @@ def drive_kernel(
                 world.circles[b, n_static[b] + k, 1] = track[t, a, k, 1]
             x, y = state[b, 0], state[b, 1]
             sense(x, y, state[b, 2], b, radius, sensors, world, noise, ranges, inputs, scratch, inputs_only)
-            clear[t, b] = (
-                clearance(
-                    x,
-                    y,
-                    world.circles[b],
-                    world.n_circles[b],
-                    world.boxes[b],
-                    world.n_boxes[b],
-                    world.sizes[b, 0],
-                    world.sizes[b, 1],
-                )
-                - radius
-            )
+            clear[t, b] = clearance_in(world, b, x, y) - radius
             for j in range(3):
                 poses[t, b, j] = state[b, j]
                 d[t, b, j] = inputs[j]

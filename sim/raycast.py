@@ -215,6 +215,13 @@ def clearance(px, py, circles, n_circles, boxes, n_boxes, width, height):
     return d
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def clearance_in(world, a, px, py):
+    """:func:`clearance` of a point in row ``a`` of an :class:`ArenaArrays`."""
+    w = world
+    return clearance(px, py, w.circles[a], w.n_circles[a], w.boxes[a], w.n_boxes[a], w.sizes[a, 0], w.sizes[a, 1])
+
+
 def cast_rays_numpy(origins, angles, circles, boxes, width, height) -> np.ndarray:
     """Plain NumPy reference of :func:`cast_rays`: (K, 2), (K,) -> (K,) cm."""
     o = np.asarray(origins, dtype=np.float64)

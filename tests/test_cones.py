@@ -134,3 +134,24 @@ def test_sensing_only_the_inputs_gives_the_same_inputs(poses, noisy):
         sense_all(state, arena_of, R, model.arrays, world.packed, noise, ranges, d[inputs_only], clear, inputs_only)
         assert np.isnan(ranges).any() == inputs_only  # the ungrouped sensors are not read
     np.testing.assert_array_equal(d[True], d[False])
+
+
+@pytest.mark.slow
+def test_the_sensing_kernel_compiles_without_reference_counting():
+    """Atomic reference counts on its arrays once cost more than half of sensing (docs/simulation.md, Speed);
+    compiled afresh, the kernel's own function must have none."""
+    from numba import njit
+
+    from sim import sensors
+
+    fresh = njit(error_model="numpy")(sensors.sense.py_func)  # not from the cache, so its code can be read
+    world = KinematicWorld(generate_suite("dense", 1, seed=3))
+    model = sensor_model("groups")
+    ranges, d = np.empty(model.headings.shape[0]), np.empty(3)
+    noise = np.zeros_like(ranges)
+    args = (120.0, 80.0, 0.3, 0, R, model.arrays, world.packed, noise, ranges, d, sensors.scratch_for(world.packed))
+    fresh(*args, False)
+    ir = next(iter(fresh.inspect_llvm().values()))
+    start = ir.index("define ")
+    body = ir[start : ir.index("\n}\n", start)]  # the kernel's own function, before its wrappers
+    assert "NRT_incref" not in body and "NRT_decref" not in body
