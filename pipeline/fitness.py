@@ -49,9 +49,7 @@ def episode_costs(table, failure_penalty: float) -> np.ndarray:
 
 
 class RolloutFitness:
-    def __init__(
-        self, task: Task, *, sensors, failure_penalty: float, navigator_kw: dict, seed: int = 0, threads=None
-    ):
+    def __init__(self, task: Task, *, sensors, failure_penalty: float, navigator_kw: dict, seed: int = 0, threads=None):
         self.task, self.sensors, self.failure_penalty = task, sensors, failure_penalty
         self.navigator_kw, self.seed, self.threads = navigator_kw, seed, threads
 
