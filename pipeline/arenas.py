@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim import KHEPERA3, Arena, ArenaError, generate_suite, load_env
+from sim import KHEPERA3, LEVELS, Arena, ArenaError, generate_suite, load_env
 from sim.geometry import point_clearance
 
 from .errors import ConfigError
@@ -17,6 +17,12 @@ CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
 # Seeds of generated pools, kept apart so tuning, validation and the held-out suite never share an arena.
 TRAINING_SEED, VALIDATION_SEED, SUITE_SEED = 10_000, 20_000, 1
+# The held-out benchmark: BENCHMARK_SIZE arenas per level from its own suite seed.  generate_suite draws
+# arena i of suite seed k from seed k * 100_003 + i: the benchmark's (k = 100..104) lie below 1.1e7, the
+# training and validation suites' (k >= 10_000 for job seeds >= 0) above 1e9, the held-out suite's (k = 1, 2)
+# below 3e5.
+BENCHMARK_SEEDS = {level: 100 + i for i, level in enumerate(sorted(LEVELS))}
+BENCHMARK_SIZE = 200
 
 
 def job_arena(env) -> Arena:
@@ -59,6 +65,13 @@ def generated(level: str, n: int, seed: int, max_time_s: float | None = None) ->
         return []
     suite = generate_suite(str(level), n, seed=seed)
     return suite if max_time_s is None else [replace(a, max_time_s=max_time_s) for a in suite]
+
+
+def benchmark(level: str, n: int = BENCHMARK_SIZE) -> list[Arena]:
+    """The first ``n`` arenas of the held-out benchmark's ``level``."""
+    if not 0 < n <= BENCHMARK_SIZE:
+        raise ValueError(f"the benchmark has 1..{BENCHMARK_SIZE} arenas per level, got {n}")
+    return generated(level, n, BENCHMARK_SEEDS[str(level)])
 
 
 def jittered_starts(arena: Arena, count: int, jitter_cm: float, jitter_deg: float, rng: np.random.Generator):

@@ -198,6 +198,9 @@ class Config:
     suite: SuiteConf = field(default_factory=SuiteConf)
     report: ReportConf = field(default_factory=ReportConf)
 
+    def __post_init__(self):
+        at_least("seed", self.seed, 0)  # the held-out arenas' seeds are disjoint from non-negative job seeds'
+
     def sensor_model(self, noise_sd_cm: float = 0.0) -> SensorModel:
         """The sensor model ``sensors`` read the ``sensing`` way."""
         return sensor_model(str(self.sensors), sensing=str(self.sensing), noise_sd_cm=noise_sd_cm)

@@ -3,7 +3,21 @@
 ``generate_env(seed, level="sparse")`` draws an arena from its own
 ``numpy.random.Generator(seed)``: the same seed gives the same arena.  Start
 and goal lie in opposite corners' regions; obstacles keep clear of both;
-an arena the planner cannot solve is redrawn (from the same generator).
+an arena the planner cannot solve (for the robot's radius) is redrawn, from
+the same generator.
+
+Levels:
+
+``sparse``, ``dense``
+    3-5 or 8-12 circles (60 %) and boxes.
+``cluttered``
+    8-12 obstacles mixed: circles, boxes, thin walls and L-shapes.
+``trap``
+    A U-shaped cup of thin walls across the straight line from start to goal,
+    opening toward the start, plus 2-4 circles and boxes: a robot that heads
+    for the goal drives into the cup and must leave it the way it came.
+``moving``
+    ``dense`` plus 2-4 moving circles crossing the arena.
 """
 
 from __future__ import annotations
@@ -12,16 +26,59 @@ import math
 
 import numpy as np
 
-from .arena import Arena, ArenaError, Box, Circle, MovingCircle
+from .arena import Arena, ArenaError, Box, Circle, MovingCircle, wall_box
 from .geometry import point_clearance
 from .planner import optimal_path
 from .robot import KHEPERA3
 
 LEVELS = {
-    # n_static range, circle radius range (cm), box side range (cm), moving count
+    # n_static range; circle radius and box side ranges (cm); the shapes drawn, each with its weight;
+    # moving circles' count range; whether a cup lies across the way
     "sparse": {"n_static": (3, 5), "radius": (6.0, 15.0), "side": (10.0, 30.0)},
     "dense": {"n_static": (8, 12), "radius": (6.0, 15.0), "side": (10.0, 30.0)},
+    "cluttered": {
+        "n_static": (8, 12),
+        "radius": (6.0, 15.0),
+        "side": (10.0, 30.0),
+        "shapes": {"circle": 0.35, "box": 0.25, "wall": 0.25, "ell": 0.15},
+    },
+    "trap": {"n_static": (2, 4), "radius": (6.0, 15.0), "side": (10.0, 30.0), "cup": True},
+    "moving": {"n_static": (8, 12), "radius": (6.0, 15.0), "side": (10.0, 30.0), "moving": (2, 4)},
 }
+WALL_THICKNESS_CM = 3.0
+
+
+def _shape(rng, spec, kind, x, y, circles, boxes):
+    """Draw one obstacle of ``kind`` near (x, y) into ``circles`` or ``boxes``."""
+    t = WALL_THICKNESS_CM
+    if kind == "circle":
+        circles.append(Circle(x, y, rng.uniform(*spec["radius"])))
+    elif kind == "box":
+        boxes.append(Box(x, y, rng.uniform(*spec["side"]), rng.uniform(*spec["side"]), rng.uniform(0, math.pi)))
+    elif kind == "wall":
+        boxes.append(Box(x, y, rng.uniform(25.0, 70.0), t, rng.uniform(0, math.pi)))
+    else:  # an L: two walls from one corner, at right angles
+        angle, a, b = rng.uniform(0, 2 * math.pi), rng.uniform(20.0, 45.0), rng.uniform(20.0, 45.0)
+        ux, uy = math.cos(angle), math.sin(angle)
+        boxes.append(wall_box((x - t / 2 * ux, y - t / 2 * uy), (x + a * ux, y + a * uy), t))
+        boxes.append(wall_box((x + t / 2 * uy, y - t / 2 * ux), (x - b * uy, y + b * ux), t))
+
+
+def _cup(rng, start, goal):
+    """Three thin walls (boxes) of a U across the line from start to goal, its opening toward the start."""
+    (sx, sy), (gx, gy) = start, goal
+    length = math.hypot(gx - sx, gy - sy)
+    ux, uy = (gx - sx) / length, (gy - sy) / length  # toward the goal
+    nx, ny = -uy, ux
+    along, width, depth = rng.uniform(0.45, 0.6) * length, rng.uniform(50.0, 80.0), rng.uniform(30.0, 45.0)
+    cx, cy = sx + along * ux, sy + along * uy  # the cup's middle
+    bx, by = cx + depth / 2 * ux, cy + depth / 2 * uy  # the middle of its bottom, the side toward the goal
+    t = WALL_THICKNESS_CM
+    corners = [(bx + side * width / 2 * nx, by + side * width / 2 * ny) for side in (-1, 1)]
+    walls = [wall_box(corners[0], corners[1], t)]
+    for x, y in corners:  # the two sides, from the bottom back toward the start
+        walls.append(wall_box((x + t / 2 * ux, y + t / 2 * uy), (x - depth * ux, y - depth * uy), t))
+    return walls
 
 
 def generate_env(
@@ -40,10 +97,11 @@ def generate_env(
     Parameters
     ----------
     seed : int
-    level : {'sparse', 'dense'}
-        Sets the number of static obstacles (3-5 or 8-12) unless ``n_static`` is given.
+    level : one of :data:`LEVELS` (the module docstring)
+        Sets the obstacles; ``n_static`` overrides their number.
     n_moving : int
-        Moving circles crossing the arena on straight ping-pong tracks.
+        Moving circles crossing the arena on straight ping-pong tracks (the ``moving`` level draws
+        2-4, at least this many).
     """
     if level not in LEVELS:
         raise ValueError(f"level must be one of {sorted(LEVELS)}, got {level!r}")
@@ -61,12 +119,18 @@ def generate_env(
         heading = rng.uniform(-math.pi, math.pi)
         count = n_static if n_static is not None else int(rng.integers(spec["n_static"][0], spec["n_static"][1] + 1))
         circles, boxes = [], []
+        shapes = spec.get("shapes")
         for _k in range(count):
             x, y = rng.uniform(25, width - 25), rng.uniform(25, height - 25)
-            if rng.random() < 0.6:
-                circles.append(Circle(x, y, rng.uniform(*spec["radius"])))
+            if shapes is None:  # sparse and dense draw exactly as they always have
+                kind = "circle" if rng.random() < 0.6 else "box"
             else:
-                boxes.append(Box(x, y, rng.uniform(*spec["side"]), rng.uniform(*spec["side"]), rng.uniform(0, math.pi)))
+                kind = str(rng.choice(list(shapes), p=list(shapes.values())))
+            _shape(rng, spec, kind, x, y, circles, boxes)
+        if spec.get("cup"):
+            boxes.extend(_cup(rng, (sx, sy), (gx, gy)))
+        if "moving" in spec:
+            n_moving = max(n_moving, int(rng.integers(spec["moving"][0], spec["moving"][1] + 1)))
         moving = []
         for _k in range(n_moving):
             along_x = rng.random() < 0.5

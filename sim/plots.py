@@ -11,7 +11,8 @@ from .planner import optimal_path
 PAPER_COLOURS = {"T1-SFLS": "tab:green", "Fuzzy-WDO": "tab:red"}
 
 
-def _box_corners(b) -> np.ndarray:
+def box_corners(b) -> np.ndarray:
+    """The four corners (4, 2) cm of a `sim.Box`."""
     c, s = np.cos(b.angle), np.sin(b.angle)
     local = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * [b.w / 2, b.h / 2]
     return local @ np.array([[c, s], [-s, c]]) + [b.x, b.y]
@@ -45,7 +46,7 @@ def plot_episodes(env: Arena, episodes=(), labels=(), *, colours=(), ax=None, sh
     for c in env.circles:
         ax.add_patch(CirclePatch((c.x, c.y), c.r, color="0.35"))
     for b in env.boxes:
-        ax.add_patch(Polygon(_box_corners(b), closed=True, color="0.35"))
+        ax.add_patch(Polygon(box_corners(b), closed=True, color="0.35"))
     for m in env.moving:
         track = m.path()
         ax.plot(track[:, 0], track[:, 1], ":", color="tab:purple", lw=1)

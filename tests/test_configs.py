@@ -67,6 +67,7 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["sensors=sonar"], "expected one of [groups, narrow, paper_literal]"),
         (["sensing=sonar"], "expected one of [cones, rays]"),
         (["episodes.count=0"], "episodes.count must be >= 1"),
+        (["seed=-1"], "seed must be >= 0"),
         (["suite.level=hard"], "suite.level"),
     ],
 )

@@ -8,7 +8,10 @@ from sim.geometry import point_clearance
 from sim.plots import plot_episodes
 
 
-@pytest.mark.parametrize("level, lo, hi", [("sparse", 3, 5), ("dense", 8, 12)])
+@pytest.mark.parametrize(
+    "level, lo, hi",
+    [("sparse", 3, 5), ("dense", 8, 12), ("cluttered", 8, 24), ("trap", 5, 7), ("moving", 8, 12)],
+)
 def test_generated_arenas_are_seeded_solvable_and_of_their_level(level, lo, hi):
     suite = generate_suite(level, 10, seed=7)
     again = generate_suite(level, 10, seed=7)
@@ -20,6 +23,31 @@ def test_generated_arenas_are_seeded_solvable_and_of_their_level(level, lo, hi):
         assert lo <= len(a.circles) + len(a.boxes) <= hi
         assert optimal_path(a).length_cm > 100  # opposite corners' regions
         assert point_clearance(a, *a.start[:2])[0] >= KHEPERA3.radius_cm + 10
+
+
+def test_the_levels_draw_their_own_shapes():
+    thin = [b for a in generate_suite("cluttered", 10, seed=7) for b in a.boxes if b.h == 3.0]
+    assert len(thin) >= 10  # thin walls and the arms of L-shapes
+    assert all(2 <= len(a.moving) <= 4 for a in generate_suite("moving", 10, seed=7))
+    assert not any(a.moving for a in generate_suite("cluttered", 5, seed=7) + generate_suite("trap", 5, seed=7))
+
+
+def test_a_trap_puts_a_cup_across_the_straight_way_to_the_goal():
+    """The cup's bottom crosses the segment from start to goal, its opening faces the start, and the way around
+    is longer than the straight line."""
+    from shapely.geometry import LineString, Polygon
+
+    from sim.plots import box_corners
+
+    for a in generate_suite("trap", 10, seed=7):
+        bottom, side_a, side_b = a.boxes[-3:]
+        straight = LineString([a.start[:2], a.goal[:2]])
+        assert Polygon(box_corners(bottom)).intersects(straight)
+        assert not any(Polygon(box_corners(side)).intersects(straight) for side in (side_a, side_b))
+        to_start = np.subtract(a.start[:2], (bottom.x, bottom.y))
+        sides = np.mean([[side_a.x, side_a.y], [side_b.x, side_b.y]], axis=0) - (bottom.x, bottom.y)
+        assert to_start @ sides > 0  # the sides reach back toward the start: the opening faces it
+        assert optimal_path(a).length_cm > straight.length + 10
 
 
 def test_moving_obstacles_and_bad_level():
