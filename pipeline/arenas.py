@@ -67,6 +67,14 @@ def generated(level: str, n: int, seed: int, max_time_s: float | None = None) ->
     return suite if max_time_s is None else [replace(a, max_time_s=max_time_s) for a in suite]
 
 
+def suite_arenas(level: str, n: int) -> list[Arena]:
+    """The held-out suite of ``task=suite``: its own seeds for ``sparse`` and ``dense`` (as the results in the
+    docs were measured), the held-out benchmark's first ``n`` arenas for the other levels."""
+    if str(level) in ("sparse", "dense"):
+        return generated(level, n, SUITE_SEED + (0 if str(level) == "sparse" else 1))
+    return benchmark(level, n)
+
+
 def benchmark(level: str, n: int = BENCHMARK_SIZE) -> list[Arena]:
     """The first ``n`` arenas of the held-out benchmark's ``level``."""
     if not 0 < n <= BENCHMARK_SIZE:

@@ -25,6 +25,7 @@ from omegaconf.errors import OmegaConfBaseException
 from fuzzy.params import INPUT_BOUNDS, OUTPUT_BOUNDS
 from sim import LEVELS, SENSINGS, SENSOR_MODELS, SensorModel, sensor_model
 
+from .arenas import BENCHMARK_SIZE
 from .errors import ConfigError
 
 Task = StrEnum("Task", ["run", "tune", "suite", "report"])
@@ -169,6 +170,9 @@ class SuiteConf:
 
     def __post_init__(self):
         at_least("suite.count", self.count, 1)
+        if self.level not in (Level.sparse, Level.dense) and self.count > BENCHMARK_SIZE:
+            # the other levels' suites are the held-out benchmark's first arenas (pipeline.arenas.suite_arenas)
+            raise ConfigError(f"suite.count must be <= {BENCHMARK_SIZE} for level {self.level}, got {self.count}")
 
 
 @dataclass

@@ -241,7 +241,7 @@ def _suite(conf: Config, theta, run, out: Path) -> dict:
     from sim import rollout
 
     s, c = conf.suite, conf.controller
-    suite = arena_pool.generated(s.level, s.count, arena_pool.SUITE_SEED + (0 if s.level == "sparse" else 1))
+    suite = arena_pool.suite_arenas(s.level, s.count)
     if c.needs_map:
         rows = [
             dict(arena=a.name, robot=i, **run_episode(c.policy(a, theta), a, sensors=conf.sensor_model()).metrics)
@@ -261,7 +261,7 @@ def _suite(conf: Config, theta, run, out: Path) -> dict:
     run.log_artifact(out / "suite.csv")
     n = len(table)
     summary = {"arenas": float(n)}
-    for key in ("reached", "collided", "timeout"):
+    for key in ("reached", "collided", "timeout", "trapped", "too_slow", "gave_up"):
         k = int(table[key].sum())
         lo, hi = wilson(k, n)
         summary.update({f"{key}_rate": k / n, f"{key}_rate_lo": lo, f"{key}_rate_hi": hi})
@@ -271,7 +271,8 @@ def _suite(conf: Config, theta, run, out: Path) -> dict:
     run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
     print(
         f"{c.label} on {n} {s.level} arenas ({conf.sensors}): reached {summary['reached_rate']:.0%}, "
-        f"collided {summary['collided_rate']:.0%}, timeout {summary['timeout_rate']:.0%}, "
+        f"collided {summary['collided_rate']:.0%}, timeout {summary['timeout_rate']:.0%} "
+        f"(trapped {summary['trapped_rate']:.0%}), gave up {summary['gave_up_rate']:.0%}, "
         f"median path/optimal {summary['median_path_ratio']:.3f}, SPL {summary['spl']:.3f}"
     )
     return summary

@@ -6,7 +6,9 @@ A policy may offer a compiled form through ``policy.compiled()``, which returns
 - ``step(params, b, obs, memory, out)`` is a numba function: robot b's
   observation ``obs`` (8,) = d_f, d_l, d_r (cm), goal bearing (rad, robot frame,
   positive left), goal distance (cm), x, y, heading (cm, rad) -> wheel speeds
-  written into ``out`` (2,) = v_r, v_l (cm/s);
+  written into ``out`` (3,) = v_r, v_l (cm/s) and a give-up flag (``out[2]``,
+  zero before each call: set it > 0 to declare the goal unreachable, which ends
+  the episode as ``gave_up``);
 - ``params`` is anything numba can pass (a NamedTuple of arrays): per-robot
   parameters are rows the step picks by ``b``;
 - ``memory`` is robot b's own float64 row of ``memory_size`` slots, zero at the
@@ -25,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from .kinematic import move
+from .outcomes import PROGRESS_CM
 from .raycast import clearance_in
 from .sensors import scratch_for, sense
 
@@ -53,8 +56,9 @@ class Body(NamedTuple):
 
 
 class Outcome(NamedTuple):
-    """Out, per robot: ``totals`` (B, 5) = path length (cm), turning (rad), min clearance (cm), goal distance
-    left (cm), end step; ``flags`` (B, 2) = reached, collided."""
+    """Out, per robot: ``totals`` (B, 6) = path length (cm), turning (rad), min clearance (cm), goal distance
+    left (cm), end step, the last step of progress (``sim.outcomes``); ``flags`` (B, 3) = reached,
+    collided, gave up."""
 
     totals: np.ndarray
     flags: np.ndarray
@@ -83,12 +87,13 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
         ranges = np.empty(S)
         d = np.empty(3)
         obs = np.empty(OBS_SIZE)
-        cmd = np.empty(2)
+        cmd = np.empty(3)
         scratch = scratch_for(world)
         a = arena_of[b]
         goal_x, goal_y, goal_r = world.goals[b, 0], world.goals[b, 1], world.goals[b, 2]
         motor_r, motor_l = 0.0, 0.0
         length, turn, min_clear = 0.0, 0.0, math.inf
+        best, progress = math.inf, 0  # the goal distance last improved on by PROGRESS_CM, and when
         for t in range(n_steps[b] + 1):
             for k in range(world.n_circles[b] - n_static[b]):
                 world.circles[b, n_static[b] + k, 0] = track[t, a, k, 0]
@@ -100,19 +105,24 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
             min_clear = min(min_clear, clear)
             dx, dy = goal_x - x, goal_y - y
             goal_distance = math.sqrt(dx * dx + dy * dy)  # not math.hypot: a libm call, several times slower
+            if goal_distance < best - PROGRESS_CM:
+                best, progress = goal_distance, t
             reached = goal_distance <= goal_r
             collided = not reached and clear < 0.0
+            totals[b, 3], totals[b, 4], totals[b, 5] = goal_distance, t, progress
             if reached or collided or t >= n_steps[b]:
                 flags[b, 0] = reached
                 flags[b, 1] = collided
-                totals[b, 3] = goal_distance
-                totals[b, 4] = t
                 break
             obs[0], obs[1], obs[2] = d[0], d[1], d[2]
             obs[3] = (math.atan2(dy, dx) - heading + math.pi) % (2.0 * math.pi) - math.pi
             obs[4] = goal_distance
             obs[5], obs[6], obs[7] = x, y, heading
+            cmd[2] = 0.0
             step(params, b, obs, memory[b], cmd)
+            if cmd[2] > 0.0:
+                flags[b, 2] = True
+                break
             v_r = min(max(cmd[0], v_limits[0]), v_limits[1])
             v_l = min(max(cmd[1], v_limits[0]), v_limits[1])
             if motor[0] >= 0.0:

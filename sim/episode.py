@@ -11,6 +11,7 @@ import pandas as pd
 
 from .arena import Arena, ArenaError
 from .backends import make_robot
+from .outcomes import OUTCOMES, outcome, progress_step
 from .planner import optimal_path
 from .profiles import RobotProfile, robot_profile
 from .robot import KHEPERA3, Robot
@@ -20,6 +21,9 @@ METRICS = (
     "reached",
     "collided",
     "timeout",
+    "trapped",
+    "too_slow",
+    "gave_up",
     "path_length_cm",
     "time_s",
     "optimal_length_cm",
@@ -63,12 +67,18 @@ def summary_metrics(
     turn_rad: float,
     min_clearance: float,
     robot: Robot = KHEPERA3,
+    how: str | None = None,
 ) -> dict:
     """The metrics of docs/simulation.md from an episode's totals.
 
     ``optimal_length_cm`` is the planner's shortest path less the goal's
-    radius (an episode ends on entering the goal disc).
+    radius (an episode ends on entering the goal disc).  ``how``: the outcome
+    class (``sim.outcomes``), one-hot in ``reached`` ... ``gave_up``; ``timeout``
+    is ``trapped`` or ``too_slow``.  Without it, a timeout counts as too slow.
     """
+    how = how or ("reached" if reached else "collided" if collided else "too_slow")
+    if how not in OUTCOMES or (how == "reached") != bool(reached) or (how == "collided") != bool(collided):
+        raise ValueError(f"outcome {how!r} contradicts reached={reached}, collided={collided}")
     try:
         optimal = max(optimal_path(arena, robot_radius_cm=robot.radius_cm).length_cm - arena.goal[2], 0.0)
     except ArenaError:  # e.g. a start in collision: no optimum to compare with
@@ -76,7 +86,10 @@ def summary_metrics(
     return {
         "reached": int(reached),
         "collided": int(collided),
-        "timeout": int(not reached and not collided),
+        "timeout": int(how in ("trapped", "too_slow")),
+        "trapped": int(how == "trapped"),
+        "too_slow": int(how == "too_slow"),
+        "gave_up": int(how == "gave_up"),
         "path_length_cm": float(path_length_cm),
         "time_s": float(time_s),
         "optimal_length_cm": optimal,
@@ -91,11 +104,27 @@ def summary_metrics(
 
 
 def episode_metrics(
-    traj: pd.DataFrame, arena: Arena, *, reached: bool, collided: bool, min_clearance: float, robot: Robot = KHEPERA3
+    traj: pd.DataFrame,
+    arena: Arena,
+    *,
+    reached: bool,
+    collided: bool,
+    min_clearance: float,
+    robot: Robot = KHEPERA3,
+    gave_up: bool = False,
+    dt_s: float = 0.1,
 ) -> dict:
     """The metrics of one trajectory (smoothness: total absolute heading change, rad)."""
     length = float(np.hypot(np.diff(traj["x"]), np.diff(traj["y"])).sum())
     turn = float(np.abs(np.diff(np.unwrap(traj["heading"].to_numpy()))).sum())
+    how = outcome(
+        reached=reached,
+        collided=collided,
+        gave_up=gave_up,
+        end_step=len(traj) - 1,
+        progress=progress_step(traj["goal_distance"].to_numpy()),
+        dt_s=dt_s,
+    )
     return summary_metrics(
         arena,
         reached=reached,
@@ -105,6 +134,7 @@ def episode_metrics(
         turn_rad=turn,
         min_clearance=min_clearance,
         robot=robot,
+        how=how,
     )
 
 
@@ -129,6 +159,8 @@ def run_episode(
         Maps an observation dict of (1,) arrays (``d_f``, ``d_l``, ``d_r``,
         ``goal_bearing_rad``, ``goal_distance_cm``, the pose, ``ranges``
         (1, 14)) to ``(v_r, v_l)`` in cm/s; commands are clipped to the wheel limits.
+        A policy may return ``(v_r, v_l, gave_up)``: a true ``gave_up`` declares the
+        goal unreachable and ends the episode (outcome ``gave_up``).
     backend : 'kinematic' or 'pybullet'
         Exact arcs with geometric contact, or PyBullet physics with contact
         points (collision = the chassis touching anything).
@@ -153,7 +185,7 @@ def run_episode(
     gr = env.goal[2]
     rows = []
     t = 0.0
-    reached = collided = touched = False
+    reached = collided = touched = gave_up = False
     min_clear = np.inf
     n_steps = int(round(env.max_time_s / dt_s))
     try:
@@ -163,8 +195,10 @@ def run_episode(
             dist = float(obs["goal_distance_cm"][0])
             reached = dist <= gr
             collided = not reached and (touched or clear < 0.0)
-            done = reached or collided or step == n_steps
-            v_r, v_l = (np.array([np.nan]), np.array([np.nan])) if done else policy(obs)
+            command = None if reached or collided or step == n_steps else policy(obs)
+            gave_up = command is not None and len(command) > 2 and bool(np.asarray(command[2]).reshape(-1)[0])
+            done = command is None or gave_up
+            v_r, v_l = (np.array([np.nan]), np.array([np.nan])) if done else command[:2]
             v_r = float(np.clip(np.asarray(v_r, dtype=np.float64).reshape(1)[0], robot.v_min_cm_s, robot.v_max_cm_s))
             v_l = float(np.clip(np.asarray(v_l, dtype=np.float64).reshape(1)[0], robot.v_min_cm_s, robot.v_max_cm_s))
             x, y, heading = obs["x_cm"][0], obs["y_cm"][0], obs["heading_rad"][0]
@@ -177,7 +211,9 @@ def run_episode(
     finally:
         body.close()
     traj = pd.DataFrame(rows, columns=["t", "x", "y", "heading", "v_r", "v_l", "d_f", "d_l", "d_r", "goal_distance"])
-    metrics = episode_metrics(traj, env, reached=reached, collided=collided, min_clearance=min_clear, robot=robot)
+    metrics = episode_metrics(
+        traj, env, reached=reached, collided=collided, min_clearance=min_clear, robot=robot, gave_up=gave_up, dt_s=dt_s
+    )
     return Episode(traj, metrics)
 
 

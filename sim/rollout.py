@@ -16,6 +16,7 @@ import pandas as pd
 from .closed_loop import Body, Fleet, Outcome, closed_loop
 from .episode import METRICS, sensing_and_profile, summary_metrics
 from .kinematic import KinematicWorld, advance
+from .outcomes import PROGRESS_CM, outcome
 from .parallel import run_parallel
 from .robot import KHEPERA3, Robot
 from .sensors import SensorModel
@@ -83,6 +84,14 @@ def rollout(
     rows = []
     for b in range(B):
         arena = arenas[arena_of[b]]
+        how = outcome(
+            reached=bool(totals.reached[b]),
+            collided=bool(totals.collided[b]),
+            gave_up=bool(totals.gave_up[b]),
+            end_step=int(totals.end_step[b]),
+            progress=int(totals.progress[b]),
+            dt_s=dt_s,
+        )
         m = summary_metrics(
             arena,
             reached=bool(totals.reached[b]),
@@ -92,9 +101,10 @@ def rollout(
             turn_rad=float(totals.turn[b]),
             min_clearance=float(totals.min_clear[b]),
             robot=robot,
+            how=how,
         )
-        rows.append([arena.name, b, *(m[k] for k in METRICS), float(totals.goal_left[b])])
-    table = pd.DataFrame(rows, columns=["arena", "robot", *METRICS, "goal_distance_cm"])
+        rows.append([arena.name, b, how, *(m[k] for k in METRICS), float(totals.goal_left[b])])
+    table = pd.DataFrame(rows, columns=["arena", "robot", "outcome", *METRICS, "goal_distance_cm"])
     return (table, np.stack(poses)) if keep_trajectories else table
 
 
@@ -108,6 +118,8 @@ class Totals(NamedTuple):
     min_clear: np.ndarray
     end_step: np.ndarray
     goal_left: np.ndarray
+    gave_up: np.ndarray
+    progress: np.ndarray  # the last step of progress (sim.outcomes)
 
 
 def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, threads):
@@ -122,7 +134,7 @@ def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps,
     noise = np.stack([model.draw_noise(rng, B) for _ in range(T + 1)]) if noisy else np.zeros((1, 1, S))
     lag = 1.0 - math.exp(-dt_s / prof.motor_tau_s) if prof.motor_tau_s > 0 else -1.0
     motor = np.array([lag, prof.wheel_scale_right, prof.wheel_scale_left])
-    out = Outcome(np.zeros((B, 5)), np.zeros((B, 2), dtype=np.bool_))
+    out = Outcome(np.zeros((B, 6)), np.zeros((B, 3), dtype=np.bool_))
     fleet = Fleet(state, arena_of, n_steps, np.array([len(world.arenas[a].circles) for a in arena_of], np.int64))
     body = Body(
         float(dt_s),
@@ -149,14 +161,9 @@ def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps,
         threads=threads,
     )
     totals, flags = out
+    end, progress = totals[:, 4].astype(np.int64), totals[:, 5].astype(np.int64)
     return Totals(
-        flags[:, 0],
-        flags[:, 1],
-        totals[:, 0],
-        totals[:, 1],
-        totals[:, 2],
-        totals[:, 4].astype(np.int64),
-        totals[:, 3],
+        flags[:, 0], flags[:, 1], totals[:, 0], totals[:, 1], totals[:, 2], end, totals[:, 3], flags[:, 2], progress
     ), None
 
 
@@ -173,12 +180,16 @@ def _run_python(policy, world, model, prof, robot, state, arena_of, n_steps, dt_
     min_clear = np.full(B, np.inf)
     end_step = np.zeros(B, dtype=np.int64)
     goal_left = np.zeros(B)
+    gave_up = np.zeros(B, dtype=bool)
+    best, progress = np.full(B, np.inf), np.zeros(B, dtype=np.int64)  # sim.outcomes' ratchet
     rng = np.random.default_rng(seed)
     poses = [state.copy()] if keep_trajectories else None
     for step in range(int(n_steps.max()) + 1):
         world.update_moving(step * dt_s)
         obs, clear = world.observe(state, arena_of, model, robot.radius_cm, rng)
         min_clear = np.where(running, np.minimum(min_clear, clear), min_clear)
+        improved = running & (obs["goal_distance_cm"] < best - PROGRESS_CM)
+        best, progress = np.where(improved, obs["goal_distance_cm"], best), np.where(improved, step, progress)
         hit_goal = running & (obs["goal_distance_cm"] <= goal_r)
         crash = running & ~hit_goal & (clear < 0)
         out_of_time = running & ~hit_goal & ~crash & (step >= n_steps)
@@ -190,7 +201,14 @@ def _run_python(policy, world, model, prof, robot, state, arena_of, n_steps, dt_
         running &= ~finished
         if not running.any():
             break
-        v_r, v_l = policy(obs)
+        command = policy(obs)
+        v_r, v_l = command[:2]
+        if len(command) > 2:  # the policy may give up on some robots: their episodes end here
+            quits = running & np.asarray(command[2], dtype=bool).reshape(B)
+            gave_up |= quits
+            end_step[quits] = step
+            goal_left[quits] = obs["goal_distance_cm"][quits]
+            running &= ~quits
         v_r = np.where(running, np.clip(np.asarray(v_r, dtype=np.float64), robot.v_min_cm_s, robot.v_max_cm_s), 0.0)
         v_l = np.where(running, np.clip(np.asarray(v_l, dtype=np.float64), robot.v_min_cm_s, robot.v_max_cm_s), 0.0)
         before = state.copy()
@@ -201,4 +219,4 @@ def _run_python(policy, world, model, prof, robot, state, arena_of, n_steps, dt_
         turn += np.where(running, np.abs((g_r - g_l) / (robot.axle_length_cm * prof.axle_scale)) * dt_s, 0.0)
         if keep_trajectories:
             poses.append(np.where(running[:, None], state, np.nan))
-    return Totals(reached, collided, length, turn, min_clear, end_step, goal_left), poses
+    return Totals(reached, collided, length, turn, min_clear, end_step, goal_left, gave_up, progress), poses

@@ -69,6 +69,7 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["episodes.count=0"], "episodes.count must be >= 1"),
         (["seed=-1"], "seed must be >= 0"),
         (["suite.level=hard"], "suite.level"),
+        (["suite.level=trap", "suite.count=201"], "suite.count must be <= 200 for level trap"),
     ],
 )
 def test_bad_settings_fail_naming_them(overrides, message):
