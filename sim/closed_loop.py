@@ -1,11 +1,14 @@
 """The compiled closed loop: sensing, the policy, motion and the episode totals of B robots in one numba call.
 
 A policy may offer a compiled form through ``policy.compiled()``, which returns
-``(step, params, memory_size)`` or None:
+``(step, params, memory_size)`` or ``(step, params, memory_size, reads_ranges)``,
+or None:
 
 - ``step(params, b, obs, memory, out)`` is a numba function: robot b's
-  observation ``obs`` (8,) = d_f, d_l, d_r (cm), goal bearing (rad, robot frame,
-  positive left), goal distance (cm), x, y, heading (cm, rad) -> wheel speeds
+  observation ``obs`` (8 + S,) = d_f, d_l, d_r (cm), goal bearing (rad, robot frame,
+  positive left), goal distance (cm), x, y, heading (cm, rad), then the S sensors'
+  ranges (cm) when ``reads_ranges`` is true (NaN otherwise: the loop then senses
+  only what d_f, d_l, d_r need) -> wheel speeds
   written into ``out`` (3,) = v_r, v_l (cm/s) and a give-up flag (``out[2]``,
   zero before each call: set it > 0 to declare the goal unreachable, which ends
   the episode as ``gave_up``);
@@ -31,7 +34,7 @@ from .outcomes import PROGRESS_CM
 from .raycast import clearance_in
 from .sensors import scratch_for, sense
 
-OBS_SIZE = 8
+OBS_SIZE = 8  # before the ranges
 
 
 class Fleet(NamedTuple):
@@ -75,7 +78,7 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
         its moving circles are written into its own row).
     track : (T + 1, A, K, 2) the moving circles' centres per step and arena.
     sensors : ``sim.sensors.SensorArrays``.  inputs_only : sense only what d_f, d_l, d_r need (the policy reads
-        nothing else).
+        no ranges).
     noise : (T + 1, B, S) range noise per step (NaN: a dropped echo), or (1, 1, S) zeros for none.
     body : :class:`Body`.  out : :class:`Outcome`, written.
     """
@@ -86,7 +89,7 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
     for b in range(first, last):
         ranges = np.empty(S)
         d = np.empty(3)
-        obs = np.empty(OBS_SIZE)
+        obs = np.full(OBS_SIZE + S, np.nan)
         cmd = np.empty(3)
         scratch = scratch_for(world)
         a = arena_of[b]
@@ -118,6 +121,9 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
             obs[3] = (math.atan2(dy, dx) - heading + math.pi) % (2.0 * math.pi) - math.pi
             obs[4] = goal_distance
             obs[5], obs[6], obs[7] = x, y, heading
+            if not inputs_only:
+                for s in range(S):
+                    obs[OBS_SIZE + s] = ranges[s]
             cmd[2] = 0.0
             step(params, b, obs, memory[b], cmd)
             if cmd[2] > 0.0:

@@ -124,7 +124,8 @@ class Totals(NamedTuple):
 
 def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, threads):
     """The whole rollout in one compiled call (``sim.closed_loop``)."""
-    step, params, memory_size = compiled
+    step, params, memory_size, *rest = compiled
+    reads_ranges = bool(rest[0]) if rest else False
     B, T = state.shape[0], int(n_steps.max())
     track = world.track(dt_s * np.arange(T + 1))
     per_robot = world.per_robot(arena_of)
@@ -154,7 +155,7 @@ def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps,
         per_robot,
         track,
         model.arrays,
-        True,
+        not reads_ranges,
         noise,
         body,
         out,

@@ -88,3 +88,31 @@ def test_a_compiled_policy_keeps_its_own_memory_per_robot():
     table = rollout(CountThenTurn([0, 10]), [arena], [0, 0], starts=starts)
     # the second robot drove 10 steps straight (12 cm) before circling: a different path
     assert table["smoothness"][0] > table["smoothness"][1] > 0
+
+
+@njit(cache=True)
+def _nearest_range_turner(params, b, obs, memory, out):
+    """Turns away from the side whose nearest range (of all 14 sensors) is nearer: it reads the ranges."""
+    left = min(obs[8 + 0], obs[8 + 1])  # us_left, us_front_left
+    right = min(obs[8 + 3], obs[8 + 4])  # us_front_right, us_right
+    out[0] = 12.0 if left > right else 8.0
+    out[1] = 8.0 if left > right else 12.0
+
+
+class RangeReader:
+    def compiled(self):
+        return _nearest_range_turner, 0.0, 1, True
+
+    def __call__(self, obs):
+        r = obs["ranges"]
+        left, right = np.minimum(r[:, 0], r[:, 1]), np.minimum(r[:, 3], r[:, 4])
+        return np.where(left > right, 12.0, 8.0), np.where(left > right, 8.0, 12.0)
+
+
+def test_a_compiled_policy_that_reads_the_ranges_gets_all_of_them():
+    arenas = generate_suite("dense", 6, seed=5)
+    arena_of = np.arange(6)
+    fast = rollout(RangeReader(), arenas, arena_of)
+    slow = rollout(lambda obs: RangeReader()(obs), arenas, arena_of)
+    assert fast[OUTCOME].equals(slow[OUTCOME])
+    np.testing.assert_allclose(fast[TOTALS].to_numpy(), slow[TOTALS].to_numpy(), rtol=1e-9, atol=1e-9)
