@@ -24,6 +24,7 @@ from .errors import ConfigError
 Defuzz = StrEnum("Defuzz", list(DEFUZZ_MODES))
 AndOp = StrEnum("AndOp", list(AND_OPS))
 Params = StrEnum("Params", ["initial", "published", "tuned"])
+TuneOn = StrEnum("TuneOn", ["training", "job_arena"])
 PRESETS = {Params.initial: PAPER_INITIAL, Params.published: PAPER_TUNED}
 
 
@@ -46,7 +47,11 @@ class FuzzyController(Controller):
 
     ``params``: initial (Tables 2-3), published (Tables 4-5) or tuned (by the
     ``optimiser`` group; reused when the same tuning exists), or the tuned
-    parameters of the MLflow run ``params_from``.
+    parameters of the MLflow run ``params_from``.  ``tune_on``: ``training``
+    (``tuning.training``'s arenas, held out from what the job drives; the
+    winner picked on the validation pool) or ``job_arena`` (the paper's protocol:
+    the arena the job then drives, from ``tuning.training.starts_per_arena``
+    jittered starts; the winner is the best training cost).
     """
 
     params: Params = Params.initial
@@ -54,6 +59,7 @@ class FuzzyController(Controller):
     gain_per_rad: float = 2.0  # the goal tracker's gain
     defuzz: Defuzz = Defuzz.weighted_average
     and_op: AndOp = AndOp.min
+    tune_on: TuneOn = TuneOn.training
 
     def __post_init__(self):
         positive("controller.gain_per_rad", self.gain_per_rad)

@@ -69,7 +69,13 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     if conf.task == Task.tune and not fuzzy:
         raise ConfigError(f"task=tune needs a fuzzy controller; controller {controller.name!r} has no parameters")
     tunes = conf.task == Task.tune or (fuzzy and controller.tuned)
-    task = tuning.training_task(conf.tuning.training, conf.seed, ctx.conf_dirs) if tunes else None
+    in_arena = fuzzy and controller.tune_on == "job_arena"
+    if not tunes:
+        task = None
+    elif in_arena:
+        task = tuning.arena_task(arena, conf.tuning.training, conf.seed)
+    else:
+        task = tuning.training_task(conf.tuning.training, conf.seed, ctx.conf_dirs)
     uri = tracking.tracking_uri(conf.tracking.uri)
     parent = None
     if ctx.sweep_dir is not None and (ctx.sweep_dir / tracking.PARENT_FILE).exists():
@@ -156,7 +162,8 @@ def _source(conf: Config, task, uri: str, out: Path) -> Source:
         return Source(_load_theta(path), {"params_from": c.params_from, "tuned": "given"})
     if conf.task != Task.tune and not c.tuned:
         return Source(c.preset(), {})
-    key = tuning.tune_key(conf.tuning, conf.optimiser, c.navigator_settings(), conf.sensing_key(), conf.seed, task)
+    described = {**c.navigator_settings(), "tune_on": str(c.tune_on)}  # the protocol picks the winner differently
+    key = tuning.tune_key(conf.tuning, conf.optimiser, described, conf.sensing_key(), conf.seed, task)
     if conf.task != Task.tune:
         found = tracking.newest_finished_run(uri, conf.tracking.experiment, f"tags.tune_key = '{key}'")
         if found is not None:
@@ -169,7 +176,8 @@ def _tune_here(conf: Config, task, key: str, run, out: Path, ctx: JobContext) ->
     """Tune in this job's run: best cost per iteration as a metric history, the winner as an artifact."""
     from fuzzy import theta_to_yaml
 
-    validation = tuning.validation_task(conf.tuning.training, conf.seed)
+    in_arena = conf.controller.tune_on == "job_arena"  # the paper's protocol: no held-out validation
+    validation = None if in_arena else tuning.validation_task(conf.tuning.training, conf.seed)
     result = tuning.tune(
         conf.tuning,
         conf.optimiser,

@@ -61,6 +61,13 @@ def training_task(training: TrainingConf, seed: int, conf_dirs=(arena_pool.CONF_
     return _task(arenas, t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed)
 
 
+def arena_task(arena, training: TrainingConf, seed: int) -> Task:
+    """The paper's protocol: the one arena a job drives, from ``starts_per_arena`` jittered starts."""
+    t = training
+    arena = replace(arena, max_time_s=min(arena.max_time_s, t.max_time_s))
+    return _task([arena], t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed)
+
+
 def validation_task(training: TrainingConf, seed: int) -> Task | None:
     t = training
     arenas = arena_pool.generated("sparse", t.validation_sparse, arena_pool.VALIDATION_SEED + seed, t.max_time_s)

@@ -163,3 +163,29 @@ def test_figures_off_logs_the_episodes_without_the_jobs_own_figures(tmp_path):
     (run,) = client.search_runs([client.get_experiment_by_name("fuzzy-wdo").experiment_id])
     artifacts = {a.path for a in client.list_artifacts(run.info.run_id)}
     assert "episodes.csv" in artifacts and "theta.yaml" not in artifacts and "trajectory.png" not in artifacts
+
+
+def test_the_in_arena_protocol_tunes_on_the_job_arena_alone(tmp_path):
+    """fwdo_arena (the paper's protocol) tunes on the arena it drives, from its jittered starts; fwdo on the
+    training arenas: different tunings, never reused for each other."""
+    from mlflow.tracking import MlflowClient
+
+    from pipeline import jobs
+
+    tiny = ["task=tune", "env=obstacles", "sim=kinematic", "threads=1", "tuning=tables", "tuning.pop_size=4"]
+    tiny += ["tuning.max_iter=1", "tuning.seeds=[0]", "tuning.training.sparse=1", "tuning.training.dense=0"]
+    tiny += ["tuning.training.validation_sparse=1", "tuning.training.validation_dense=0"]
+    for controller in ("fwdo_arena", "fwdo"):
+        jobs.run_job(job_config(tmp_path, f"controller={controller}", *tiny))
+    client = MlflowClient(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    runs = {
+        r.data.tags["controller"]: r
+        for r in client.search_runs([client.get_experiment_by_name("fuzzy-wdo").experiment_id])
+    }
+    in_arena, held_out = runs["fwdo_arena"].data, runs["fwdo"].data
+    starts = load(composed("tuning=tables")).tuning.training.starts_per_arena
+    assert in_arena.metrics["tune_training_pairs"] == starts  # one arena
+    assert held_out.metrics["tune_training_pairs"] > starts
+    assert in_arena.tags["tune_key"] != held_out.tags["tune_key"]
+    assert "tune_seed0_validation_cost" in held_out.metrics
+    assert "tune_seed0_validation_cost" not in in_arena.metrics  # no held-out validation under this protocol
