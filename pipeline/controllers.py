@@ -106,6 +106,21 @@ class Cherroun2013Controller(Controller):
 
 
 @dataclass
+class StraightController(Controller):
+    """Drives at the goal and sees nothing: ``sim.policies.StraightPolicy``, the floor of every comparison."""
+
+    gain_per_rad: float = 2.0
+
+    def __post_init__(self):
+        positive("controller.gain_per_rad", self.gain_per_rad)
+
+    def policy(self, arena, theta=None):
+        from sim.policies import StraightPolicy
+
+        return StraightPolicy(self.gain_per_rad)
+
+
+@dataclass
 class ExpertController(Controller):
     """Knows the static map: ``sim.policies.ExpertPolicy``, the ceiling of every comparison."""
 

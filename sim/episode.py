@@ -57,6 +57,14 @@ def sensing_and_profile(sensors, profile, robot: Robot, seed: int) -> tuple[Sens
     return model, prof
 
 
+def wheel_limits(policy, robot: Robot = KHEPERA3) -> tuple[float, float]:
+    """The range (cm/s) a policy's commands are clipped to: its own ``wheel_limits_cm_s``, else the robot's."""
+    low, high = getattr(policy, "wheel_limits_cm_s", (robot.v_min_cm_s, robot.v_max_cm_s))
+    if not (math.isfinite(low) and math.isfinite(high) and low < high and max(abs(low), abs(high)) <= 100.0):
+        raise ValueError(f"wheel_limits_cm_s must be finite, low < high, within 100 cm/s, got {(low, high)!r}")
+    return float(low), float(high)
+
+
 def summary_metrics(
     arena: Arena,
     *,
@@ -179,6 +187,7 @@ def run_episode(
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
     model, prof = sensing_and_profile(sensors, profile, robot, seed)
+    low, high = wheel_limits(policy, robot)
     rng = np.random.default_rng(seed)
     body = make_robot(backend, env, start=start, robot=robot, profile=prof, physics=physics)
     motor = np.zeros(2)  # lagged motor speeds (nominal cm/s), from standstill
@@ -199,8 +208,8 @@ def run_episode(
             gave_up = command is not None and len(command) > 2 and bool(np.asarray(command[2]).reshape(-1)[0])
             done = command is None or gave_up
             v_r, v_l = (np.array([np.nan]), np.array([np.nan])) if done else command[:2]
-            v_r = float(np.clip(np.asarray(v_r, dtype=np.float64).reshape(1)[0], robot.v_min_cm_s, robot.v_max_cm_s))
-            v_l = float(np.clip(np.asarray(v_l, dtype=np.float64).reshape(1)[0], robot.v_min_cm_s, robot.v_max_cm_s))
+            v_r = float(np.clip(np.asarray(v_r, dtype=np.float64).reshape(1)[0], low, high))
+            v_l = float(np.clip(np.asarray(v_l, dtype=np.float64).reshape(1)[0], low, high))
             x, y, heading = obs["x_cm"][0], obs["y_cm"][0], obs["heading_rad"][0]
             rows.append((t, x, y, heading, v_r, v_l, obs["d_f"][0], obs["d_l"][0], obs["d_r"][0], dist))
             if done:

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from .closed_loop import Body, Fleet, Outcome, closed_loop
-from .episode import METRICS, sensing_and_profile, summary_metrics
+from .episode import METRICS, sensing_and_profile, summary_metrics, wheel_limits
 from .kinematic import KinematicWorld, advance
 from .outcomes import PROGRESS_CM, outcome
 from .parallel import run_parallel
@@ -74,12 +74,15 @@ def rollout(
         else np.array(starts, dtype=np.float64).reshape(B, 3)
     )
     n_steps = np.array([int(round(arenas[a].max_time_s / dt_s)) for a in arena_of], dtype=np.int64)
+    limits = wheel_limits(policy, robot)
     compiled = policy.compiled() if hasattr(policy, "compiled") and not keep_trajectories else None
     if compiled is not None:
-        totals, poses = _run_compiled(compiled, world, model, prof, robot, state, local, n_steps, dt_s, seed, threads)
+        totals, poses = _run_compiled(
+            compiled, world, model, prof, robot, limits, state, local, n_steps, dt_s, seed, threads
+        )
     else:
         totals, poses = _run_python(
-            policy, world, model, prof, robot, state, local, n_steps, dt_s, seed, keep_trajectories
+            policy, world, model, prof, robot, limits, state, local, n_steps, dt_s, seed, keep_trajectories
         )
     rows = []
     for b in range(B):
@@ -122,7 +125,7 @@ class Totals(NamedTuple):
     progress: np.ndarray  # the last step of progress (sim.outcomes)
 
 
-def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, threads):
+def _run_compiled(compiled, world, model, prof, robot, limits, state, arena_of, n_steps, dt_s, seed, threads):
     """The whole rollout in one compiled call (``sim.closed_loop``)."""
     step, params, memory_size, *rest = compiled
     reads_ranges = bool(rest[0]) if rest else False
@@ -142,7 +145,7 @@ def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps,
         float(robot.axle_length_cm * prof.axle_scale),
         float(robot.radius_cm),
         motor,
-        np.array([robot.v_min_cm_s, robot.v_max_cm_s]),
+        np.array(limits),
     )
     memory = np.zeros((B, max(1, memory_size)))
     run_parallel(
@@ -168,7 +171,7 @@ def _run_compiled(compiled, world, model, prof, robot, state, arena_of, n_steps,
     ), None
 
 
-def _run_python(policy, world, model, prof, robot, state, arena_of, n_steps, dt_s, seed, keep_trajectories):
+def _run_python(policy, world, model, prof, robot, limits, state, arena_of, n_steps, dt_s, seed, keep_trajectories):
     """The rollout stepped from Python: one policy call per control step for all robots still running."""
     B = state.shape[0]
     motor_r, motor_l = np.zeros(B), np.zeros(B)
@@ -210,8 +213,8 @@ def _run_python(policy, world, model, prof, robot, state, arena_of, n_steps, dt_
             end_step[quits] = step
             goal_left[quits] = obs["goal_distance_cm"][quits]
             running &= ~quits
-        v_r = np.where(running, np.clip(np.asarray(v_r, dtype=np.float64), robot.v_min_cm_s, robot.v_max_cm_s), 0.0)
-        v_l = np.where(running, np.clip(np.asarray(v_l, dtype=np.float64), robot.v_min_cm_s, robot.v_max_cm_s), 0.0)
+        v_r = np.where(running, np.clip(np.asarray(v_r, dtype=np.float64), *limits), 0.0)
+        v_l = np.where(running, np.clip(np.asarray(v_l, dtype=np.float64), *limits), 0.0)
         before = state.copy()
         motor_r, motor_l, g_r, g_l = prof.wheel_speeds(v_r, v_l, motor_r, motor_l, dt_s)
         g_r, g_l = np.where(running, g_r, 0.0), np.where(running, g_l, 0.0)

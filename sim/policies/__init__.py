@@ -1,8 +1,14 @@
 """Policies that are not fuzzy: observations (dict of (B,) arrays) -> wheel speeds (v_r, v_l) in cm/s.
 
-``ExpertPolicy`` knows the static map (the ceiling of every comparison).
+``ExpertPolicy`` knows the static map (the ceiling of every comparison);
+``StraightPolicy`` drives at the goal and sees nothing (the floor).
+
+A policy whose wheels run over another range than the paper's 6.7-16.7 cm/s (turning
+in place, backwards) says so by a ``wheel_limits_cm_s`` attribute (low, high);
+every loop clips its commands to that range (``sim.episode.wheel_limits``).
 """
 
 from .expert import ExpertPolicy
+from .straight import StraightPolicy
 
-__all__ = ["ExpertPolicy"]
+__all__ = ["ExpertPolicy", "StraightPolicy"]

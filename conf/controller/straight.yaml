@@ -1,0 +1,8 @@
+# The goal tracker alone: turns toward the goal (in place when it lies behind) and drives at it,
+# blind to obstacles.  The floor of every comparison; its wheels run backwards too.
+defaults:
+  - /schema/controller@_here_: StraightController
+  - _self_
+name: straight
+label: Straight to the goal
+colour: grey
