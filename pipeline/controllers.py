@@ -121,6 +121,32 @@ class StraightController(Controller):
 
 
 @dataclass
+class ApfController(Controller):
+    """A local potential field on the range readings, with oscillation detection: ``sim.policies.ApfPolicy``."""
+
+    k_rep: float = 0.3
+    influence_cm: float = 30.0
+    window_s: float = 3.0
+    stall_cm: float = 8.0
+    escape_s: float = 4.0
+
+    def __post_init__(self):
+        for name in ("k_rep", "influence_cm", "window_s", "stall_cm", "escape_s"):
+            positive(f"controller.{name}", getattr(self, name))
+
+    def policy(self, arena, theta=None):
+        from sim.policies import ApfPolicy
+
+        return ApfPolicy(
+            k_rep=self.k_rep,
+            influence_cm=self.influence_cm,
+            window_s=self.window_s,
+            stall_cm=self.stall_cm,
+            escape_s=self.escape_s,
+        )
+
+
+@dataclass
 class ExpertController(Controller):
     """Knows the static map: ``sim.policies.ExpertPolicy``, the ceiling of every comparison."""
 

@@ -168,7 +168,8 @@ def run_episode(
         ``goal_bearing_rad``, ``goal_distance_cm``, the pose, ``ranges``
         (1, 14)) to ``(v_r, v_l)`` in cm/s; commands are clipped to the wheel limits.
         A policy may return ``(v_r, v_l, gave_up)``: a true ``gave_up`` declares the
-        goal unreachable and ends the episode (outcome ``gave_up``).
+        goal unreachable and ends the episode (outcome ``gave_up``).  A policy that
+        keeps state between steps has ``reset(n_robots)``, called before the first.
     backend : 'kinematic' or 'pybullet'
         Exact arcs with geometric contact, or PyBullet physics with contact
         points (collision = the chassis touching anything).
@@ -188,6 +189,8 @@ def run_episode(
         raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
     model, prof = sensing_and_profile(sensors, profile, robot, seed)
     low, high = wheel_limits(policy, robot)
+    if hasattr(policy, "reset"):
+        policy.reset(1)  # a policy that keeps state starts clean
     rng = np.random.default_rng(seed)
     body = make_robot(backend, env, start=start, robot=robot, profile=prof, physics=physics)
     motor = np.zeros(2)  # lagged motor speeds (nominal cm/s), from standstill

@@ -188,6 +188,8 @@ def _run_python(policy, world, model, prof, robot, limits, state, arena_of, n_st
     best, progress = np.full(B, np.inf), np.zeros(B, dtype=np.int64)  # sim.outcomes' ratchet
     rng = np.random.default_rng(seed)
     poses = [state.copy()] if keep_trajectories else None
+    if hasattr(policy, "reset"):
+        policy.reset(B)  # a policy that keeps state per robot starts clean
     for step in range(int(n_steps.max()) + 1):
         world.update_moving(step * dt_s)
         obs, clear = world.observe(state, arena_of, model, robot.radius_cm, rng)

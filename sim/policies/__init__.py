@@ -5,10 +5,14 @@
 
 A policy whose wheels run over another range than the paper's 6.7-16.7 cm/s (turning
 in place, backwards) says so by a ``wheel_limits_cm_s`` attribute (low, high);
-every loop clips its commands to that range (``sim.episode.wheel_limits``).
+every loop clips its commands to that range (``sim.episode.wheel_limits``).  A
+policy that keeps state per robot between steps has ``reset(n_robots)``, which every
+loop calls before its first step (its compiled form keeps the same state in its
+memory row, zero at the start).
 """
 
+from .apf import ApfPolicy
 from .expert import ExpertPolicy
 from .straight import StraightPolicy
 
-__all__ = ["ExpertPolicy", "StraightPolicy"]
+__all__ = ["ApfPolicy", "ExpertPolicy", "StraightPolicy"]
