@@ -54,16 +54,6 @@ def test_straight_fails_the_traps_the_expert_solves():
     assert all(run_episode(ExpertPolicy(a), a).metrics["reached"] == 1 for a in traps[:3])
 
 
-@pytest.mark.parametrize("level", ["sparse", "dense"])
-def test_straight_compiled_drives_as_stepped_from_python(level):
-    arenas = generate_suite(level, 8, seed=4)
-    fast = rollout(StraightPolicy(), arenas, np.arange(8))
-    slow = rollout(Stepped(StraightPolicy()), arenas, np.arange(8))
-    assert list(fast["outcome"]) == list(slow["outcome"])
-    # scalar and NumPy trigonometry differ in the last bit, and a path amplifies it: within 0.01 mm
-    np.testing.assert_allclose(fast["path_length_cm"], slow["path_length_cm"], rtol=0, atol=1e-3)
-
-
 @pytest.mark.slow
 def test_straight_under_physics_turns_in_place_and_reaches_the_goal():
     ep = run_episode(StraightPolicy(), open_arena(heading_deg=180.0), backend="pybullet")
@@ -100,12 +90,14 @@ def test_apf_detects_a_stall_and_escapes_on_alternate_sides():
         assert policy.memory[0, 3] <= 0
 
 
+@pytest.mark.parametrize("make", [StraightPolicy, ApfPolicy])
 @pytest.mark.parametrize("level", ["sparse", "cluttered"])
-def test_apf_compiled_drives_as_stepped_from_python(level):
+def test_the_compiled_form_drives_as_the_numpy_one(make, level):
     arenas = generate_suite(level, 8, seed=4)
-    fast = rollout(ApfPolicy(), arenas, np.arange(8))
-    slow = rollout(Stepped(ApfPolicy()), arenas, np.arange(8))
+    fast = rollout(make(), arenas, np.arange(8))
+    slow = rollout(Stepped(make()), arenas, np.arange(8))
     assert list(fast["outcome"]) == list(slow["outcome"])
+    # scalar and NumPy trigonometry differ in the last bit, and a path amplifies it: within 0.01 mm
     np.testing.assert_allclose(fast["path_length_cm"], slow["path_length_cm"], rtol=0, atol=1e-3)
 
 
