@@ -97,6 +97,7 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
         motor_r, motor_l = 0.0, 0.0
         length, turn, min_clear = 0.0, 0.0, math.inf
         best, progress = math.inf, 0  # the goal distance last improved on by PROGRESS_CM, and when
+        goal_distance, end = 0.0, 0
         for t in range(n_steps[b] + 1):
             for k in range(world.n_circles[b] - n_static[b]):
                 world.circles[b, n_static[b] + k, 0] = track[t, a, k, 0]
@@ -112,7 +113,7 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
                 best, progress = goal_distance, t
             reached = goal_distance <= goal_r
             collided = not reached and clear < 0.0
-            totals[b, 3], totals[b, 4], totals[b, 5] = goal_distance, t, progress
+            end = t
             if reached or collided or t >= n_steps[b]:
                 flags[b, 0] = reached
                 flags[b, 1] = collided
@@ -140,6 +141,5 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
             move(state, b, g_r, g_l, dt, axle)
             length += math.sqrt((state[b, 0] - x) ** 2 + (state[b, 1] - y) ** 2)
             turn += abs((g_r - g_l) / axle) * dt
-        totals[b, 0] = length
-        totals[b, 1] = turn
-        totals[b, 2] = min_clear
+        totals[b, 0], totals[b, 1], totals[b, 2] = length, turn, min_clear
+        totals[b, 3], totals[b, 4], totals[b, 5] = goal_distance, end, progress
