@@ -67,6 +67,23 @@ def generated(level: str, n: int, seed: int, max_time_s: float | None = None) ->
     return suite if max_time_s is None else [replace(a, max_time_s=max_time_s) for a in suite]
 
 
+def folder_suite(folder: str) -> list[Arena]:
+    """Every arena file (``*.yaml``, ``*.yml``) in ``folder``, by file name: a suite of the user's own arenas."""
+    path = Path(folder).expanduser()
+    if not path.is_dir():
+        raise ConfigError(f"suite.dir={folder}: no such folder")
+    files = sorted(p for p in path.iterdir() if p.suffix in (".yaml", ".yml") and p.is_file())
+    if not files:
+        raise ConfigError(f"suite.dir={folder}: no arena files (*.yaml) in it")
+    arenas = []
+    for file in files:
+        try:
+            arenas.append(load_env(file))
+        except ArenaError as error:
+            raise ConfigError(str(error)) from None
+    return arenas
+
+
 def suite_arenas(level: str, n: int) -> list[Arena]:
     """The held-out suite of ``task=suite``: its own seeds for ``sparse`` and ``dense`` (as the results in the
     docs were measured), the held-out benchmark's first ``n`` arenas for the other levels."""

@@ -163,10 +163,12 @@ class TrackingConf:
 
 @dataclass
 class SuiteConf:
-    """``task=suite``: the controller over generated arenas held out from tuning and validation."""
+    """``task=suite``: the controller over generated arenas held out from tuning and validation, or over every
+    arena file in the folder ``dir`` (then ``level`` and ``count`` are not used)."""
 
     level: Level = Level.sparse
     count: int = 50
+    dir: Optional[str] = None
 
     def __post_init__(self):
         at_least("suite.count", self.count, 1)

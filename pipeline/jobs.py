@@ -76,11 +76,15 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
         task = tuning.arena_task(arena, conf.tuning.training, conf.seed)
     else:
         task = tuning.training_task(conf.tuning.training, conf.seed, ctx.conf_dirs)
+    suite = None
+    if conf.task == Task.suite:  # loaded before any run exists: a bad arena file is a config error
+        s = conf.suite
+        suite = arena_pool.folder_suite(s.dir) if s.dir else arena_pool.suite_arenas(s.level, s.count)
     uri = tracking.tracking_uri(conf.tracking.uri)
     parent = None
     if ctx.sweep_dir is not None and (ctx.sweep_dir / tracking.PARENT_FILE).exists():
         parent = (ctx.sweep_dir / tracking.PARENT_FILE).read_text().strip()
-    where = f"{conf.suite.level} suite" if conf.task == Task.suite else arena.name
+    where = f"{conf.suite.dir or conf.suite.level} suite" if conf.task == Task.suite else arena.name
     name = f"{conf.task} {controller.name} {where}" + ("" if ctx.job_num is None else f" #{ctx.job_num}")
     kind = {Task.tune: "tuning", Task.suite: "suite"}.get(conf.task, "episodes")
     tags = {
@@ -92,7 +96,7 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
         "profile": str(conf.sim.profile),
         "sensors": str(conf.sensors),
         "sensing": str(conf.sensing),
-        "suite_level": str(conf.suite.level) if kind == "suite" else "",
+        "suite_level": ("dir" if conf.suite.dir else str(conf.suite.level)) if kind == "suite" else "",
         "git_commit": git_commit(),
         "figure": arena.figure or "",
         "experiment": ctx.experiment or "",
@@ -123,7 +127,7 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
                 summary = {"tuned": 1.0}
                 print(f"tuned: run {run.run_id} (key {source.key})")
             elif conf.task == Task.suite:
-                summary = _suite(conf, theta, run, out)
+                summary = _suite(conf, suite, theta, run, out)
             else:
                 # the membership figure belongs to the run that made the parameters (a reused run links it)
                 summary = _episodes(conf, arena, theta, run, out, membership=not source.tags)
@@ -244,12 +248,11 @@ def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return centre - half, centre + half
 
 
-def _suite(conf: Config, theta, run, out: Path) -> dict:
-    """The controller over ``suite.count`` generated arenas of ``suite.level`` (kinematic, batched)."""
+def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
+    """The controller over the suite's arenas (kinematic, batched)."""
     from sim import rollout
 
     s, c = conf.suite, conf.controller
-    suite = arena_pool.suite_arenas(s.level, s.count)
     if c.needs_map:
         rows = [
             dict(arena=a.name, robot=i, **run_episode(c.policy(a, theta), a, sensors=conf.sensor_model()).metrics)
@@ -278,7 +281,7 @@ def _suite(conf: Config, theta, run, out: Path) -> dict:
     summary["spl"] = float(table["spl"].mean())
     run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
     print(
-        f"{c.label} on {n} {s.level} arenas ({conf.sensors}): reached {summary['reached_rate']:.0%}, "
+        f"{c.label} on {n} {s.dir or s.level} arenas ({conf.sensors}): reached {summary['reached_rate']:.0%}, "
         f"collided {summary['collided_rate']:.0%}, timeout {summary['timeout_rate']:.0%} "
         f"(trapped {summary['trapped_rate']:.0%}), gave up {summary['gave_up_rate']:.0%}, "
         f"median path/optimal {summary['median_path_ratio']:.3f}, SPL {summary['spl']:.3f}"

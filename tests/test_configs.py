@@ -189,3 +189,33 @@ def test_the_in_arena_protocol_tunes_on_the_job_arena_alone(tmp_path):
     assert in_arena.tags["tune_key"] != held_out.tags["tune_key"]
     assert "tune_seed0_validation_cost" in held_out.metrics
     assert "tune_seed0_validation_cost" not in in_arena.metrics  # no held-out validation under this protocol
+
+
+def test_a_suite_of_the_users_own_arena_files(tmp_path):
+    """suite.dir=FOLDER drives every arena file in it; a bad file is one line of config error, before any run."""
+    import shutil
+
+    from mlflow.tracking import MlflowClient
+
+    from pipeline import jobs
+
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    for name in ("walls", "obstacles"):
+        shutil.copy(CONF / "env" / f"{name}.yaml", folder / f"{name}.yaml")
+    summary = jobs.run_job(job_config(tmp_path, "task=suite", f"suite.dir={folder}", "controller=t1sfls", "threads=1"))
+    assert summary["arenas"] == 2
+    client = MlflowClient(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    (run,) = client.search_runs([client.get_experiment_by_name("fuzzy-wdo").experiment_id])
+    table = __import__("pandas").read_csv(client.download_artifacts(run.info.run_id, "suite.csv", str(tmp_path)))
+    assert sorted(table["arena"]) == ["obstacles", "walls"] and run.data.tags["suite_level"] == "dir"
+    (folder / "broken.yaml").write_text("name: broken\narena: {width: 100}\n")
+    with pytest.raises(ConfigError, match="broken") as error:
+        jobs.run_job(job_config(tmp_path, "task=suite", f"suite.dir={folder}", "controller=t1sfls"))
+    assert "\n" not in str(error.value)
+    assert len(client.search_runs([client.get_experiment_by_name("fuzzy-wdo").experiment_id])) == 1  # no new run
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ConfigError, match="no arena files"):
+        jobs.run_job(job_config(tmp_path, "task=suite", f"suite.dir={tmp_path / 'empty'}"))
+    with pytest.raises(ConfigError, match="no such folder"):
+        jobs.run_job(job_config(tmp_path, "task=suite", f"suite.dir={tmp_path / 'missing'}"))
