@@ -74,6 +74,11 @@ class FuzzyController(Controller):
         """Whether the parameters come from a tuning in this store (not a preset, not a given run)."""
         return self.params == Params.tuned and not self.params_from
 
+    @property
+    def in_arena(self) -> bool:
+        """Whether it tunes on the arena it drives (the paper's protocol), with no held-out validation."""
+        return self.tune_on == TuneOn.job_arena
+
     def preset(self) -> np.ndarray | None:
         """The paper's parameters this controller drives, or None when they are tuned."""
         theta = PRESETS.get(self.params)

@@ -69,10 +69,9 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     if conf.task == Task.tune and not fuzzy:
         raise ConfigError(f"task=tune needs a fuzzy controller; controller {controller.name!r} has no parameters")
     tunes = conf.task == Task.tune or (fuzzy and controller.tuned)
-    in_arena = fuzzy and controller.tune_on == "job_arena"
     if not tunes:
         task = None
-    elif in_arena:
+    elif controller.in_arena:
         task = tuning.arena_task(arena, conf.tuning.training, conf.seed)
     else:
         task = tuning.training_task(conf.tuning.training, conf.seed, ctx.conf_dirs)
@@ -180,8 +179,7 @@ def _tune_here(conf: Config, task, key: str, run, out: Path, ctx: JobContext) ->
     """Tune in this job's run: best cost per iteration as a metric history, the winner as an artifact."""
     from fuzzy import theta_to_yaml
 
-    in_arena = conf.controller.tune_on == "job_arena"  # the paper's protocol: no held-out validation
-    validation = None if in_arena else tuning.validation_task(conf.tuning.training, conf.seed)
+    validation = None if conf.controller.in_arena else tuning.validation_task(conf.tuning.training, conf.seed)
     result = tuning.tune(
         conf.tuning,
         conf.optimiser,

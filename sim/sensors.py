@@ -60,9 +60,10 @@ class SensorArrays(NamedTuple):
     n_rays : (S,) rays used per sensor; cone : (S, 2) cos and sin of each cone's half angle;
     min_range, max_range : (S,) cm; group : (S,) 0 front, 1 left, 2 right, -1 none;
     goal_aware : read echoes at or beyond the goal, near its bearing, as far; cos_goal_angle : that angle's cosine.
-    exact : sense by exact cones (``sim.cones``), else by the ray fan; half : (S,) cone half angles (rad);
-    axis : (S,) sensor headings in the robot frame (rad); edges : (S, 2, 2) unit directions of each cone's edges
-    (offsets -half, +half) in the robot frame; goal_angle : the goal-aware angle (rad).
+    exact : sense by exact cones (``sim.cones``), else by the ray fan; edges : (S, 2, 2) unit directions of each
+    cone's edges (offsets -half, +half angle) in the robot frame; sin_goal_angle : the goal-aware angle's sine;
+    cos_goal_meet : (S,) cosine of each cone's half angle plus the goal-aware angle (the goal's part meets a cone
+    when the goal lies within that angle of its axis).
     """
 
     origin_dir: np.ndarray
@@ -75,10 +76,9 @@ class SensorArrays(NamedTuple):
     goal_aware: bool
     cos_goal_angle: float
     exact: bool
-    half: np.ndarray
-    axis: np.ndarray
     edges: np.ndarray
-    goal_angle: float
+    sin_goal_angle: float
+    cos_goal_meet: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -118,8 +118,6 @@ class SensorModel:
             bool(self.goal_aware),
             math.cos(self.goal_angle_rad),
             self.sensing == "cones",
-            self.half,
-            np.asarray(self.headings, dtype=np.float64),
             np.stack(
                 [
                     np.column_stack(
@@ -129,7 +127,8 @@ class SensorModel:
                 ],
                 axis=1,
             ),
-            float(self.goal_angle_rad),
+            math.sin(self.goal_angle_rad),
+            np.cos(self.half + self.goal_angle_rad),
         )
 
     @cached_property
@@ -153,8 +152,7 @@ class SensorModel:
     @cached_property
     def cone(self) -> np.ndarray:
         """(S, 2) cos and sin of each sensor's cone half angle (its widest ray)."""
-        half = np.nanmax(np.abs(self.ray_offsets), axis=1)
-        return np.column_stack([np.cos(half), np.sin(half)])
+        return np.column_stack([np.cos(self.half), np.sin(self.half)])
 
     @cached_property
     def ray_valid(self) -> np.ndarray:
@@ -372,7 +370,7 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
     sh = math.sin(heading)
     goal_dist, gux, guy = _goal_direction(x, y, goal_x, goal_y)
     # the goal-aware part of the exact cones: the goal's direction turned by -/+ the goal angle (once per robot)
-    cg, sg = sensors.cos_goal_angle, math.sin(sensors.goal_angle)
+    cg, sg = sensors.cos_goal_angle, sensors.sin_goal_angle
     goal = (math.inf, 0.0, 0.0, 0.0, 0.0)
     if sensors.exact and sensors.goal_aware:
         goal = (
@@ -404,8 +402,6 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
             if not math.isnan(noise[s]):
                 bound = _bound(s, sensors.max_range, noise, inputs_only)
                 e = sensors.edges[s]
-                # the goal's part meets the cone when the goal lies within half + goal angle of the axis
-                cos_meet = sensors.cone[s, 0] * cg - sensors.cone[s, 1] * sg
                 nearest = _cone_reading(
                     ox,
                     oy,
@@ -413,7 +409,7 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
                     sh * e[0, 0] + ch * e[0, 1],
                     ch * e[1, 0] - sh * e[1, 1],
                     sh * e[1, 0] + ch * e[1, 1],
-                    ax * gux + ay * guy > cos_meet,
+                    ax * gux + ay * guy > sensors.cos_goal_meet[s],
                     goal,
                     bound,
                     radius,
