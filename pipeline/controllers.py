@@ -152,6 +152,85 @@ class ApfController(Controller):
 
 
 @dataclass
+class DwaController(Controller):
+    """The dynamic window approach on the range readings, with a stuck recovery: ``sim.policies.DwaPolicy``."""
+
+    accel_cm_s2: float = 40.0
+    horizon_s: float = 2.0
+    heading: float = 0.5
+    progress: float = 1.5
+    clearance: float = 0.6
+    velocity: float = 0.4
+
+    def __post_init__(self):
+        for name in ("accel_cm_s2", "horizon_s"):
+            positive(f"controller.{name}", getattr(self, name))
+        for name in ("heading", "progress", "clearance", "velocity"):
+            if not np.isfinite(getattr(self, name)) or getattr(self, name) < 0:
+                raise ConfigError(f"controller.{name} must be a finite weight >= 0, got {getattr(self, name)}")
+
+    def policy(self, arena, theta=None):
+        from sim.policies import DwaPolicy
+
+        return DwaPolicy(
+            accel_cm_s2=self.accel_cm_s2,
+            horizon_s=self.horizon_s,
+            heading=self.heading,
+            progress=self.progress,
+            clearance=self.clearance,
+            velocity=self.velocity,
+        )
+
+
+@dataclass
+class Bug2Controller(Controller):
+    """Bug2 on the range readings: the M-line, boundary following, a give-up back at the hit point:
+    ``sim.policies.Bug2Policy``."""
+
+    hit_cm: float = 10.0
+    want_cm: float = 7.0
+    lost_cm: float = 17.0
+    leave_margin_cm: float = 5.0
+
+    def __post_init__(self):
+        for name in ("hit_cm", "want_cm", "lost_cm", "leave_margin_cm"):
+            positive(f"controller.{name}", getattr(self, name))
+        if self.lost_cm <= self.want_cm:
+            raise ConfigError(f"controller.lost_cm must exceed controller.want_cm ({self.want_cm}), got {self.lost_cm}")
+
+    def policy(self, arena, theta=None):
+        from sim.policies import Bug2Policy
+
+        return Bug2Policy(
+            hit_cm=self.hit_cm, want_cm=self.want_cm, lost_cm=self.lost_cm, leave_margin_cm=self.leave_margin_cm
+        )
+
+
+@dataclass
+class TangentBugController(Controller):
+    """TangentBug on the range readings: the free point of least heuristic distance, boundary following out
+    of local minima with the d_followed / d_reach leave condition: ``sim.policies.TangentBugPolicy``."""
+
+    look_cm: float = 60.0
+    want_cm: float = 7.0
+    lost_cm: float = 17.0
+    leave_margin_cm: float = 10.0
+
+    def __post_init__(self):
+        for name in ("look_cm", "want_cm", "lost_cm", "leave_margin_cm"):
+            positive(f"controller.{name}", getattr(self, name))
+        if self.lost_cm <= self.want_cm:
+            raise ConfigError(f"controller.lost_cm must exceed controller.want_cm ({self.want_cm}), got {self.lost_cm}")
+
+    def policy(self, arena, theta=None):
+        from sim.policies import TangentBugPolicy
+
+        return TangentBugPolicy(
+            look_cm=self.look_cm, want_cm=self.want_cm, lost_cm=self.lost_cm, leave_margin_cm=self.leave_margin_cm
+        )
+
+
+@dataclass
 class ExpertController(Controller):
     """Knows the static map: ``sim.policies.ExpertPolicy``, the ceiling of every comparison."""
 

@@ -67,7 +67,7 @@ class Outcome(NamedTuple):
     flags: np.ndarray
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy")  # not cached: no other process could find it (docs/simulation.md)
 def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only, noise, body, out, first, last):
     """Run robots ``first <= b < last`` until each reaches its goal, collides or runs out of steps.
 

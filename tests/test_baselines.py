@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from sim import ExpertPolicy, generate_suite, parse_arena, rollout, run_episode
-from sim.policies import ApfPolicy, StraightPolicy
+from sim.policies import ApfPolicy, Bug2Policy, DwaPolicy, StraightPolicy, TangentBugPolicy
+from sim.policies.dwa import V_L, V_R
 
 
 class Stepped:
@@ -90,7 +91,7 @@ def test_apf_detects_a_stall_and_escapes_on_alternate_sides():
         assert policy.memory[0, 3] <= 0
 
 
-@pytest.mark.parametrize("make", [StraightPolicy, ApfPolicy])
+@pytest.mark.parametrize("make", [StraightPolicy, ApfPolicy, DwaPolicy, Bug2Policy, TangentBugPolicy])
 @pytest.mark.parametrize("level", ["sparse", "cluttered"])
 def test_the_compiled_form_drives_as_the_numpy_one(make, level):
     arenas = generate_suite(level, 8, seed=4)
@@ -102,6 +103,87 @@ def test_the_compiled_form_drives_as_the_numpy_one(make, level):
 
 
 @pytest.mark.slow
-def test_apf_under_physics_passes_the_disc():
-    ep = run_episode(ApfPolicy(), open_arena(obstacles=DISC), backend="pybullet")
+@pytest.mark.parametrize("make", [ApfPolicy, DwaPolicy, Bug2Policy, TangentBugPolicy])
+def test_each_sensing_baseline_under_physics_passes_the_disc(make):
+    ep = run_episode(make(), open_arena(obstacles=DISC), backend="pybullet")
     assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0
+
+
+def wall(a, b):
+    return {"type": "wall", "from": list(a), "to": list(b), "thickness": 3}
+
+
+# a U of thin walls across the way from (60, 100) to (240, 100), its opening toward the start
+CUP = [wall((170, 60), (170, 140)), wall((130, 60), (171.5, 60)), wall((130, 140), (171.5, 140))]
+
+
+@pytest.mark.parametrize("make", [Bug2Policy, TangentBugPolicy])
+def test_the_bugs_leave_the_cup_that_traps_straight_and_apf(make):
+    assert run_episode(StraightPolicy(), open_arena(obstacles=CUP)).metrics["reached"] == 0
+    assert run_episode(ApfPolicy(), open_arena(obstacles=CUP)).metrics["reached"] == 0
+    ep = run_episode(make(), open_arena(heading_deg=0.0, obstacles=CUP))
+    assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0
+    inside = ep.trajectory[(ep.trajectory.x > 130) & (ep.trajectory.x < 170)]
+    assert ((inside.y > 60) & (inside.y < 140)).any()  # it went into the cup, and came out of it
+
+
+# the goal walled in: a closed box of walls around it
+PEN = [wall((215, 75), (265, 75)), wall((265, 75), (265, 125)), wall((265, 125), (215, 125)), wall((215, 125), (215, 75))]
+
+
+@pytest.mark.parametrize("make", [Bug2Policy, TangentBugPolicy])
+def test_the_bugs_give_up_when_they_come_back_round_to_where_they_began_following(make):
+    ep = run_episode(make(), open_arena(heading_deg=0.0, obstacles=PEN))
+    assert ep.metrics["gave_up"] == 1 and ep.metrics["collided"] == 0
+    assert ep.metrics["time_s"] < 50.0  # it gave up, it did not run out of time
+
+
+def test_tangentbug_follows_the_boundary_toward_the_goal_side():
+    for goal_y, toward in ((130.0, 1), (70.0, -1)):
+        arena = parse_arena(
+            {
+                "name": "wall across",
+                "arena": {"width": 300, "height": 200},
+                "start": {"x": 60, "y": 100, "heading_deg": 0},
+                "goal": {"x": 240, "y": goal_y, "radius": 5},
+                # a long wall across the way, its middle a little off the goal's side
+                "obstacles": [wall((150, 100 - toward * 75), (150, 100 + toward * 55))],
+            }
+        )
+        ep = run_episode(TangentBugPolicy(), arena)
+        assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0
+        at_wall = ep.trajectory.iloc[(ep.trajectory.x - 150).abs().argmin()]
+        assert toward * (at_wall.y - 100) > 55  # round the end on the goal's side
+
+
+def test_dwa_never_commands_outside_its_window():
+    policy = DwaPolicy()
+    commands, windows = [], []
+
+    class Watched:
+        wheel_limits_cm_s = policy.wheel_limits_cm_s
+
+        def reset(self, n_robots):
+            policy.reset(n_robots)
+
+        def __call__(self, obs):
+            windows.append(policy.window(policy.memory[0]))
+            v_r, v_l, gave_up = policy(obs)
+            commands.append((v_r[0], v_l[0]))
+            return v_r, v_l, gave_up
+
+    for arena in generate_suite("dense", 3, seed=5):
+        commands.clear(), windows.clear()
+        run_episode(Watched(), arena)
+        assert len(commands) > 100
+        for (v_r, v_l), ((r_lo, r_hi), (l_lo, l_hi)) in zip(commands, windows):
+            assert r_lo - 1e-9 <= v_r <= r_hi + 1e-9 and l_lo - 1e-9 <= v_l <= l_hi + 1e-9
+        steps = np.abs(np.diff(np.array([(0.0, 0.0)] + commands), axis=0))  # from standing still
+        assert steps.max() <= policy.params.dv + 1e-9  # no wheel changes faster than the acceleration limit
+        assert steps.max() > 0.5 * policy.params.dv  # and it does use its window
+        assert policy.memory[0, V_R] == commands[-1][0] and policy.memory[0, V_L] == commands[-1][1]
+
+
+def test_dwa_passes_the_disc_and_keeps_off_it():
+    ep = run_episode(DwaPolicy(), open_arena(obstacles=DISC))
+    assert ep.metrics["reached"] == 1 and ep.metrics["min_clearance_cm"] > 1.0

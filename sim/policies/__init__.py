@@ -1,7 +1,10 @@
 """Policies that are not fuzzy: observations (dict of (B,) arrays) -> wheel speeds (v_r, v_l) in cm/s.
 
 ``ExpertPolicy`` knows the static map (the ceiling of every comparison);
-``StraightPolicy`` drives at the goal and sees nothing (the floor).
+``StraightPolicy`` drives at the goal and sees nothing (the floor);
+``ApfPolicy``, ``DwaPolicy``, ``Bug2Policy`` and ``TangentBugPolicy`` are the
+classical sensor-based navigators, on the same 14 readings and odometry as the
+fuzzy controllers (``sim.policies.ranging`` holds what they share).
 
 A policy whose wheels run over another range than the paper's 6.7-16.7 cm/s (turning
 in place, backwards) says so by a ``wheel_limits_cm_s`` attribute (low, high);
@@ -12,7 +15,10 @@ memory row, zero at the start).
 """
 
 from .apf import ApfPolicy
+from .bug2 import Bug2Policy
+from .dwa import DwaPolicy
 from .expert import ExpertPolicy
 from .straight import StraightPolicy
+from .tangentbug import TangentBugPolicy
 
-__all__ = ["ApfPolicy", "ExpertPolicy", "StraightPolicy"]
+__all__ = ["ApfPolicy", "Bug2Policy", "DwaPolicy", "ExpertPolicy", "StraightPolicy", "TangentBugPolicy"]

@@ -1,0 +1,182 @@
+"""What the sensor-based baselines share: the 14 readings as obstacle points, free corridors, wheel commands,
+boundary following, and the NumPy form of a compiled step.
+
+All geometry is in the robot frame (cm; x forward, y left; angles in rad, positive left).  A reading is
+the distance from the robot's surface to the nearest echo along the sensor's heading; a reading at the
+sensor's maximum range is no echo.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ..closed_loop import OBS_SIZE
+from ..robot import KHEPERA3
+
+
+class Ranging(NamedTuple):
+    """The sensors: ``cos_h``, ``sin_h`` (S,) their headings' cosine and sine; ``max_range`` (S,) cm;
+    ``radius`` (cm) the robot's; ``v_max`` (cm/s) its top wheel speed; ``half_axle`` (cm); ``gain``
+    (1/s per rad) the turn rate per rad of heading error."""
+
+    cos_h: np.ndarray
+    sin_h: np.ndarray
+    max_range: np.ndarray
+    radius: float
+    v_max: float
+    half_axle: float
+    gain: float
+
+
+def khepera_ranging(gain_per_rad: float = 2.5) -> Ranging:
+    """The Khepera III's 14 sensors and wheels, turning in place (wheels over -v_max..v_max)."""
+    headings = KHEPERA3.sensor_headings_rad().astype(np.float64)
+    return Ranging(
+        np.cos(headings),
+        np.sin(headings),
+        np.array([s.max_range_cm for s in KHEPERA3.sensors], dtype=np.float64),
+        KHEPERA3.radius_cm,
+        KHEPERA3.v_max_cm_s,
+        KHEPERA3.axle_length_cm / 2,
+        float(gain_per_rad),
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def wrap(angle):
+    """``angle`` (rad) in [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True, error_model="numpy")
+def steer(phi, slow, g):
+    """Wheel speeds (v_r, v_l) cm/s that turn toward direction ``phi`` (rad) and drive at ``slow`` (0..1) of the
+    top speed when it lies ahead (none when it lies abeam or behind: the robot turns in place)."""
+    forward = g.v_max * max(math.cos(phi), 0.0) * slow
+    spin = g.gain * phi * g.half_axle
+    scale = max(1.0, (forward + abs(spin)) / g.v_max)  # the turn keeps priority within the wheels' range
+    return (forward + spin) / scale, (forward - spin) / scale
+
+
+@njit(cache=True, error_model="numpy")
+def arc(speed, radius_cm, side, g):
+    """Wheel speeds for a circle of ``radius_cm`` (centre to centre) at ``speed`` cm/s, turning left for side +1."""
+    k = side * g.half_axle / radius_cm
+    return speed * (1.0 + k), speed * (1.0 - k)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def nearest_echo(g, ranges):
+    """The nearest echo: its reading (cm from the surface; inf: none) and its direction (rad)."""
+    best, angle = math.inf, 0.0
+    for i in range(ranges.shape[0]):
+        if ranges[i] < g.max_range[i] and ranges[i] < best:
+            best, angle = ranges[i], math.atan2(g.sin_h[i], g.cos_h[i])
+    return best, angle
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def nearest_on_side(g, ranges, side, guard_cm):
+    """The nearest echo on ``side`` (+1: left), the boundary being followed; an echo straight ahead or on the
+    other side counts only when nearer than ``guard_cm`` (a corner to turn away from, something to keep off).
+    Returns its reading (cm from the surface; inf: none) and direction (rad)."""
+    best, angle = math.inf, 0.0
+    for i in range(ranges.shape[0]):
+        if ranges[i] >= g.max_range[i] or ranges[i] >= best:
+            continue
+        if side * g.sin_h[i] > 0.0 or ranges[i] < guard_cm:
+            best, angle = ranges[i], math.atan2(g.sin_h[i], g.cos_h[i])
+    return best, angle
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def free_distance(g, ranges, theta, half_width, cap):
+    """How far (cm, at most ``cap``) the robot's centre can go along direction ``theta`` before a disc of
+    ``half_width`` around it meets an echo point."""
+    ux, uy = math.cos(theta), math.sin(theta)
+    free = cap
+    for i in range(ranges.shape[0]):
+        if ranges[i] >= g.max_range[i]:
+            continue
+        r = ranges[i] + g.radius
+        px, py = r * g.cos_h[i], r * g.sin_h[i]
+        along, across = px * ux + py * uy, abs(px * uy - py * ux)
+        if along > 0.0 and across < half_width:
+            free = min(free, max(along - math.sqrt(half_width * half_width - across * across), 0.0))
+    return free
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def seen_free(g, ranges, theta, half_angle):
+    """How far (cm from the surface) the sensors looking within ``half_angle`` (rad) of direction ``theta`` see
+    free: the least of their readings (no echo reads the sensor's range), 0 when none looks that way."""
+    free, seen = math.inf, False
+    ct, st = math.cos(theta), math.sin(theta)
+    cos_half = math.cos(half_angle)
+    for i in range(ranges.shape[0]):
+        if g.cos_h[i] * ct + g.sin_h[i] * st >= cos_half:
+            free, seen = min(free, ranges[i]), True
+    return free if seen else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def follow(reading, angle, side, want_cm, lost_cm, g):
+    """Wheel speeds that follow the boundary at ``want_cm`` from the surface, keeping it on ``side`` (+1:
+    left).  ``reading``, ``angle``: the nearest echo.  The robot drives along the tangent to the nearest echo,
+    turned toward the boundary when farther than ``want_cm`` and away when nearer; with no echo within
+    ``lost_cm`` (past a corner) it circles toward the side it followed, at the following distance."""
+    if reading > lost_cm:
+        return arc(0.7 * g.v_max, g.radius + want_cm, side, g)
+    correction = min(max(0.08 * (reading - want_cm), -0.8), 0.8)
+    phi = wrap(angle - side * (0.5 * math.pi) + side * correction)
+    return steer(phi, min(max(reading / want_cm, 0.5), 1.0), g)
+
+
+@njit(cache=True, error_model="numpy")
+def goal_position(obs):
+    """The goal's position (cm) from the observation: the pose plus its distance along its bearing."""
+    angle = obs[7] + obs[3]
+    return obs[5] + obs[4] * math.cos(angle), obs[6] + obs[4] * math.sin(angle)
+
+
+@njit(cache=True, error_model="numpy")
+def _step_all(step, params, obs, memory, out):
+    for b in range(obs.shape[0]):
+        out[b, 2] = 0.0
+        step(params, b, obs[b], memory[b], out[b])
+
+
+class CompiledStepPolicy:
+    """The NumPy form of a compiled step (``sim.closed_loop``): the observation dict packed into rows, one
+    memory row per robot: ``step`` the compiled step, ``params`` its parameters (a NamedTuple with a
+    ``ranging`` field), ``memory_size`` its row's length.  The wheels run over -v_max..v_max."""
+
+    def __init__(self, step, params, memory_size: int):
+        self.step, self.params, self.memory_size = step, params, int(memory_size)
+        v_max = float(params.ranging.v_max)
+        self.wheel_limits_cm_s = (-v_max, v_max)
+        self.memory = np.zeros((0, self.memory_size))
+
+    def compiled(self):
+        return self.step, self.params, self.memory_size, True
+
+    def reset(self, n_robots: int) -> None:
+        self.memory = np.zeros((n_robots, self.memory_size))
+
+    def __call__(self, obs):
+        """(v_r, v_l, gave_up) (B,) each, from the observation dict of B robots."""
+        bearing = np.asarray(obs["goal_bearing_rad"], dtype=np.float64).reshape(-1)
+        if self.memory.shape[0] != bearing.shape[0]:
+            self.reset(bearing.shape[0])
+        ranges = np.asarray(obs["ranges"], dtype=np.float64).reshape(bearing.shape[0], -1)
+        rows = np.empty((bearing.shape[0], OBS_SIZE + ranges.shape[1]))
+        for k, key in enumerate(("d_f", "d_l", "d_r", "goal_bearing_rad", "goal_distance_cm", "x_cm", "y_cm", "heading_rad")):
+            rows[:, k] = np.asarray(obs[key], dtype=np.float64).reshape(-1)
+        rows[:, OBS_SIZE:] = ranges
+        out = np.zeros((bearing.shape[0], 3))
+        _step_all(self.step, self.params, rows, self.memory, out)
+        return out[:, 0], out[:, 1], out[:, 2] > 0.0
