@@ -128,7 +128,12 @@ def test_the_bugs_leave_the_cup_that_traps_straight_and_apf(make):
 
 
 # the goal walled in: a closed box of walls around it
-PEN = [wall((215, 75), (265, 75)), wall((265, 75), (265, 125)), wall((265, 125), (215, 125)), wall((215, 125), (215, 75))]
+PEN = [
+    wall((215, 75), (265, 75)),
+    wall((265, 75), (265, 125)),
+    wall((265, 125), (215, 125)),
+    wall((215, 125), (215, 75)),
+]
 
 
 @pytest.mark.parametrize("make", [Bug2Policy, TangentBugPolicy])

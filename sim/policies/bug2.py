@@ -114,6 +114,11 @@ class Bug2Policy(CompiledStepPolicy):
         gain_per_rad: float = 2.5,
     ):
         params = Bug2Params(
-            khepera_ranging(gain_per_rad), float(hit_cm), float(want_cm), float(lost_cm), float(leave_margin_cm), float(home_cm)
+            khepera_ranging(gain_per_rad),
+            float(hit_cm),
+            float(want_cm),
+            float(lost_cm),
+            float(leave_margin_cm),
+            float(home_cm),
         )
         super().__init__(bug2_step, params, MEMORY)

@@ -166,7 +166,8 @@ class DwaPolicy(CompiledStepPolicy):
     ``accel_cm_s2``: each wheel's acceleration limit; ``samples``: the grid's side; ``horizon_s``: how long
     each sample is driven; ``margin_cm``: the least admissible clearance; ``heading``, ``progress``,
     ``clearance``, ``velocity``: the objective's weights (set by hand on 30 arenas per level, suite seed 11,
-    not the benchmark's: reached 26 dense, 24 cluttered, 29 sparse, no collision); ``snapshots``, ``every``: how many sets of echoes are remembered,
+    not the benchmark's: reached 26 dense, 24 cluttered, 29 sparse, no collision); ``snapshots``, ``every``:
+    how many sets of echoes are remembered,
     one each ``every`` steps; ``window_s``, ``stall_cm``, ``escape_s``: the stuck recovery.
     """
 

@@ -174,7 +174,9 @@ class CompiledStepPolicy:
             self.reset(bearing.shape[0])
         ranges = np.asarray(obs["ranges"], dtype=np.float64).reshape(bearing.shape[0], -1)
         rows = np.empty((bearing.shape[0], OBS_SIZE + ranges.shape[1]))
-        for k, key in enumerate(("d_f", "d_l", "d_r", "goal_bearing_rad", "goal_distance_cm", "x_cm", "y_cm", "heading_rad")):
+        for k, key in enumerate(
+            ("d_f", "d_l", "d_r", "goal_bearing_rad", "goal_distance_cm", "x_cm", "y_cm", "heading_rad")
+        ):
             rows[:, k] = np.asarray(obs[key], dtype=np.float64).reshape(-1)
         rows[:, OBS_SIZE:] = ranges
         out = np.zeros((bearing.shape[0], 3))
