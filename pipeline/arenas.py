@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -96,7 +97,14 @@ def benchmark(level: str, n: int = BENCHMARK_SIZE) -> list[Arena]:
     """The first ``n`` arenas of the held-out benchmark's ``level``."""
     if not 0 < n <= BENCHMARK_SIZE:
         raise ValueError(f"the benchmark has 1..{BENCHMARK_SIZE} arenas per level, got {n}")
-    return generated(level, n, BENCHMARK_SEEDS[str(level)])
+    return list(_benchmark_arenas(str(level), n))
+
+
+@functools.cache
+def _benchmark_arenas(level: str, n: int) -> tuple[Arena, ...]:
+    # Generating a level's 200 arenas takes about 25 s (the planner proves each solvable); a sweep's worker
+    # process runs many jobs on the same levels, so it keeps them (arenas are frozen: nothing can change them).
+    return tuple(generated(level, n, BENCHMARK_SEEDS[level]))
 
 
 def jittered_starts(arena: Arena, count: int, jitter_cm: float, jitter_deg: float, rng: np.random.Generator):

@@ -63,15 +63,21 @@ class EnvConf:
 
 @dataclass
 class EpisodesConf:
-    """The evaluation episodes of one job: ``count`` seeds from ``seed``, jittered starts, sensor noise."""
+    """The evaluation episodes of one job: ``count`` seeds from ``seed``, jittered starts, sensor noise.
+    ``held_out``: also drive the controller over that many of the held-out benchmark's sparse and of its
+    dense arenas (kinematic; what its tuning does beyond the job's arena)."""
 
     count: int = 1
     jitter_cm: float = 0.0
     jitter_deg: float = 0.0
     noise_sd_cm: float = 0.0
+    held_out: int = 0
 
     def __post_init__(self):
         at_least("episodes.count", self.count, 1)
+        at_least("episodes.held_out", self.held_out, 0)
+        if self.held_out > BENCHMARK_SIZE:
+            raise ConfigError(f"episodes.held_out must be <= {BENCHMARK_SIZE}, got {self.held_out}")
         for key in ("jitter_cm", "jitter_deg", "noise_sd_cm"):
             positive(f"episodes.{key}", getattr(self, key), zero_ok=True)
 
@@ -164,15 +170,20 @@ class TrackingConf:
 @dataclass
 class SuiteConf:
     """``task=suite``: the controller over generated arenas held out from tuning and validation, or over every
-    arena file in the folder ``dir`` (then ``level`` and ``count`` are not used)."""
+    arena file in the folder ``dir`` (then ``level`` and ``count`` are not used).  ``benchmark``: the held-out
+    benchmark's first ``count`` arenas for every level (sparse and dense too); ``physics``: also drive the
+    first that many arenas under PyBullet with the ``khepera_real`` profile."""
 
     level: Level = Level.sparse
     count: int = 50
     dir: Optional[str] = None
+    benchmark: bool = False
+    physics: int = 0
 
     def __post_init__(self):
         at_least("suite.count", self.count, 1)
-        if self.level not in (Level.sparse, Level.dense) and self.count > BENCHMARK_SIZE:
+        at_least("suite.physics", self.physics, 0)
+        if (self.benchmark or self.level not in (Level.sparse, Level.dense)) and self.count > BENCHMARK_SIZE:
             # the other levels' suites are the held-out benchmark's first arenas (pipeline.arenas.suite_arenas)
             raise ConfigError(f"suite.count must be <= {BENCHMARK_SIZE} for level {self.level}, got {self.count}")
 
@@ -193,6 +204,7 @@ class Config:
     sensing: Sensing = Sensing.cones  # how the kinematic backend senses (tuning included); PyBullet casts its rays
     tables: List[str] = field(default_factory=list)  # the report tables an experiment's sweep makes
     figures: bool = True  # a job's own trajectory and membership figures (the report draws what it shows)
+    animation: Optional[bool] = None  # a GIF of the job's first episode (None: for a single job, not in sweeps)
     threads: Optional[int] = None  # threads for this job's compiled rollouts (default: numba's, every core)
     controller: Any = MISSING  # built by pipeline.config.build
     env: EnvConf = MISSING

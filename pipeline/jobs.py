@@ -78,7 +78,12 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     suite = None
     if conf.task == Task.suite:  # loaded before any run exists: a bad arena file is a config error
         s = conf.suite
-        suite = arena_pool.folder_suite(s.dir) if s.dir else arena_pool.suite_arenas(s.level, s.count)
+        if s.dir:
+            suite = arena_pool.folder_suite(s.dir)
+        elif s.benchmark:
+            suite = arena_pool.benchmark(s.level, s.count)
+        else:
+            suite = arena_pool.suite_arenas(s.level, s.count)
     uri = tracking.tracking_uri(conf.tracking.uri)
     parent = None
     if ctx.sweep_dir is not None and (ctx.sweep_dir / tracking.PARENT_FILE).exists():
@@ -129,7 +134,8 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
                 summary = _suite(conf, suite, theta, run, out)
             else:
                 # the membership figure belongs to the run that made the parameters (a reused run links it)
-                summary = _episodes(conf, arena, theta, run, out, membership=not source.tags)
+                animate = conf.animation if conf.animation is not None else ctx.sweep_dir is None
+                summary = _episodes(conf, arena, theta, run, out, membership=not source.tags, animate=animate)
     return summary
 
 
@@ -204,7 +210,7 @@ def _tune_here(conf: Config, task, key: str, run, out: Path, ctx: JobContext) ->
     return result.theta
 
 
-def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool) -> dict:
+def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool, animate: bool) -> dict:
     """``episodes.count`` episodes from jittered starts with seeded noise; mean and spread logged."""
     e = conf.episodes
     model = conf.sensor_model(noise_sd_cm=e.noise_sd_cm)
@@ -225,6 +231,8 @@ def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool) -
         summary[key] = float(np.nanmean(values)) if np.isfinite(values).any() else math.nan
         summary[f"{key}_std"] = float(np.nanstd(values)) if np.isfinite(values).any() else math.nan
     summary["episodes"] = float(len(rows))
+    if e.held_out:
+        summary.update(_held_out(conf, theta, e.held_out))
     run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
     for i, m in enumerate(rows):
         run.log_metrics({f"episode_{k}": v for k, v in m.items() if math.isfinite(v)}, step=i)
@@ -232,8 +240,42 @@ def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool) -
     run.log_artifact(out / "episodes.csv")
     if conf.figures:
         _figures(conf.controller, arena, episodes, theta, run, out, membership=membership)
+    if animate:
+        from sim.animation import animate_episode
+
+        title = f"{conf.controller.label} in {arena.name} ({conf.sim.backend})"
+        gif = animate_episode(arena, episodes[0].trajectory, out / "episode.gif", sensors=model, title=title)
+        run.log_artifact(gif)
     _print_summary(conf.controller.label, arena.name, conf.sim.backend, summary)
     return summary
+
+
+def _held_out(conf: Config, theta, n: int) -> dict:
+    """The controller over the held-out benchmark's first ``n`` sparse and ``n`` dense arenas (kinematic)."""
+    arenas = arena_pool.benchmark("sparse", n) + arena_pool.benchmark("dense", n)
+    table = _drive_all(conf, arenas, theta)
+    return {f"held_out_{key}_rate": float(table[key].mean()) for key in ("reached", "collided")}
+
+
+def _drive_all(conf: Config, arenas, theta) -> pd.DataFrame:
+    """One kinematic episode per arena from its start: batched, or one by one for a policy that needs the map."""
+    from sim import rollout
+
+    c = conf.controller
+    if c.needs_map:
+        rows = [
+            dict(arena=a.name, robot=i, **run_episode(c.policy(a, theta), a, sensors=conf.sensor_model()).metrics)
+            for i, a in enumerate(arenas)
+        ]
+        return pd.DataFrame(rows)
+    return rollout(
+        c.policy(None, theta),
+        arenas,
+        np.arange(len(arenas)),
+        sensors=conf.sensor_model(),
+        seed=conf.seed,
+        threads=conf.threads,
+    )
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -248,24 +290,8 @@ def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
 
 def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
     """The controller over the suite's arenas (kinematic, batched)."""
-    from sim import rollout
-
     s, c = conf.suite, conf.controller
-    if c.needs_map:
-        rows = [
-            dict(arena=a.name, robot=i, **run_episode(c.policy(a, theta), a, sensors=conf.sensor_model()).metrics)
-            for i, a in enumerate(suite)
-        ]
-        table = pd.DataFrame(rows)
-    else:
-        table = rollout(
-            c.policy(None, theta),
-            suite,
-            np.arange(len(suite)),
-            sensors=conf.sensor_model(),
-            seed=conf.seed,
-            threads=conf.threads,
-        )
+    table = _drive_all(conf, suite, theta)
     table.to_csv(out / "suite.csv", index=False)
     run.log_artifact(out / "suite.csv")
     n = len(table)
@@ -277,6 +303,12 @@ def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
     reached = table[table["reached"] == 1]
     summary["median_path_ratio"] = float(reached["path_ratio"].median()) if len(reached) else math.nan
     summary["spl"] = float(table["spl"].mean())
+    # the first arena's trajectory, for the report's figure of every controller in one arena per level
+    first = run_episode(c.policy(suite[0], theta), suite[0], sensors=conf.sensor_model())
+    first.trajectory.to_csv(out / "trajectory_0.csv", index=False)
+    run.log_artifact(out / "trajectory_0.csv")
+    if s.physics:
+        summary.update(_physics_check(conf, suite[: s.physics], theta, run, out))
     run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
     print(
         f"{c.label} on {n} {s.dir or s.level} arenas ({conf.sensors}): reached {summary['reached_rate']:.0%}, "
@@ -284,6 +316,28 @@ def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
         f"(trapped {summary['trapped_rate']:.0%}), gave up {summary['gave_up_rate']:.0%}, "
         f"median path/optimal {summary['median_path_ratio']:.3f}, SPL {summary['spl']:.3f}"
     )
+    return summary
+
+
+def _physics_check(conf: Config, arenas, theta, run, out: Path) -> dict:
+    """The controller under PyBullet with the ``khepera_real`` profile on ``arenas`` (one episode each)."""
+    c = conf.controller
+    rows = []
+    for i, a in enumerate(arenas):
+        policy = c.policy(a, theta)
+        ep = run_episode(
+            policy, a, backend="pybullet", profile="khepera_real", seed=conf.seed + i, sensors=conf.sensor_model()
+        )
+        rows.append(dict(arena=a.name, **ep.metrics))
+    table = pd.DataFrame(rows)
+    table.to_csv(out / "physics.csv", index=False)
+    run.log_artifact(out / "physics.csv")
+    n = len(table)
+    summary = {"physics_arenas": float(n)}
+    for key in ("reached", "collided", "timeout", "gave_up"):
+        summary[f"physics_{key}_rate"] = float(table[key].mean())
+    summary["physics_spl"] = float(table["spl"].mean())
+    print(f"{c.label} under PyBullet (khepera_real) on {n} of them: reached {summary['physics_reached_rate']:.0%}")
     return summary
 
 

@@ -121,17 +121,19 @@ def _cell(runs: pd.DataFrame, env: str, controller: str, sim: str | None, profil
 
 
 def comparison_table(runs: pd.DataFrame, table: str) -> pd.DataFrame:
-    """Per arena: the compared controller, Fuzzy-WDO tuned here and, where the sweep drove them (experiment=paper),
-    the published Tables 4-5 parameters (``fwdo_paper``, beside the paper's own Fuzzy-WDO numbers)."""
+    """Per arena: the compared controller, Fuzzy-WDO tuned here on held-out training arenas and, where the sweep
+    drove them, Fuzzy-WDO tuned on the arena itself (``fwdo_arena``, the paper's protocol) and the published
+    Tables 4-5 parameters (``fwdo_paper``); both beside the paper's own Fuzzy-WDO numbers.  ``held_out_success``:
+    the job's controller on held-out benchmark arenas (``episodes.held_out``), what its tuning does elsewhere."""
     envs, other, sim, profile = TABLES[table]
     rows = []
     for env in envs:
         env_rows = []
-        for ctrl in (other, "fwdo", "fwdo_paper"):
+        for ctrl in (other, "fwdo", "fwdo_arena", "fwdo_paper"):
             cell = _cell(runs, env, ctrl, sim, profile)
-            if ctrl == "fwdo_paper" and cell is None:
+            if ctrl in ("fwdo_arena", "fwdo_paper") and cell is None:
                 continue
-            paper = PAPER.get((table, env, "fwdo" if ctrl == "fwdo_paper" else ctrl), (None, None))
+            paper = PAPER.get((table, env, "fwdo" if ctrl.startswith("fwdo") else ctrl), (None, None))
             row = {
                 "arena": env,
                 "controller": ctrl,
@@ -143,6 +145,7 @@ def comparison_table(runs: pd.DataFrame, table: str) -> pd.DataFrame:
                 "time_std": None,
                 "paper_path_cm": paper[0],
                 "paper_time_s": paper[1],
+                "held_out_success": None,
                 "run_id": None,
             }
             if cell is not None:
@@ -153,6 +156,7 @@ def comparison_table(runs: pd.DataFrame, table: str) -> pd.DataFrame:
                     path_std=cell.get("path_length_cm_std"),
                     time_s=cell.get("time_s"),
                     time_std=cell.get("time_s_std"),
+                    held_out_success=cell.get("held_out_reached_rate"),
                     run_id=cell["run_id"],
                 )
             env_rows.append(row)
@@ -270,6 +274,117 @@ def suite_table(suite: pd.DataFrame, uri: str, tmp: Path) -> pd.DataFrame | None
             }
         )
     return pd.DataFrame(rows)
+
+
+LEVEL_ORDER = ("sparse", "dense", "cluttered", "trap", "moving")
+
+
+def leaderboard(benchmark: pd.DataFrame, uri: str, tmp: Path) -> tuple[pd.DataFrame, dict] | None:
+    """Per level and controller, from the benchmark sweep's suite runs: success with its 95 % Wilson interval,
+    collision, the outcome classes, SPL, median path / optimal and time on successes, median smoothness
+    (total turning, rad) and the PyBullet check; best first.  Also each run's first-arena trajectory."""
+    from .jobs import wilson
+
+    runs = benchmark[benchmark["kind"] == "suite"]
+    if runs.empty:
+        return None
+    rows, trajectories = [], {}
+    for _, r in runs.sort_values("start").drop_duplicates(["suite_level", "controller"], keep="last").iterrows():
+        table = pd.read_csv(tracking.download(uri, r["run_id"], "suite.csv", tmp / r["run_id"]))
+        path = tracking.download(uri, r["run_id"], "trajectory_0.csv", tmp / r["run_id"])
+        trajectories[(r["suite_level"], r["controller_label"])] = pd.read_csv(path)
+        n, won = len(table), table[table["reached"] == 1]
+        lo, hi = wilson(len(won), n)
+        rows.append(
+            {
+                "level": r["suite_level"],
+                "controller": r["controller_label"],
+                "arenas": n,
+                "success": len(won) / n,
+                "success_ci95": f"{lo:.2f}-{hi:.2f}",
+                "collision": table["collided"].mean(),
+                "trapped": table["trapped"].mean(),
+                "too_slow": table["too_slow"].mean(),
+                "gave_up": table["gave_up"].mean(),
+                "spl": table["spl"].mean(),
+                "path_over_optimal": won["path_ratio"].median() if len(won) else math.nan,
+                "time_s": won["time_s"].median() if len(won) else math.nan,
+                "smoothness_rad": won["smoothness"].median() if len(won) else math.nan,
+                "physics_success": r.get("physics_reached_rate", math.nan),
+                "physics_collision": r.get("physics_collided_rate", math.nan),
+            }
+        )
+    frame = pd.DataFrame(rows)
+    frame["order"] = frame["level"].map({level: i for i, level in enumerate(LEVEL_ORDER)})
+    frame = frame.sort_values(["order", "success", "spl"], ascending=[True, False, False]).drop(columns="order")
+    return frame.reset_index(drop=True), trajectories
+
+
+def _leaderboard_figures(frame: pd.DataFrame, trajectories: dict, out: Path) -> list[str]:
+    """A success-vs-SPL scatter per level, and one arena per level with every controller's trajectory."""
+    from matplotlib import colormaps
+    from matplotlib.figure import Figure
+
+    from sim import plot_episodes
+
+    from .arenas import benchmark
+
+    levels = [level for level in LEVEL_ORDER if level in set(frame["level"])]
+    controllers = list(dict.fromkeys(frame["controller"]))
+    palette = colormaps["tab20"]
+    colour = {name: palette(i % 20) for i, name in enumerate(controllers)}
+    fig = Figure(figsize=(4 * len(levels), 4.4))
+    for ax, level in zip(fig.subplots(1, len(levels), squeeze=False)[0], levels):
+        for _, r in frame[frame["level"] == level].iterrows():
+            ax.scatter(r["success"], r["spl"], color=colour[r["controller"]], s=40, label=r["controller"])
+            at = (r["success"], r["spl"])
+            ax.annotate(r["controller"], at, fontsize=7, xytext=(3, 3), textcoords="offset points")
+        ax.set_xlim(-0.02, 1.02)
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_xlabel("success")
+        ax.set_ylabel("SPL")
+        ax.set_title(level)
+        ax.plot([0, 1], [0, 1], ":", color="0.6", lw=1)  # SPL cannot exceed success
+    fig.tight_layout()
+    fig.savefig(out / "leaderboard_success_spl.png", dpi=100)
+    columns = min(3, len(levels) + 1)
+    rows = -(-(len(levels) + 1) // columns)
+    fig = Figure(figsize=(5.5 * columns, 5.5 * rows))
+    axes = fig.subplots(rows, columns, squeeze=False).ravel()
+    for ax, level in zip(axes, levels):
+        names = [name for name in controllers if (level, name) in trajectories]
+        plot_episodes(
+            benchmark(level, 1)[0],
+            [trajectories[(level, name)] for name in names],
+            names,
+            colours=[colour[name] for name in names],
+            ax=ax,
+        )
+        ax.set_title(f"{level}: the benchmark's first arena")
+        handles, labels = ax.get_legend_handles_labels()
+        ax.get_legend().remove()
+    for ax in axes[len(levels) :]:
+        ax.axis("off")
+    labels = ["optimal path" if label.startswith("optimal") else label for label in labels]
+    axes[len(levels)].legend(handles, labels, loc="center", fontsize=10)  # one legend for every panel
+    fig.tight_layout()
+    fig.savefig(out / "leaderboard_arenas.png", dpi=90)
+    return ["leaderboard_success_spl.png", "leaderboard_arenas.png"]
+
+
+def _leaderboard_animations(frame: pd.DataFrame, trajectories: dict, out: Path) -> list[str]:
+    """Per level, a GIF of the leader (the first row: most successes, then SPL) in the benchmark's first arena."""
+    from sim.animation import animate_episode
+
+    from .arenas import benchmark
+
+    written = []
+    for level in dict.fromkeys(frame["level"]):
+        leader = frame[frame["level"] == level].iloc[0]["controller"]
+        name = f"leaderboard_{level}.gif"
+        animate_episode(benchmark(level, 1)[0], trajectories[(level, leader)], out / name, title=f"{leader}, {level}")
+        written.append(name)
+    return written
 
 
 def tuners_table(tuning: pd.DataFrame) -> pd.DataFrame | None:
@@ -436,6 +551,24 @@ def build_report(conf) -> dict:
             if frame is not None:
                 add(name, frame, title)
                 written += 1
+        board = leaderboard(runs.of("benchmark"), uri, tmp)
+        if board is not None:
+            frame, trajectories = board
+            frame.to_csv(out / "leaderboard.csv", index=False)
+            source = runs.source("benchmark").data.tags
+            parts.append(
+                f"## Leaderboard — the held-out benchmark\n\nSweep `{source.get('sweep_id')}` "
+                "(experiment=benchmark), kinematic; `physics_*` on the first 20 arenas under PyBullet "
+                "(khepera_real). success_ci95: 95 % Wilson interval. trapped: timed out while revisiting the "
+                "same places; too_slow: timed out while progressing. path_over_optimal, time_s and smoothness_rad "
+                "(total turning): medians on successes.\n"
+            )
+            for level in dict.fromkeys(frame["level"]):
+                shown = frame[frame["level"] == level].drop(columns="level")
+                parts.append(_markdown(f"Leaderboard — {level}", shown))
+            figures += _leaderboard_figures(frame, trajectories, out)
+            figures += _leaderboard_animations(frame, trajectories, out)
+            written += 1
         if _trajectory_figure(runs, tmp, out):
             figures.insert(0, "trajectories.png")
     parts += [f"![{f}]({f})\n" for f in figures]

@@ -70,6 +70,14 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["seed=-1"], "seed must be >= 0"),
         (["suite.level=hard"], "suite.level"),
         (["suite.level=trap", "suite.count=201"], "suite.count must be <= 200 for level trap"),
+        (["suite.benchmark=true", "suite.count=201"], "suite.count must be <= 200 for level sparse"),
+        (["suite.physics=-1"], "suite.physics must be >= 0"),
+        (["episodes.held_out=201"], "episodes.held_out must be <= 200"),
+        (["episodes.held_out=-2"], "episodes.held_out must be >= 0"),
+        (["animation=maybe"], "animation"),
+        (["controller=bug2", "controller.lost_cm=5"], "controller.lost_cm must exceed controller.want_cm"),
+        (["controller=tangentbug", "controller.look_cm=0"], "controller.look_cm must be > 0"),
+        (["controller=dwa", "controller.progress=-1"], "controller.progress must be a finite weight >= 0"),
     ],
 )
 def test_bad_settings_fail_naming_them(overrides, message):

@@ -22,10 +22,24 @@ TINY = [
     "tuning.training.starts_per_arena=1",
     "episodes.count=2",
     "suite.count=3",
+    "suite.physics=1",
+    "episodes.held_out=2",
 ]
 pytestmark = pytest.mark.slow  # every experiment end to end: minutes
 
-EXPERIMENTS = ["table6", "fig10", "table7", "table8", "table9", "table10_11", "tables4_5", "tuners", "suite", "paper"]
+EXPERIMENTS = [
+    "table6",
+    "fig10",
+    "table7",
+    "table8",
+    "table9",
+    "table10_11",
+    "tables4_5",
+    "tuners",
+    "suite",
+    "benchmark",
+    "paper",
+]
 
 
 def sweep_size(name: str) -> int:
@@ -67,19 +81,41 @@ def test_the_report_builds_every_table_from_the_runs(store):
     uri = f"sqlite:///{store / 'mlflow.db'}"
     out = store / "report"
     done = pipeline(store, "task=report", f"report.out_dir={out}", uri=uri)
+    import pandas as pd
+
     assert done.returncode == 0, done.stderr[-3000:]
     for table in ("tables4_5", "table6", "fig10", "table7", "table8", "table9", "tables10_11", "tuners", "suite"):
         assert (out / f"{table}.csv").exists(), table
-    import pandas as pd
-
+    board = pd.read_csv(out / "leaderboard.csv")  # every controller on every level, best first
+    assert len(board) == sweep_size("benchmark") and (board["arenas"] == 3).all()
+    assert set(board["level"]) == {"sparse", "dense", "cluttered", "trap", "moving"}
+    for _, level in board.groupby("level", sort=False):
+        assert list(level["success"]) == sorted(level["success"], reverse=True)
+    assert board["physics_success"].notna().all()
+    by = board[board["level"] != "moving"].set_index(["level", "controller"])["success"]
+    for level in ("sparse", "dense", "cluttered", "trap"):  # the map's ceiling over the blind floor
+        assert by[(level, "expert (knows the map)")] >= by[(level, "Straight to the goal")]
+    for level in ("sparse", "trap"):
+        assert f"## Leaderboard — {level}" in (out / "report.md").read_text()
+        assert (out / f"leaderboard_{level}.gif").stat().st_size > 10_000
     table6 = pd.read_csv(out / "table6.csv")  # the paper sweep also drove the published parameters
     published = table6[table6["controller"] == "fwdo_paper"]
     assert set(published["arena"]) == {"obstacles", "walls"} and published["path_cm"].notna().all()
     ours = table6[table6["controller"] == "fwdo"].set_index("arena")["paper_path_cm"]
     assert (published.set_index("arena")["paper_path_cm"] == ours).all()
+    # the paper's own protocol (tuned in the arena) beside ours, each with its held-out success
+    in_arena = table6[table6["controller"] == "fwdo_arena"]
+    assert set(in_arena["arena"]) == {"obstacles", "walls"} and in_arena["path_cm"].notna().all()
+    assert table6["held_out_success"].between(0, 1).all()
     text = (out / "report.md").read_text()
     assert "Table 6" in text and "Tables 10-11" in text and "Suite" in text
-    for figure in ("trajectories.png", "membership_before_after.png", "wdo_convergence.png"):
+    for figure in (
+        "trajectories.png",
+        "membership_before_after.png",
+        "wdo_convergence.png",
+        "leaderboard_success_spl.png",
+        "leaderboard_arenas.png",
+    ):
         assert (out / figure).stat().st_size > 10_000
     assert any(r.data.tags.get("kind") == "report" and r.info.status == "FINISHED" for r in runs(uri))
     # each table names the sweep it came from: the newest that makes it (paper ran last, so most are its)
@@ -99,7 +135,7 @@ def test_an_ad_hoc_job_after_a_sweep_changes_no_table(store):
         assert done.returncode == 0, done.stderr[-3000:]
     assert pipeline(store, "task=report", f"report.out_dir={after}", uri=uri).returncode == 0
     tables = sorted(p.name for p in before.glob("*.csv"))
-    assert len(tables) == 9 and tables == sorted(p.name for p in after.glob("*.csv"))
+    assert len(tables) == 10 and tables == sorted(p.name for p in after.glob("*.csv"))
     for name in tables:
         assert (before / name).read_bytes() == (after / name).read_bytes(), name
 

@@ -28,6 +28,8 @@ def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None):
         env["PYTHONPATH"] = os.pathsep.join([str(pythonpath), env.get("PYTHONPATH", "")])
     dirs = [f"hydra.run.dir={tmp_path / 'run'}", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
     given = {o.split("=")[0] for o in overrides}
+    if "animation" not in given and not multirun:
+        overrides = (*overrides, "animation=false")  # a GIF costs a single job 4 s: only the tests of it make one
     cmd = [
         sys.executable,
         "-m",
@@ -326,3 +328,25 @@ def test_runs_reach_a_real_mlflow_server_over_http(tmp_path, mlflow_server):
     from mlflow.tracking import MlflowClient
 
     assert "episodes.csv" in {a.path for a in MlflowClient(mlflow_server).list_artifacts(run.info.run_id)}
+
+
+def test_a_single_job_logs_a_gif_of_its_episode_and_the_jobs_of_a_sweep_do_not(tmp_path):
+    from mlflow.tracking import MlflowClient
+    from PIL import Image
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    done = pipeline(tmp_path, "env=dynamic", "controller=bug2", "sim=kinematic", "animation=null", uri=uri)
+    assert done.returncode == 0, done.stderr[-3000:]
+    swept = pipeline(tmp_path, "env=dynamic", "controller=bug2,apf", "sim=kinematic", uri=uri, multirun=True)
+    assert swept.returncode == 0, swept.stderr[-3000:]
+    client = MlflowClient(uri)
+    jobs = [r for r in runs(uri) if r.data.tags.get("kind") == "episodes"]
+    single = [r for r in jobs if "mlflow.parentRunId" not in r.data.tags]
+    children = [r for r in jobs if "mlflow.parentRunId" in r.data.tags]
+    assert len(single) == 1 and len(children) == 2
+    assert "episode.gif" in {a.path for a in client.list_artifacts(single[0].info.run_id)}
+    gif = client.download_artifacts(single[0].info.run_id, "episode.gif", str(tmp_path))
+    with Image.open(gif) as image:
+        assert image.n_frames > 10
+    for child in children:
+        assert "episode.gif" not in {a.path for a in client.list_artifacts(child.info.run_id)}

@@ -7,9 +7,11 @@ defaults:
   - override /sim: kinematic
 tables: [table8]
 figures: false  # the report draws the figures it shows
+episodes:
+  held_out: 50  # each controller also on 50 + 50 held-out benchmark arenas (sparse, dense)
 hydra:
   mode: MULTIRUN
   sweeper:
     params:
       env: ref24_many
-      controller: cherroun2013,fwdo
+      controller: cherroun2013,fwdo,fwdo_arena

@@ -7,9 +7,11 @@ defaults:
   - override /sim: pybullet_real
 tables: [table9]
 figures: false  # the report draws the figures it shows
+episodes:
+  held_out: 50  # each controller also on 50 + 50 held-out benchmark arenas (sparse, dense)
 hydra:
   mode: MULTIRUN
   sweeper:
     params:
       env: obstacles,walls
-      controller: t1sfls,fwdo
+      controller: t1sfls,fwdo,fwdo_arena
