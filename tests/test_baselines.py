@@ -192,3 +192,17 @@ def test_dwa_never_commands_outside_its_window():
 def test_dwa_passes_the_disc_and_keeps_off_it():
     ep = run_episode(DwaPolicy(), open_arena(obstacles=DISC))
     assert ep.metrics["reached"] == 1 and ep.metrics["min_clearance_cm"] > 1.0
+
+
+
+
+def test_the_functions_that_take_a_policy_step_are_not_cached():
+    """numba cannot cache a function that takes another (it keys the entry by the other's address, which no
+    later process finds).  Asked to, it piled up an entry per process, and re-saving that index crashed once
+    an old entry's step had been garbage-collected ("underlying object has vanished")."""
+    from numba.core.caching import NullCache
+
+    from sim.closed_loop import closed_loop
+    from sim.policies.ranging import _step_all
+
+    assert isinstance(closed_loop._cache, NullCache) and isinstance(_step_all._cache, NullCache)

@@ -143,7 +143,7 @@ def goal_position(obs):
     return obs[5] + obs[4] * math.cos(angle), obs[6] + obs[4] * math.sin(angle)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(error_model="numpy")  # not cached: it takes a function, which no other process could find (as closed_loop)
 def _step_all(step, params, obs, memory, out):
     for b in range(obs.shape[0]):
         out[b, 2] = 0.0

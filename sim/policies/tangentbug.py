@@ -9,7 +9,8 @@ times as long, the robot sits in a local minimum: it
 follows the boundary, turning along the nearest echo's tangent that points more toward the goal, and
 keeps ``d_followed``, the least goal distance seen while following.  It leaves the boundary when the
 free corridor toward the goal ends closer to it than that (``d_reach < d_followed - leave_margin_cm``),
-and declares the goal unreachable when it comes back to where it started following.
+and declares the goal unreachable when it comes back to where it started following a second time (the
+first time it turns and follows the other way).
 """
 
 from __future__ import annotations
@@ -33,8 +34,8 @@ from .ranging import (
 )
 
 # memory slots
-MODE, BEST_H, WORSE, D_FOLLOWED, FOLLOW_X, FOLLOW_Y, AWAY, SIDE, STEPS, BEST_DIST, IDLE = range(11)
-MEMORY = 11
+MODE, BEST_H, WORSE, D_FOLLOWED, FOLLOW_X, FOLLOW_Y, AWAY, SIDE, STEPS, BEST_DIST, IDLE, LAPS = range(12)
+MEMORY = 12
 TO_GOAL, FOLLOWING = 0.0, 1.0
 DIRECTIONS = 24
 
@@ -100,14 +101,17 @@ def tangentbug_step(p, b, obs, m, out):
         reading, angle = nearest_echo(g, ranges)  # a local minimum: follow the boundary toward the goal
         left, right = wrap(angle - 0.5 * math.pi), wrap(angle + 0.5 * math.pi)
         m[SIDE] = 1.0 if abs(wrap(left - bearing)) <= abs(wrap(right - bearing)) else -1.0
-        m[MODE], m[D_FOLLOWED], m[FOLLOW_X], m[FOLLOW_Y], m[AWAY], m[STEPS] = FOLLOWING, goal_dist, x, y, 0.0, 0.0
+        m[MODE], m[STEPS], m[D_FOLLOWED], m[FOLLOW_X], m[FOLLOW_Y] = FOLLOWING, 0.0, goal_dist, x, y
+        m[AWAY], m[LAPS] = 0.0, 0.0
     m[D_FOLLOWED] = min(m[D_FOLLOWED], goal_dist)
     from_start = math.sqrt((x - m[FOLLOW_X]) ** 2 + (y - m[FOLLOW_Y]) ** 2)
     if from_start > 3.0 * p.home_cm:
         m[AWAY] = 1.0
     elif m[AWAY] > 0.0 and from_start < p.home_cm:  # all the way round
-        out[2] = 1.0
-        return
+        if m[LAPS] > 0.0:  # both ways
+            out[2] = 1.0
+            return
+        m[LAPS], m[SIDE], m[AWAY] = 1.0, -m[SIDE], 0.0  # the readings may have missed a way out: the other way
     reach = min(to_goal, seen_free(g, ranges, bearing, 0.45))  # only what a sensor looking that way confirms
     if m[STEPS] > 5.0 and reach > 2.0 * p.margin_cm and goal_dist - reach < m[D_FOLLOWED] - p.leave_margin_cm:
         m[MODE], m[WORSE], m[STEPS] = TO_GOAL, 0.0, 0.0  # BEST_H and BEST_DIST start afresh
@@ -124,7 +128,8 @@ class TangentBugPolicy(CompiledStepPolicy):
     corridor's clearance beyond the robot's radius; ``worse_steps``: how long the heuristic may grow before
     the robot calls it a local minimum; ``want_cm``, ``lost_cm``, ``home_cm``: the boundary following as in
     :class:`sim.policies.Bug2Policy`; ``leave_margin_cm``: how much nearer than ``d_followed`` the reachable
-    point must lie.
+    point must lie.  Back where it began following it turns and follows the other way once (the readings
+    may have missed a way out), then gives up.
     """
 
     def __init__(
