@@ -199,6 +199,22 @@ def test_the_in_arena_protocol_tunes_on_the_job_arena_alone(tmp_path):
     assert "tune_seed0_validation_cost" not in in_arena.metrics  # no held-out validation under this protocol
 
 
+@pytest.mark.slow
+def test_under_its_own_protocol_the_papers_claim_holds_fuzzy_wdo_ends_shorter_than_t1sfls(tmp_path):
+    """Tuned on the very arena it drives (quick budget), Fuzzy-WDO reaches the goal of the paper's obstacles
+    and walls arenas by a shorter path than the untuned T1-SFLS; docs/results.md has the tables budget."""
+    from pipeline import jobs
+
+    for env in ("obstacles", "walls"):
+        length = {}
+        for controller in ("t1sfls", "fwdo_arena"):
+            conf = job_config(tmp_path, f"controller={controller}", f"env={env}", "sim=kinematic", "animation=false")
+            summary = jobs.run_job(conf)
+            assert summary["reached"] == 1, (env, controller)
+            length[controller] = summary["path_length_cm"]
+        assert length["fwdo_arena"] < length["t1sfls"], (env, length)
+
+
 def test_a_suite_of_the_users_own_arena_files(tmp_path):
     """suite.dir=FOLDER drives every arena file in it; a bad file is one line of config error, before any run."""
     import shutil
