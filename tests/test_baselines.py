@@ -194,8 +194,6 @@ def test_dwa_passes_the_disc_and_keeps_off_it():
     assert ep.metrics["reached"] == 1 and ep.metrics["min_clearance_cm"] > 1.0
 
 
-
-
 def test_the_functions_that_take_a_policy_step_are_not_cached():
     """numba cannot cache a function that takes another (it keys the entry by the other's address, which no
     later process finds).  Asked to, it piled up an entry per process, and re-saving that index crashed once
