@@ -51,6 +51,7 @@ class TangentBugParams(NamedTuple):
     lost_cm: float
     leave_margin_cm: float
     home_cm: float
+    min_follow: int
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -113,7 +114,7 @@ def tangentbug_step(p, b, obs, m, out):
             return
         m[LAPS], m[SIDE], m[AWAY] = 1.0, -m[SIDE], 0.0  # the readings may have missed a way out: the other way
     reach = min(to_goal, seen_free(g, ranges, bearing, 0.45))  # only what a sensor looking that way confirms
-    if m[STEPS] > 5.0 and reach > 2.0 * p.margin_cm and goal_dist - reach < m[D_FOLLOWED] - p.leave_margin_cm:
+    if m[STEPS] > p.min_follow and reach > 2.0 * p.margin_cm and goal_dist - reach < m[D_FOLLOWED] - p.leave_margin_cm:
         m[MODE], m[WORSE], m[STEPS] = TO_GOAL, 0.0, 0.0  # BEST_H and BEST_DIST start afresh
         out[0], out[1] = steer(bearing, 1.0, g)
         return
@@ -128,7 +129,8 @@ class TangentBugPolicy(CompiledStepPolicy):
     corridor's clearance beyond the robot's radius; ``worse_steps``: how long the heuristic may grow before
     the robot calls it a local minimum; ``want_cm``, ``lost_cm``, ``home_cm``: the boundary following as in
     :class:`sim.policies.Bug2Policy`; ``leave_margin_cm``: how much nearer than ``d_followed`` the reachable
-    point must lie.  Back where it began following it turns and follows the other way once (the readings
+    point must lie, after at least ``min_follow_s`` of following (sooner, it flips between the two modes
+    near clusters).  Back where it began following it turns and follows the other way once (the readings
     may have missed a way out), then gives up.
     """
 
@@ -141,7 +143,9 @@ class TangentBugPolicy(CompiledStepPolicy):
         lost_cm: float = 17.0,
         leave_margin_cm: float = 10.0,
         home_cm: float = 8.0,
+        min_follow_s: float = 3.0,
         gain_per_rad: float = 2.5,
+        dt_s: float = 0.1,
     ):
         params = TangentBugParams(
             khepera_ranging(gain_per_rad),
@@ -152,5 +156,6 @@ class TangentBugPolicy(CompiledStepPolicy):
             float(lost_cm),
             float(leave_margin_cm),
             float(home_cm),
+            int(round(min_follow_s / dt_s)),
         )
         super().__init__(tangentbug_step, params, MEMORY)
