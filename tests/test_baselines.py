@@ -75,7 +75,9 @@ def test_apf_detects_a_stall_and_escapes_on_alternate_sides():
     policy.reset(1)
     wall_ahead = np.full((1, 14), 400.0)
     wall_ahead[0, 2] = 25.0  # us_front sees a wall straight ahead; the goal lies beyond it
-    obs = {"goal_bearing_rad": np.zeros(1), "ranges": wall_ahead, "x_cm": np.array([50.0]), "y_cm": np.array([50.0])}
+    obs = {key: np.array([150.0]) for key in ("d_f", "d_l", "d_r")}  # a whole observation, as every loop gives
+    obs.update(goal_bearing_rad=np.zeros(1), goal_distance_cm=np.array([100.0]), heading_rad=np.zeros(1))
+    obs.update(ranges=wall_ahead, x_cm=np.array([50.0]), y_cm=np.array([50.0]))
     sides, left = [], 0.0
     for _ in range(40):  # standing still: every window is a stall
         policy(obs)

@@ -14,25 +14,19 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import numpy as np
 from numba import njit
 
-from ..robot import KHEPERA3
+from .ranging import CompiledStepPolicy, Ranging, khepera_ranging, stall_watch, steer
 
-MEMORY = 5  # x and y a window ago, steps since, escape steps left, escape side (+1 left of the obstacle)
+MEMORY = 5  # ranging.stall_watch's slots: x and y a window ago, steps since, escape steps left, escape side
 
 
 class ApfParams(NamedTuple):
-    """``headings`` (S,) rad, the sensors' headings in the robot frame; ``max_range`` (S,) cm, their ranges (a
-    reading there is no echo); the rest as :class:`ApfPolicy`."""
+    """``ranging``: the sensors and wheels; the rest as :class:`ApfPolicy`."""
 
-    headings: np.ndarray
-    max_range: np.ndarray
+    ranging: Ranging
     k_rep: float
     influence_cm: float
-    gain: float
-    v_max: float
-    half_axle: float
     slow_cm: float
     window: int
     escape: int
@@ -40,30 +34,21 @@ class ApfParams(NamedTuple):
 
 
 @njit(cache=True, error_model="numpy")
-def _wheels(phi, nearest, p):
-    """Wheel speeds (v_r, v_l) that steer for direction phi (rad, robot frame), slower near obstacles."""
-    slow = min(max(nearest / p.slow_cm, 0.3), 1.0)
-    forward = p.v_max * max(math.cos(phi), 0.0) * slow
-    spin = p.gain * phi * p.half_axle
-    scale = max(1.0, (forward + abs(spin)) / p.v_max)
-    return (forward + spin) / scale, (forward - spin) / scale
-
-
-@njit(cache=True, error_model="numpy")
 def _direction(bearing, ranges, memory, p):
     """The direction (rad, robot frame) to steer for and the nearest reading (cm); escaping advances."""
+    g = p.ranging
     fx, fy = math.cos(bearing), math.sin(bearing)
     rx, ry = 0.0, 0.0
     nearest = math.inf
-    for i in range(p.headings.shape[0]):
+    for i in range(g.cos_h.shape[0]):
         r = max(ranges[i], 1.0)
-        if r >= p.max_range[i]:
+        if r >= g.max_range[i]:
             continue  # no echo
         nearest = min(nearest, r)
         if r < p.influence_cm:
             m = p.k_rep * (p.influence_cm / r - 1.0)
-            rx -= m * math.cos(p.headings[i])
-            ry -= m * math.sin(p.headings[i])
+            rx -= m * g.cos_h[i]
+            ry -= m * g.sin_h[i]
     if memory[3] > 0.0:  # escaping: the repulsion turned a quarter turn, so the robot slides along
         memory[3] -= 1.0
         side = memory[4]
@@ -73,33 +58,14 @@ def _direction(bearing, ranges, memory, p):
 
 
 @njit(cache=True, error_model="numpy")
-def _watch(x, y, memory, p):
-    """Every ``window`` steps: a stall (moved under ``stall_cm``) starts an escape on the other side."""
-    memory[2] += 1.0
-    if memory[2] >= p.window:
-        if math.sqrt((x - memory[0]) ** 2 + (y - memory[1]) ** 2) < p.stall_cm and memory[3] <= 0.0:
-            memory[3] = p.escape
-            memory[4] = -1.0 if memory[4] > 0.0 else 1.0
-        memory[0], memory[1], memory[2] = x, y, 0.0
-
-
-@njit(cache=True, error_model="numpy")
 def apf_step(params, b, obs, memory, out):
     """Compiled form (``sim.closed_loop``, reading the ranges): ``params`` is :class:`ApfParams`."""
-    _watch(obs[5], obs[6], memory, params)
+    stall_watch(obs[5], obs[6], memory, 0, params.window, params.stall_cm, params.escape)
     phi, nearest = _direction(obs[3], obs[8:], memory, params)
-    out[0], out[1] = _wheels(phi, nearest, params)
+    out[0], out[1] = steer(phi, min(max(nearest / params.slow_cm, 0.3), 1.0), params.ranging)
 
 
-@njit(cache=True, error_model="numpy")
-def _apf_all(params, bearing, ranges, x, y, memory, v_r, v_l):
-    for b in range(bearing.shape[0]):
-        _watch(x[b], y[b], memory[b], params)
-        phi, nearest = _direction(bearing[b], ranges[b], memory[b], params)
-        v_r[b], v_l[b] = _wheels(phi, nearest, params)
-
-
-class ApfPolicy:
+class ApfPolicy(CompiledStepPolicy):
     """The potential field (module docstring), on the robot's full wheel range (it turns in place).
 
     ``k_rep``: repulsion per unit of (influence / reading - 1), against the goal's unit pull;
@@ -121,42 +87,13 @@ class ApfPolicy:
         escape_s: float = 4.0,
         dt_s: float = 0.1,
     ):
-        v_max = KHEPERA3.v_max_cm_s
-        self.params = ApfParams(
-            KHEPERA3.sensor_headings_rad().astype(np.float64),
-            np.array([s.max_range_cm for s in KHEPERA3.sensors], dtype=np.float64),
+        params = ApfParams(
+            khepera_ranging(gain_per_rad),
             float(k_rep),
             float(influence_cm),
-            float(gain_per_rad),
-            float(v_max),
-            KHEPERA3.axle_length_cm / 2,
             float(slow_cm),
             int(round(window_s / dt_s)),
             int(round(escape_s / dt_s)),
             float(stall_cm),
         )
-        self.wheel_limits_cm_s = (-float(v_max), float(v_max))
-        self.memory = np.zeros((0, MEMORY))
-
-    def compiled(self):
-        return apf_step, self.params, MEMORY, True
-
-    def reset(self, n_robots: int) -> None:
-        self.memory = np.zeros((n_robots, MEMORY))
-
-    def __call__(self, obs):
-        bearing = np.asarray(obs["goal_bearing_rad"], dtype=np.float64).reshape(-1)
-        if self.memory.shape[0] != bearing.shape[0]:
-            self.reset(bearing.shape[0])
-        v_r, v_l = np.empty_like(bearing), np.empty_like(bearing)
-        _apf_all(
-            self.params,
-            bearing,
-            np.ascontiguousarray(obs["ranges"], dtype=np.float64),
-            np.asarray(obs["x_cm"], dtype=np.float64).reshape(-1),
-            np.asarray(obs["y_cm"], dtype=np.float64).reshape(-1),
-            self.memory,
-            v_r,
-            v_l,
-        )
-        return v_r, v_l
+        super().__init__(apf_step, params, MEMORY)

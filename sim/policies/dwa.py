@@ -20,9 +20,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .ranging import CompiledStepPolicy, Ranging, khepera_ranging, wrap
+from .ranging import CompiledStepPolicy, Ranging, khepera_ranging, stall_watch, wrap
 
-# memory slots; the obstacle points follow: snapshots x S x (x, y)
+# memory slots (WATCH_X ... ESCAPE_SIDE: ranging.stall_watch's); the obstacle points follow: snapshots x S x (x, y)
 V_R, V_L, WATCH_X, WATCH_Y, WATCH_STEPS, ESCAPE, ESCAPE_SIDE, TAKEN, STEPS = range(9)
 POINTS = 9
 SUBSTEPS = 10
@@ -109,17 +109,6 @@ def _near_points(p, x, y, m, near):
     return n
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _watch(x, y, m, p):
-    """Every ``window`` steps: a stall (moved under ``stall_cm``) starts an escape on the other side."""
-    m[WATCH_STEPS] += 1.0
-    if m[WATCH_STEPS] >= p.window:
-        if math.sqrt((x - m[WATCH_X]) ** 2 + (y - m[WATCH_Y]) ** 2) < p.stall_cm and m[ESCAPE] <= 0.0:
-            m[ESCAPE] = p.escape
-            m[ESCAPE_SIDE] = -1.0 if m[ESCAPE_SIDE] > 0.0 else 1.0
-        m[WATCH_X], m[WATCH_Y], m[WATCH_STEPS] = x, y, 0.0
-
-
 @njit(cache=True, error_model="numpy")
 def dwa_step(p, b, obs, m, out):
     """Compiled form (``sim.closed_loop``, reading the ranges): ``p`` is :class:`DwaParams`, ``m`` the memory
@@ -131,7 +120,7 @@ def dwa_step(p, b, obs, m, out):
         m[WATCH_X], m[WATCH_Y] = x, y
     _remember(p, obs, m)
     m[STEPS] += 1.0
-    _watch(x, y, m, p)
+    stall_watch(x, y, m, WATCH_X, p.window, p.stall_cm, p.escape)
     aim = heading + bearing
     if m[ESCAPE] > 0.0:  # stuck: a quarter turn off the goal for a while
         m[ESCAPE] -= 1.0

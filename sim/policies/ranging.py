@@ -70,6 +70,19 @@ def arc(speed, radius_cm, side, g):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def stall_watch(x, y, m, at, window, stall_cm, escape):
+    """Oscillation detection on memory slots ``m[at : at + 5]`` = x, y a window ago, steps since, escape steps
+    left, escape side: every ``window`` steps, a robot that moved under ``stall_cm`` (and is not escaping)
+    starts an escape of ``escape`` steps on the other side than the last."""
+    m[at + 2] += 1.0
+    if m[at + 2] >= window:
+        if math.sqrt((x - m[at]) ** 2 + (y - m[at + 1]) ** 2) < stall_cm and m[at + 3] <= 0.0:
+            m[at + 3] = escape
+            m[at + 4] = -1.0 if m[at + 4] > 0.0 else 1.0
+        m[at], m[at + 1], m[at + 2] = x, y, 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def nearest_echo(g, ranges):
     """The nearest echo: its reading (cm from the surface; inf: none) and its direction (rad)."""
     best, angle = math.inf, 0.0
