@@ -1,4 +1,5 @@
-"""T1-SFLS: the paper's singleton type-1 Mamdani fuzzy controller, batched."""
+"""T1-SFLS: the paper's singleton type-1 Mamdani fuzzy controller, batched; and the general fuzzy system
+(:mod:`fuzzy.system`) it is one instance of."""
 
 from .engine import DEFUZZ_MODES, FuzzyController, compile_controller, evaluate, output_universe
 from .fis import FisController, export_fis, import_fis
@@ -29,6 +30,7 @@ from .params import (
 from .plots import plot_control_surface, plot_membership
 from .references import Cherroun2013, Faisal2013
 from .rules import PAPER_RULES, RuleBase, parse_rules
+from .system import FuzzySystem, Variable, from_rules, t1sfls
 from .twin import SkfuzzyTwin, skfuzzy_twin
 
 __all__ = [
@@ -72,4 +74,8 @@ __all__ = [
     "plot_membership",
     "Cherroun2013",
     "Faisal2013",
+    "FuzzySystem",
+    "Variable",
+    "from_rules",
+    "t1sfls",
 ]

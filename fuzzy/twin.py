@@ -85,3 +85,46 @@ class SkfuzzyTwin:
 def skfuzzy_twin(theta, *, rules=PAPER_RULES, and_op="min", input_step_cm=1.0, resolution=1001) -> SkfuzzyTwin:
     """Build the ``skfuzzy.control`` twin of controller ``theta`` (30,)."""
     return SkfuzzyTwin(theta, rules=rules, and_op=and_op, input_step_cm=input_step_cm, resolution=resolution)
+
+
+def system_twin(system, theta, *, input_points: int = 131):
+    """The ``skfuzzy.control`` twin of a Mamdani centroid :class:`fuzzy.system.FuzzySystem` with one
+    parameter vector ``theta``: a function of inputs (N, I) -> outputs (N, O).  Inputs are sampled at
+    ``input_points`` per variable (agreement is to rounding on that grid); rules naming no input term
+    are not supported by skfuzzy and raise."""
+    import skfuzzy as fuzz
+    from skfuzzy import control as ctrl
+
+    if system.kind != "mamdani" or system.defuzz != "centroid":
+        raise ValueError("skfuzzy's twin is for Mamdani systems with centroid defuzzification")
+    tables = system.tables(theta)
+    ins = [ctrl.Antecedent(np.linspace(v.low, v.high, input_points), v.name) for v in system.inputs]
+    outs = [ctrl.Consequent(u, v.name, defuzzify_method="centroid") for u, v in zip(tables.universes, system.outputs)]
+    for i, (var, spec) in enumerate(zip(ins, system.inputs)):
+        for t, term in enumerate(spec.terms):
+            var[term] = fuzz.gbellmf(var.universe, *tables.in_params[0, i, t])
+    for o, (var, spec) in enumerate(zip(outs, system.outputs)):
+        for t, term in enumerate(spec.terms):
+            var[term] = tables.out_mf[0, o, t]
+    and_func = np.fmin if system.and_op == "min" else np.multiply
+    rules = []
+    for ante, cons in zip(system.antecedents, system.consequents):
+        named = [ins[i][system.inputs[i].terms[t]] for i, t in enumerate(ante) if t >= 0]
+        if not named:
+            raise ValueError("skfuzzy needs every rule to name an input term")
+        antecedent = named[0]
+        for term in named[1:]:
+            antecedent = antecedent & term
+        consequent = tuple(outs[o][system.outputs[o].terms[t]] for o, t in enumerate(cons))
+        rules.append(ctrl.Rule(antecedent, consequent, and_func=and_func))
+    control = ctrl.ControlSystem(rules)
+
+    def evaluate(x):
+        x = np.asarray(x, dtype=np.float64)
+        sim = ctrl.ControlSystemSimulation(control, cache=False)
+        for i, v in enumerate(system.inputs):
+            sim.input[v.name] = np.clip(x[:, i], v.low, v.high).copy()
+        sim.compute()
+        return np.stack([np.asarray(sim.output[v.name], float) for v in system.outputs], axis=-1)
+
+    return evaluate
