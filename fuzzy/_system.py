@@ -152,3 +152,9 @@ def infer_centroid_batch(x, lo, hi, in_p, n_terms, fast_pow, ante, product, cons
                     cut[u] = w[r] if w[r] > cut[u] else cut[u]
                 area, moment = centroid(universes[o], out_mf[p, o], cut, points)
                 out[m, n, o] = moment / area if area > 0.0 else mid[o]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def infer_one(x, lo, hi, in_p, n_terms, fast_pow, ante, product, cons, centres, mid, grades, w, acc, out):
+    """:func:`infer_sample` as a function of its own (not inlined: a caller compiles much faster)."""
+    infer_sample(x, lo, hi, in_p, n_terms, fast_pow, ante, product, cons, centres, mid, grades, w, acc, out)

@@ -1,4 +1,5 @@
-"""The dependency rule (README, Layout): fuzzy, wdo and sim never import each other or pipeline, nor Hydra or MLflow."""
+"""The dependency rule (README, Layout): fuzzy, wdo and sim never import each other or pipeline, nor Hydra or MLflow;
+the one exception is ``sim.policies``, whose fusion navigator is built on the fuzzy engine."""
 
 import ast
 from pathlib import Path
@@ -10,9 +11,11 @@ PACKAGES = ["fuzzy", "wdo", "sim"]
 FORBIDDEN_THIRD_PARTY = {"hydra", "omegaconf", "mlflow"}
 
 
-def imported_top_levels(package: str) -> set[str]:
+def imported_top_levels(package: str, skip: str | None = None) -> set[str]:
     names = set()
     for path in (ROOT / package).rglob("*.py"):
+        if skip and path.is_relative_to(ROOT / skip):
+            continue
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
             if isinstance(node, ast.Import):
                 names.update(alias.name.split(".")[0] for alias in node.names)
@@ -23,7 +26,13 @@ def imported_top_levels(package: str) -> set[str]:
 
 @pytest.mark.parametrize("package", PACKAGES)
 def test_dependencies_point_one_way(package):
-    imported = imported_top_levels(package)
+    imported = imported_top_levels(package, skip="sim/policies" if package == "sim" else None)
     others = (set(PACKAGES) - {package}) | {"pipeline"}
     assert not imported & others, f"{package} imports {sorted(imported & others)}"
     assert not imported & FORBIDDEN_THIRD_PARTY, f"{package} imports {sorted(imported & FORBIDDEN_THIRD_PARTY)}"
+
+
+def test_sim_policies_build_on_fuzzy_only():
+    imported = imported_top_levels("sim/policies")
+    assert not imported & ({"wdo", "pipeline"} | FORBIDDEN_THIRD_PARTY), sorted(imported)
+    assert "fuzzy" in imported  # the fusion navigator: if it no longer needs fuzzy, drop the exception

@@ -1,10 +1,12 @@
-"""Policies that are not fuzzy: observations (dict of (B,) arrays) -> wheel speeds (v_r, v_l) in cm/s.
+"""Policies: observations (dict of (B,) arrays) -> wheel speeds (v_r, v_l) in cm/s.
 
 ``ExpertPolicy`` knows the static map (the ceiling of every comparison);
 ``StraightPolicy`` drives at the goal and sees nothing (the floor);
 ``ApfPolicy``, ``DwaPolicy``, ``Bug2Policy`` and ``TangentBugPolicy`` are the
 classical sensor-based navigators, on the same 14 readings and odometry as the
-fuzzy controllers (``sim.policies.ranging`` holds what they share).
+fuzzy controllers (``sim.policies.ranging`` holds what they share); ``FusionPolicy`` is
+the lab's navigator, their behaviours fused by a fuzzy system of :mod:`fuzzy.system` (the one
+place ``sim`` builds on ``fuzzy``).
 
 A policy whose wheels run over another range than the paper's 6.7-16.7 cm/s (turning
 in place, backwards) says so by a ``wheel_limits_cm_s`` attribute (low, high);
@@ -18,7 +20,8 @@ from .apf import ApfPolicy
 from .bug2 import Bug2Policy
 from .dwa import DwaPolicy
 from .expert import ExpertPolicy
+from .fusion import FusionPolicy
 from .straight import StraightPolicy
 from .tangentbug import TangentBugPolicy
 
-__all__ = ["ApfPolicy", "Bug2Policy", "DwaPolicy", "ExpertPolicy", "StraightPolicy", "TangentBugPolicy"]
+__all__ = ["ApfPolicy", "Bug2Policy", "DwaPolicy", "ExpertPolicy", "FusionPolicy", "StraightPolicy", "TangentBugPolicy"]

@@ -1,0 +1,333 @@
+"""The fusion navigator: three behaviours (goal seeking, obstacle avoidance, boundary following) fused by a
+fuzzy system's weights, with a small memory per robot.  Every number of it is one tunable vector.
+
+Each step (of ``DT_S``) the robot reads its 14 ranges and:
+
+- **scans** ``DIRECTIONS`` headings around the goal's bearing, each free as far as the robot's swept
+  corridor (radius plus ``margin_cm``) is clear of echo points, at most ``look_cm``.  Goal seeking heads
+  straight for the goal when its corridor is free, else for the free point O of least
+  |xO| + |O goal| (TangentBug's heuristic) plus ``turn_cost_cm`` per rad away from the direction it chose
+  last step (without it the robot flip-flops between two gaps).  Avoidance heads for the longest corridor
+  away from the nearest echo.  Boundary following is ``sim.policies.ranging.follow`` on the followed side
+  at ``want_cm``;
+- **switches mode** (the memory): it starts following a boundary in a local minimum (the heuristic
+  distance has grown for ``worse_s``, or the goal has come no nearer for ``stall_s``), on the side that
+  turns toward the goal; it leaves when, after ``min_follow_s``, the free corridor toward the goal ends
+  nearer to it than the least goal distance seen while following, by ``leave_margin_cm`` (TangentBug's
+  condition), or reaches the goal.  It follows the other way when it comes back where following began
+  (within ``home_cm``), when it turns a full circle within ``circle_cm`` (round a wall's end its cones
+  miss) and when following has brought the goal no nearer for ten times ``stall_s``.  It never gives up;
+- **fuses**: a zero-order Sugeno system (:func:`fusion_system`) reads the nearest echo, how far off the
+  goal the best free heading lies, the mode and the fastest approach of an echo (cm/s beyond what the
+  robot's own motion explains: a moving obstacle; read only while the robot is not turning) and gives
+  each behaviour a weight and the speed (a share of the top speed).  Seeking and avoidance fuse as
+  directions (the weighted mean), the result with following as wheel commands (the weighted mean), on
+  the robot's full wheel range (turning in place allowed; ``gain_per_rad`` the turn per rad of error).
+
+``theta`` is the fuzzy system's parameters (bells, then each rule's four constants) followed by the
+crisp ones (:data:`CRISP`); :func:`fusion_layout` gives every name and bound.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from fuzzy._system import infer_one
+from fuzzy.system import Variable, from_rules
+
+from .ranging import (
+    CompiledStepPolicy,
+    Ranging,
+    follow,
+    free_distance,
+    khepera_ranging,
+    nearest_echo,
+    nearest_on_side,
+    seen_free,
+    steer,
+    wrap,
+)
+
+DIRECTIONS = 36
+DT_S = 0.1  # the closed loop's step (s): the thresholds in seconds count steps of it
+
+#: The crisp parameters: name, hand-set value, lower and upper bound.
+CRISP = (
+    ("look_cm", 60.0, 30.0, 120.0),
+    ("margin_cm", 3.0, 1.0, 8.0),
+    ("turn_cost_cm", 5.0, 0.0, 30.0),
+    ("worse_s", 0.5, 0.2, 3.0),
+    ("stall_s", 3.0, 1.0, 15.0),
+    ("min_follow_s", 3.0, 0.5, 10.0),
+    ("leave_margin_cm", 10.0, 2.0, 30.0),
+    ("want_cm", 7.0, 4.0, 15.0),
+    ("lost_cm", 17.0, 10.0, 30.0),
+    ("home_cm", 8.0, 4.0, 15.0),
+    ("gain_per_rad", 2.5, 1.0, 5.0),
+    ("circle_cm", 35.0, 15.0, 60.0),
+)
+LOOK, MARGIN, TURN_COST, WORSE_S, STALL_S, MIN_FOLLOW_S, LEAVE, WANT, LOST, HOME, GAIN, CIRCLE = range(len(CRISP))
+
+# memory slots, then the previous step's ranges
+(
+    MODE,
+    SIDE,
+    D_FOLLOWED,
+    FOLLOW_X,
+    FOLLOW_Y,
+    AWAY,
+    STEPS,
+    LAST_DIR,
+    BEST_DIST,
+    IDLE,
+    V_PREV,
+    STARTED,
+    H_PREV,
+    BEST_H,
+    WORSE,
+    WATCH,
+) = range(16)
+PREV = WATCH + 5  # the circling watch: x, y where it began, -, the turn since, the last heading
+SEEKING, FOLLOWING = 0.0, 1.0
+
+
+def fusion_system():
+    """The fuzzy system that weighs the behaviours, and its hand-set parameters (D,).
+
+    Inputs: ``near`` (cm, the nearest echo), ``detour`` (rad, the best free heading off the goal), ``mode``
+    (0 seeking, 1 following), ``approach`` (cm/s, the fastest echo approach beyond the robot's own motion).
+    Outputs (zero-order Sugeno): ``seek``, ``follow``, ``avoid`` weights and ``speed`` (share of v_max).
+    """
+    inputs = (
+        Variable("near", 0.0, 60.0, ("close", "mid", "far")),
+        Variable("detour", 0.0, math.pi, ("small", "large")),
+        Variable("mode", 0.0, 1.0, ("seeking", "following")),
+        Variable("approach", 0.0, 20.0, ("calm", "fast")),
+    )
+    outputs = tuple(Variable(n, 0.0, 1.0, ("value",)) for n in ("seek", "follow", "avoid", "speed"))
+
+    def rule(when, seek, follow, avoid, speed):
+        return {"if": when, "then": {"seek": seek, "follow": follow, "avoid": avoid, "speed": speed}}
+
+    rules = [
+        rule({"mode": "seeking", "near": "far"}, 1.0, 0.0, 0.0, 1.0),
+        rule({"mode": "seeking", "near": "mid"}, 1.0, 0.0, 0.2, 0.8),
+        rule({"mode": "seeking", "near": "close"}, 0.6, 0.0, 0.5, 0.4),
+        rule({"mode": "following", "near": "far"}, 0.2, 1.0, 0.0, 0.9),
+        rule({"mode": "following", "near": "mid"}, 0.0, 1.0, 0.0, 0.8),
+        rule({"mode": "following", "near": "close"}, 0.0, 1.0, 0.3, 0.5),
+        rule({"approach": "fast", "near": "close"}, 0.0, 0.0, 1.0, 1.0),
+        rule({"approach": "fast", "near": "mid"}, 0.3, 0.0, 1.0, 1.0),
+        rule({"mode": "seeking", "detour": "large"}, 1.0, 0.0, 0.0, 0.5),
+    ]
+    system, constants = from_rules(inputs, outputs, rules, kind="sugeno", and_op="product")
+    bells = [
+        (12.0, 2.0, 0.0), (12.0, 2.0, 25.0), (20.0, 2.0, 60.0),  # near: close, mid, far
+        (0.8, 2.0, 0.0), (1.2, 2.0, math.pi),  # detour: small, large
+        (0.5, 2.0, 0.0), (0.5, 2.0, 1.0),  # mode: seeking, following
+        (5.0, 2.0, 0.0), (8.0, 2.0, 20.0),  # approach: calm, fast
+    ]  # fmt: skip
+    return system, np.concatenate([np.ravel(bells), constants.ravel()])
+
+
+def fusion_layout():
+    """(names, hand-set values, lower, upper) of the whole parameter vector, each (D,)."""
+    system, fuzzy_theta = fusion_system()
+    lower, upper = system.bounds(width=(0.05, 1.0), slope=(0.5, 4.0))
+    names = system.names() + tuple(name for name, *_ in CRISP)
+    values = np.concatenate([fuzzy_theta, [c[1] for c in CRISP]])
+    lower = np.concatenate([lower, [c[2] for c in CRISP]])
+    upper = np.concatenate([upper, [c[3] for c in CRISP]])
+    return names, values, lower, upper
+
+
+class FusionParams(NamedTuple):
+    """``ranging``: sensors and wheels; the fuzzy system's tables (:class:`fuzzy.system.SystemTables`'s arrays,
+    per-candidate ones with a leading P axis); ``crisp`` (P, len(CRISP)).  Robot b uses row b when P > 1."""
+
+    ranging: Ranging
+    in_params: np.ndarray
+    n_terms: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    antecedents: np.ndarray
+    consequents: np.ndarray
+    centres: np.ndarray
+    mid: np.ndarray
+    fast_pow: bool
+    crisp: np.ndarray
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def fusion_step(p, b, obs, m, out):
+    """Compiled form (``sim.closed_loop``, reading the ranges); ``m`` the memory row (slots above)."""
+    g = p.ranging
+    q = b if p.crisp.shape[0] > 1 else 0
+    c = p.crisp[q]
+    x, y, heading, bearing, goal_dist = obs[5], obs[6], obs[7], obs[3], obs[4]
+    ranges = obs[8:]
+    n_sensors = ranges.shape[0]
+    half = g.radius + c[MARGIN]
+    stall_steps = c[STALL_S] / DT_S
+    if m[STARTED] == 0.0:
+        m[STARTED], m[LAST_DIR], m[BEST_DIST] = 1.0, heading + bearing, goal_dist
+        m[FOLLOW_X], m[FOLLOW_Y], m[H_PREV] = x, y, heading
+        for i in range(n_sensors):
+            m[PREV + i] = ranges[i]
+    # the fastest approach of an echo beyond what the robot's own motion explains (a moving obstacle)
+    approach = 0.0
+    steady = abs(wrap(heading - m[H_PREV])) < 0.05  # a turning robot sweeps its cones: no rate to read
+    m[H_PREV] = heading
+    for i in range(n_sensors):
+        if steady and ranges[i] < g.max_range[i] and m[PREV + i] < g.max_range[i]:
+            rate = (m[PREV + i] - ranges[i]) / DT_S - m[V_PREV] * g.cos_h[i]
+            approach = max(approach, rate)
+        m[PREV + i] = ranges[i]
+    near, near_angle = nearest_echo(g, ranges)
+    # the scan: goal seeking heads for the free point O of least |xO| + |O goal| (plus a cost on turning away
+    # from its last choice); avoidance for the longest corridor away from the nearest echo
+    cap = min(c[LOOK], goal_dist)
+    last = wrap(m[LAST_DIR] - heading)
+    gx, gy = goal_dist * math.cos(bearing), goal_dist * math.sin(bearing)
+    away, away_score = wrap(near_angle + math.pi), -math.inf
+    to_goal = free_distance(g, ranges, bearing, half, cap)
+    if to_goal >= cap:  # nothing in the way as far as the readings tell
+        best, h = bearing, goal_dist
+    else:
+        best, h = bearing, math.inf
+    for j in range(DIRECTIONS):
+        theta = wrap(bearing + (j - DIRECTIONS // 2) * (2.0 * math.pi / DIRECTIONS))
+        free = to_goal if j == DIRECTIONS // 2 else free_distance(g, ranges, theta, half, cap)
+        score = free + 20.0 * math.cos(theta - near_angle - math.pi)
+        if score > away_score:
+            away, away_score = theta, score
+        if to_goal >= cap or free < 2.0 * c[MARGIN]:
+            continue
+        ox, oy = free * math.cos(theta), free * math.sin(theta)
+        cost = free + math.sqrt((gx - ox) ** 2 + (gy - oy) ** 2) + c[TURN_COST] * abs(wrap(theta - last))
+        if cost < h:
+            best, h = theta, cost
+    if h == math.inf:
+        best, h = away, 2.0 * goal_dist
+    detour = abs(wrap(best - bearing))
+    # local minima: the heuristic distance growing, or the goal no nearer for long
+    m[STEPS] += 1.0
+    if m[STEPS] > 1.0 and h > m[BEST_H] + 1.0:
+        m[WORSE] += 1.0
+    else:
+        m[WORSE] = 0.0
+        m[BEST_H] = h if m[STEPS] <= 1.0 else min(m[BEST_H], h)
+    if goal_dist < m[BEST_DIST] - 1.0:
+        m[BEST_DIST], m[IDLE] = goal_dist, 0.0
+    else:
+        m[IDLE] += 1.0
+    stuck = m[WORSE] > c[WORSE_S] / DT_S or m[IDLE] > stall_steps
+    if m[MODE] == SEEKING and stuck and near < c[LOOK]:
+        left, right = wrap(near_angle - 0.5 * math.pi), wrap(near_angle + 0.5 * math.pi)
+        m[SIDE] = 1.0 if abs(wrap(left - bearing)) <= abs(wrap(right - bearing)) else -1.0
+        m[MODE], m[STEPS], m[D_FOLLOWED], m[FOLLOW_X], m[FOLLOW_Y], m[AWAY] = FOLLOWING, 0.0, goal_dist, x, y, 0.0
+        m[IDLE], m[WATCH], m[WATCH + 1], m[WATCH + 3], m[WATCH + 4] = 0.0, x, y, 0.0, heading
+    elif m[MODE] == FOLLOWING:
+        m[D_FOLLOWED] = min(m[D_FOLLOWED], goal_dist)
+        from_start = math.sqrt((x - m[FOLLOW_X]) ** 2 + (y - m[FOLLOW_Y]) ** 2)
+        if from_start > 3.0 * c[HOME]:
+            m[AWAY] = 1.0
+        elif m[AWAY] > 0.0 and from_start < c[HOME]:  # all the way round: the other way
+            m[SIDE], m[AWAY] = -m[SIDE], 0.0
+        if m[IDLE] > 10.0 * stall_steps:  # following without getting nearer for long: the other way
+            m[SIDE], m[IDLE] = -m[SIDE], 0.0
+        # circling where it stands (round a wall's end it cannot see): a full turn within circle_cm
+        m[WATCH + 3] += wrap(heading - m[WATCH + 4])
+        m[WATCH + 4] = heading
+        if math.sqrt((x - m[WATCH]) ** 2 + (y - m[WATCH + 1]) ** 2) > c[CIRCLE]:
+            m[WATCH], m[WATCH + 1], m[WATCH + 3] = x, y, 0.0
+        elif abs(m[WATCH + 3]) > 2.0 * math.pi:
+            m[SIDE], m[WATCH + 3] = -m[SIDE], 0.0
+        reach = min(to_goal, seen_free(g, ranges, bearing, 0.45))
+        leave = goal_dist - reach < m[D_FOLLOWED] - c[LEAVE] or to_goal >= goal_dist
+        if m[STEPS] > c[MIN_FOLLOW_S] / DT_S and reach > 2.0 * c[MARGIN] and leave:
+            m[MODE], m[STEPS], m[IDLE], m[WORSE] = SEEKING, 0.0, 0.0, 0.0
+            m[BEST_DIST] = goal_dist
+    # the behaviours' directions and the fuzzy weights
+    # the fuzzy system's scratch lives in the memory row after the ranges (no allocation per step)
+    at = PREV + n_sensors
+    x_in, weights = m[at : at + 4], m[at + 4 : at + 8]
+    rules = p.antecedents.shape[0]
+    grades = m[at + 8 : at + 20].reshape((4, 3))
+    w, acc = m[at + 20 : at + 20 + rules], m[at + 20 + rules : at + 20 + 5 * rules].reshape((4, rules))
+    x_in[0], x_in[1], x_in[2], x_in[3] = min(near, 60.0), detour, m[MODE], approach
+    q_f = b if p.in_params.shape[0] > 1 else 0
+    lo, hi, n_terms, fast_pow, cons, mid = p.lo, p.hi, p.n_terms, p.fast_pow, p.consequents, p.mid
+    infer_one(
+        x_in,
+        lo,
+        hi,
+        p.in_params[q_f],
+        n_terms,
+        fast_pow,
+        p.antecedents,
+        True,
+        cons,
+        p.centres[q_f],
+        mid,
+        grades,
+        w,
+        acc,
+        weights,
+    )
+    w_seek, w_follow, w_avoid = max(weights[0], 0.0), max(weights[1], 0.0), max(weights[2], 0.0)
+    if m[MODE] == SEEKING:
+        w_seek, w_follow = w_seek + w_follow, 0.0
+    # seeking and avoidance fuse as directions (their weighted mean), then with following as wheel commands
+    rg = Ranging(g.cos_h, g.sin_h, g.max_range, g.radius, g.v_max, g.half_axle, c[GAIN])
+    cx = w_seek * math.cos(best) + w_avoid * math.cos(away)
+    cy = w_seek * math.sin(best) + w_avoid * math.sin(away)
+    phi = math.atan2(cy, cx) if cx * cx + cy * cy > 1e-12 else best
+    v_r, v_l = steer(phi, min(max(weights[3], 0.0), 1.0), rg)
+    if m[MODE] == FOLLOWING and w_follow > 0.0:
+        reading, angle = nearest_on_side(g, ranges, m[SIDE], c[WANT])
+        follow_r, follow_l = follow(reading, angle, m[SIDE], c[WANT], c[LOST], rg)
+        w_other = w_seek + w_avoid
+        v_r = (w_other * v_r + w_follow * follow_r) / (w_other + w_follow)
+        v_l = (w_other * v_l + w_follow * follow_l) / (w_other + w_follow)
+    m[LAST_DIR] = heading + best
+    m[V_PREV] = 0.5 * (v_r + v_l)
+    out[0], out[1] = v_r, v_l
+
+
+def fusion_params(theta) -> FusionParams:
+    """The compiled step's parameters for ``theta`` (D,) or (P, D) (:func:`fusion_layout`)."""
+    system, _ = fusion_system()
+    batch = np.atleast_2d(np.asarray(theta, dtype=np.float64))
+    names = fusion_layout()[0]
+    if batch.shape[1] != len(names):
+        raise ValueError(f"theta must have {len(names)} values (fusion_layout), got shape {np.shape(theta)}")
+    tables = system.tables(batch[:, : system.n_params])
+    return FusionParams(
+        khepera_ranging(),
+        tables.in_params,
+        tables.n_terms,
+        tables.lo,
+        tables.hi,
+        system.antecedents,
+        system.consequents,
+        tables.centres,
+        tables.mid,
+        tables.fast_pow,
+        np.ascontiguousarray(batch[:, system.n_params :]),
+    )
+
+
+class FusionPolicy(CompiledStepPolicy):
+    """The fusion navigator (module docstring) with parameters ``theta`` (D,), or (B, D) one row per robot;
+    default: the hand-set values of :func:`fusion_layout`."""
+
+    def __init__(self, theta=None):
+        values = fusion_layout()[1] if theta is None else theta
+        params = fusion_params(values)
+        scratch = 20 + 5 * params.antecedents.shape[0]  # the fuzzy system's inputs, outputs, grades, strengths
+        super().__init__(fusion_step, params, PREV + len(params.ranging.cos_h) + scratch)
