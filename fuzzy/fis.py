@@ -161,3 +161,56 @@ def import_fis(source: str | os.PathLike) -> FisController:
         defuzz=defuzz,
         name=unquote(system.get("Name", "''")),
     )
+
+
+def export_system_fis(system, theta, path: str | os.PathLike | None = None, *, name: str = "system") -> str:
+    """A :class:`fuzzy.system.FuzzySystem` with one parameter vector as ``.fis`` text (also written to ``path``):
+    Mamdani with ``gbellmf`` terms, or Sugeno with one ``constant`` output MF per rule and output.  Rule
+    lines give 0 for an input a rule does not name, as MATLAB does."""
+    tables = system.tables(theta)
+    vector = tables.theta[0]
+    sugeno = system.kind == "sugeno"
+    defuzz = "wtaver" if sugeno else _DEFUZZ_TO_FIS[system.defuzz]
+    lines = [
+        "[System]",
+        f"Name='{name}'",
+        f"Type='{system.kind}'",
+        "Version=2.0",
+        f"NumInputs={len(system.inputs)}",
+        f"NumOutputs={len(system.outputs)}",
+        f"NumRules={system.n_rules}",
+        f"AndMethod='{_AND_TO_FIS[system.and_op]}'",
+        "OrMethod='max'",
+        f"ImpMethod='{'prod' if sugeno else 'min'}'",
+        f"AggMethod='{'sum' if sugeno else 'max'}'",
+        f"DefuzzMethod='{defuzz}'",
+        "",
+    ]
+    at = 0
+    for i, var in enumerate(system.inputs):
+        lines += [f"[Input{i + 1}]", f"Name='{var.name}'", f"Range=[{_num(var.low)} {_num(var.high)}]"]
+        lines.append(f"NumMFs={len(var.terms)}")
+        for t, term in enumerate(var.terms):
+            lines.append(f"MF{t + 1}='{term}':'gbellmf',[{' '.join(_num(v) for v in vector[at : at + 3])}]")
+            at += 3
+        lines.append("")
+    for o, var in enumerate(system.outputs):
+        lines += [f"[Output{o + 1}]", f"Name='{var.name}'", f"Range=[{_num(var.low)} {_num(var.high)}]"]
+        if sugeno:
+            lines.append(f"NumMFs={system.n_rules}")
+            for r in range(system.n_rules):
+                lines.append(f"MF{r + 1}='rule{r}':'constant',[{_num(tables.centres[0, o, r])}]")
+        else:
+            lines.append(f"NumMFs={len(var.terms)}")
+            for t, term in enumerate(var.terms):
+                lines.append(f"MF{t + 1}='{term}':'gbellmf',[{' '.join(_num(v) for v in vector[at : at + 3])}]")
+                at += 3
+        lines.append("")
+    lines.append("[Rules]")
+    for ante, cons in zip(system.antecedents, system.consequents):
+        lines.append(" ".join(str(t + 1) for t in ante) + ", " + " ".join(str(t + 1) for t in cons) + " (1) : 1")
+    text = "\n".join(lines) + "\n"
+    if path is not None:
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(text)
+    return text

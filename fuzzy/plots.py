@@ -81,3 +81,77 @@ def plot_control_surface(theta, *, d_r_cm: float = 150.0, points: int = 60, **ev
     ax.set_ylabel("front distance d_f (cm)")
     ax.set_title(f"control surface at d_r = {d_r_cm:g} cm")
     return fig
+
+
+def plot_system_membership(system, theta, compare=None, *, labels=("before", "after"), points: int = 400):
+    """Membership functions of every input of a :class:`fuzzy.system.FuzzySystem` (and of its outputs if
+    Mamdani; a Sugeno system's rule constants are a table, not a curve).  ``compare``: a second parameter
+    vector overlaid dashed.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.figure import Figure
+
+    tables = [system.tables(theta)] + ([system.tables(compare)] if compare is not None else [])
+    variables = list(system.inputs) + (list(system.outputs) if system.kind == "mamdani" else [])
+    cols = min(3, len(variables))
+    rows = -(-len(variables) // cols)
+    fig = Figure(figsize=(4 * cols, 3.2 * rows))
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.1, top=0.92, wspace=0.28, hspace=0.5)
+    axes = np.atleast_1d(fig.subplots(rows, cols)).ravel()
+    for ax, (k, var) in zip(axes, enumerate(variables)):
+        x = np.linspace(var.low, var.high, points)
+        for j, tab in enumerate(tables):
+            for t, term in enumerate(var.terms):
+                if k < len(system.inputs):
+                    a, b, c = tab.in_params[0, k, t]
+                else:
+                    o = k - len(system.inputs)
+                    a, b, c = _output_bell(system, tab, o, t)
+                label = f"{term} ({labels[j]})" if compare is not None else term
+                ax.plot(x, gbell(x, a, b, c), color=f"C{t}", ls="-" if j == 0 else "--", label=label)
+        ax.set_title(var.name)
+        ax.set_ylim(-0.02, 1.05)
+        ax.legend(fontsize=7)
+    for ax in axes[len(variables) :]:
+        ax.axis("off")
+    return fig
+
+
+def _output_bell(system, tables, o: int, t: int):
+    at = system.n_input_params + 3 * sum(len(v.terms) for v in system.outputs[:o]) + 3 * t
+    return tables.theta[0, at : at + 3]
+
+
+def plot_system_surface(system, theta, x_input: str, y_input: str, output: str, *, fixed=None, points: int = 60):
+    """One output of a :class:`fuzzy.system.FuzzySystem` over two of its inputs, the others at ``fixed``
+    (a mapping name -> value; default the middle of each range).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.figure import Figure
+
+    names = [v.name for v in system.inputs]
+    fixed = dict(fixed or {})
+    ix, iy, io = names.index(x_input), names.index(y_input), [v.name for v in system.outputs].index(output)
+    gx = np.linspace(system.inputs[ix].low, system.inputs[ix].high, points)
+    gy = np.linspace(system.inputs[iy].low, system.inputs[iy].high, points)
+    xx, yy = np.meshgrid(gx, gy, indexing="ij")
+    x = np.empty((xx.size, len(names)))
+    for i, var in enumerate(system.inputs):
+        x[:, i] = fixed.get(var.name, 0.5 * (var.low + var.high))
+    x[:, ix], x[:, iy] = xx.ravel(), yy.ravel()
+    z = system(theta, x)[:, io].reshape(xx.shape)
+    fig = Figure(figsize=(6, 5), layout="constrained")
+    ax = fig.subplots()
+    mesh = ax.pcolormesh(xx, yy, z, cmap="viridis", shading="auto")
+    fig.colorbar(mesh, ax=ax, label=output)
+    ax.set_xlabel(x_input)
+    ax.set_ylabel(y_input)
+    rest = ", ".join(f"{n} = {x[0, i]:.3g}" for i, n in enumerate(names) if i not in (ix, iy))
+    ax.set_title(f"{output} over {x_input} x {y_input}" + (f" ({rest})" if rest else ""))
+    return fig

@@ -174,6 +174,7 @@ class SystemTables:
     """The arrays of P compiled candidates of one :class:`FuzzySystem` (see :mod:`fuzzy._system`)."""
 
     system: FuzzySystem
+    theta: np.ndarray  # (P, D) the parameter vectors
     in_params: np.ndarray  # (P, I, T, 3)
     n_terms: np.ndarray  # (I,)
     lo: np.ndarray  # (I,)
@@ -218,6 +219,7 @@ class SystemTables:
         used = np.arange(T)[None, :] < n_terms[:, None]
         return cls(
             system=system,
+            theta=batch,
             in_params=np.ascontiguousarray(in_params),
             n_terms=n_terms,
             lo=np.array([v.low for v in system.inputs], dtype=np.float64),

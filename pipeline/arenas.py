@@ -23,6 +23,9 @@ TRAINING_SEED, VALIDATION_SEED, SUITE_SEED = 10_000, 20_000, 1
 # training and validation suites' (k >= 10_000 for job seeds >= 0) above 1e9, the held-out suite's (k = 1, 2)
 # below 3e5.
 BENCHMARK_SEEDS = {level: 100 + i for i, level in enumerate(sorted(LEVELS))}
+# Offsets of each level's training and validation pools from TRAINING_SEED / VALIDATION_SEED (plus the job's
+# seed): sparse and dense as they always were, the other levels apart from both.
+LEVEL_SEED_OFFSETS = {"sparse": 0, "dense": 500, "cluttered": 1000, "trap": 1500, "moving": 2000}
 BENCHMARK_SIZE = 200
 
 

@@ -25,7 +25,7 @@ from omegaconf.errors import OmegaConfBaseException
 from fuzzy.params import INPUT_BOUNDS, OUTPUT_BOUNDS
 from sim import LEVELS, SENSINGS, SENSOR_MODELS, SensorModel, sensor_model
 
-from .arenas import BENCHMARK_SIZE
+from .arenas import BENCHMARK_SIZE, LEVEL_SEED_OFFSETS
 from .errors import ConfigError
 
 Task = StrEnum("Task", ["run", "tune", "suite", "report"])
@@ -33,6 +33,7 @@ Sensors = StrEnum("Sensors", list(SENSOR_MODELS))
 Sensing = StrEnum("Sensing", list(SENSINGS))
 Fitness = StrEnum("Fitness", ["rollout", "crmse"])
 Level = StrEnum("Level", sorted(LEVELS))
+LEVEL_NAMES = tuple(LEVEL_SEED_OFFSETS)  # the levels of the training and validation pools
 
 
 def positive(name: str, value, *, zero_ok: bool = False) -> None:
@@ -89,15 +90,21 @@ class TrainingConf:
     arenas: List[str] = field(default_factory=lambda: ["walls", "obstacles"])
     sparse: int = 2  # generated arenas per level
     dense: int = 0
+    cluttered: int = 0
+    trap: int = 0
+    moving: int = 0
     starts_per_arena: int = 2
     jitter_cm: float = 5.0
     jitter_deg: float = 15.0
     max_time_s: float = 40.0
     validation_sparse: int = 0  # the validation pool that picks among the tuner's seeds
     validation_dense: int = 0
+    validation_cluttered: int = 0
+    validation_trap: int = 0
+    validation_moving: int = 0
 
     def __post_init__(self):
-        for key in ("sparse", "dense", "validation_sparse", "validation_dense"):
+        for key in (*LEVEL_NAMES, *(f"validation_{level}" for level in LEVEL_NAMES)):
             at_least(f"tuning.training.{key}", getattr(self, key), 0)
         at_least("tuning.training.starts_per_arena", self.starts_per_arena, 1)
         for key in ("jitter_cm", "jitter_deg"):

@@ -2,23 +2,28 @@
 
 A controller has a ``name``, a ``label`` and a ``colour`` for tables and
 figures, and ``policy(arena, theta)``, a policy for ``sim`` (observations ->
-wheel speeds).  A fuzzy controller also says where its 30 parameters come from
-(``params``): the paper's untuned or published presets, or a tuning.
+wheel speeds).  A tunable controller (:class:`Tunable`: the T1-SFLS and the fusion
+navigator) also says where its parameters come from (``params``: a preset or a
+tuning), what a tuning of it depends on (``tuning_settings``), its search space and
+budget (``search_space``, ``tuning_for``), how a population of it drives
+(``population``) and how its parameters are written and read.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import ClassVar, Optional
+from pathlib import Path
+from typing import ClassVar, List, Optional
 
 import numpy as np
+import yaml
 from omegaconf import MISSING
 
-from fuzzy import PAPER_INITIAL, PAPER_TUNED, Cherroun2013, Faisal2013, Navigator
+from fuzzy import PAPER_INITIAL, PAPER_TUNED, Cherroun2013, Faisal2013, Navigator, theta_from_yaml, theta_to_yaml
 from fuzzy.engine import AND_OPS, DEFUZZ_MODES
 
-from .config import positive
+from .config import LEVEL_NAMES, positive
 from .errors import ConfigError
 
 Defuzz = StrEnum("Defuzz", list(DEFUZZ_MODES))
@@ -42,27 +47,16 @@ class Controller:
 
 
 @dataclass
-class FuzzyController(Controller):
-    """The T1-SFLS navigator (rule 1 seeks the goal; docs/controller.md).
-
-    ``params``: initial (Tables 2-3), published (Tables 4-5) or tuned (by the
-    ``optimiser`` group; reused when the same tuning exists), or the tuned
-    parameters of the MLflow run ``params_from``.  ``tune_on``: ``training``
-    (``tuning.training``'s arenas, held out from what the job drives; the
-    winner picked on the validation pool) or ``job_arena`` (the paper's protocol:
-    the arena the job then drives, from ``tuning.training.starts_per_arena``
-    jittered starts; the winner is the best training cost).
-    """
+class Tunable(Controller):
+    """What the tuned controllers share: ``params`` (a preset or ``tuned``), ``params_from`` (the tuned
+    parameters of another MLflow run), ``tune_on`` (``training``: held-out arenas, the winner picked on the
+    validation pool; ``job_arena``: the paper's protocol, the arena the job then drives)."""
 
     params: Params = Params.initial
     params_from: Optional[str] = None
-    gain_per_rad: float = 2.0  # the goal tracker's gain
-    defuzz: Defuzz = Defuzz.weighted_average
-    and_op: AndOp = AndOp.min
     tune_on: TuneOn = TuneOn.training
 
     def __post_init__(self):
-        positive("controller.gain_per_rad", self.gain_per_rad)
         if self.params_from and self.params != Params.tuned:
             raise ConfigError(
                 f"controller.params_from is for tuned parameters; controller {self.name!r} "
@@ -79,17 +73,63 @@ class FuzzyController(Controller):
         """Whether it tunes on the arena it drives (the paper's protocol), with no held-out validation."""
         return self.tune_on == TuneOn.job_arena
 
+    def tuning_for(self, tuning):
+        """The tuning configuration it is tuned with (the job's own unless the controller sets its own)."""
+        return tuning
+
+
+@dataclass
+class FuzzyController(Tunable):
+    """The T1-SFLS navigator (rule 1 seeks the goal; docs/controller.md).
+
+    ``params``: initial (Tables 2-3), published (Tables 4-5) or tuned (by the
+    ``optimiser`` group; reused when the same tuning exists), or the tuned
+    parameters of the MLflow run ``params_from``.  ``tune_on``: ``training``
+    (``tuning.training``'s arenas, held out from what the job drives; the
+    winner picked on the validation pool) or ``job_arena`` (the paper's protocol:
+    the arena the job then drives, from ``tuning.training.starts_per_arena``
+    jittered starts; the winner is the best training cost).
+    """
+
+    gain_per_rad: float = 2.0  # the goal tracker's gain
+    defuzz: Defuzz = Defuzz.weighted_average
+    and_op: AndOp = AndOp.min
+
+    def __post_init__(self):
+        positive("controller.gain_per_rad", self.gain_per_rad)
+        super().__post_init__()
+
     def preset(self) -> np.ndarray | None:
         """The paper's parameters this controller drives, or None when they are tuned."""
         theta = PRESETS.get(self.params)
         return None if theta is None else np.array(theta)
 
     def navigator_settings(self) -> dict:
-        """What a tuning of this controller depends on, besides its parameters."""
+        """The navigator's settings besides its parameters."""
         return {"gain_per_rad": self.gain_per_rad, "defuzz": str(self.defuzz), "and_op": str(self.and_op)}
+
+    def tuning_settings(self) -> dict:
+        """What a tuning of this controller depends on, besides the tuning configuration (the cache key)."""
+        return {**self.navigator_settings(), "tune_on": str(self.tune_on)}
+
+    def search_space(self, tuning) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(start, lower, upper), each (30,): the untuned controller within ``tuning.bounds``."""
+        lower, upper = tuning.bounds.vectors()
+        return np.clip(PAPER_INITIAL, lower, upper), lower, upper
+
+    def population(self, thetas: np.ndarray) -> Navigator:
+        return Navigator(thetas, **self.navigator_settings())
 
     def policy(self, arena, theta=None) -> Navigator:
         return Navigator(self.preset() if theta is None else theta, **self.navigator_settings())
+
+    @staticmethod
+    def theta_text(theta) -> str:
+        return theta_to_yaml(theta)
+
+    @staticmethod
+    def theta_from_file(path) -> np.ndarray:
+        return theta_from_yaml(path)
 
 
 @dataclass
@@ -240,3 +280,97 @@ class ExpertController(Controller):
         from sim.policies import ExpertPolicy
 
         return ExpertPolicy(arena)
+
+
+@dataclass
+class FusionController(Tunable):
+    """The fusion navigator: goal seeking, avoidance and boundary following fused by a fuzzy system, with a
+    memory per robot (``sim.policies.FusionPolicy``; docs/fusion.md).  ``params``: ``initial`` (the values
+    set by hand) or ``tuned`` (by the ``optimiser`` group, by rollout on ``training_per_level`` arenas of
+    every benchmark level plus the paper's two, the winner of the seeds picked on ``validation_per_level``
+    arenas of every level).  ``pop_size``, ``max_iter``, ``seeds``: its tuning budget (it has more
+    parameters than the T1-SFLS; the job's ``tuning`` group sets the rest: the fitness and its penalty)."""
+
+    pop_size: int = 20
+    max_iter: int = 30
+    seeds: List[int] = field(default_factory=lambda: [0, 10, 20])
+    training_per_level: int = 16
+    validation_per_level: int = 10
+    max_time_s: float = 60.0
+    # the ablation's switches: take the fuzzy system's goal input, boundary following or the memory away
+    goal_input: bool = True
+    boundary_following: bool = True
+    memory: bool = True
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.params == Params.published:
+            raise ConfigError(
+                "controller.params=published is the paper's T1-SFLS; the fusion navigator has initial or tuned"
+            )
+        if self.tune_on == TuneOn.job_arena:
+            raise ConfigError("the fusion navigator tunes on training levels (tune_on=training)")
+        for key in ("training_per_level", "validation_per_level"):
+            if getattr(self, key) < 0:
+                raise ConfigError(f"controller.{key} must be >= 0, got {getattr(self, key)}")
+        positive("controller.max_time_s", self.max_time_s)
+
+    def preset(self) -> np.ndarray | None:
+        from sim.policies.fusion import fusion_layout
+
+        return fusion_layout()[1] if self.params == Params.initial else None
+
+    def tuning_settings(self) -> dict:
+        from sim.policies.fusion import fusion_layout
+
+        return {"controller": "fusion", "parameters": list(fusion_layout()[0]), **self.switches()}
+
+    def switches(self) -> dict:
+        return {"goal_input": self.goal_input, "boundary_following": self.boundary_following, "memory": self.memory}
+
+    def tuning_for(self, tuning):
+        from dataclasses import replace
+
+        n, v = self.training_per_level, self.validation_per_level
+        levels = {level: n for level in LEVEL_NAMES} | {f"validation_{level}": v for level in LEVEL_NAMES}
+        training = replace(tuning.training, starts_per_arena=1, max_time_s=self.max_time_s, **levels)
+        return replace(
+            tuning, pop_size=self.pop_size, max_iter=self.max_iter, seeds=list(self.seeds), training=training
+        )
+
+    def search_space(self, tuning) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        from sim.policies.fusion import fusion_layout
+
+        _, start, lower, upper = fusion_layout()
+        return start, lower, upper
+
+    def population(self, thetas: np.ndarray):
+        from sim.policies import FusionPolicy
+
+        return FusionPolicy(thetas, **self.switches())
+
+    def policy(self, arena, theta=None):
+        from sim.policies import FusionPolicy
+
+        return FusionPolicy(self.preset() if theta is None else theta, **self.switches())
+
+    @staticmethod
+    def theta_text(theta) -> str:
+        from sim.policies.fusion import fusion_layout
+
+        names = fusion_layout()[0]
+        return yaml.safe_dump({n: float(v) for n, v in zip(names, np.asarray(theta, dtype=float))}, sort_keys=False)
+
+    @staticmethod
+    def theta_from_file(path) -> np.ndarray:
+        from sim.policies.fusion import fusion_layout
+
+        names = fusion_layout()[0]
+        data = yaml.safe_load(Path(path).read_text())
+        if not isinstance(data, dict) or set(data) != set(names):
+            missing = sorted(set(names) - set(data or {}))[:3]
+            raise ValueError(f"not the fusion navigator's parameters (missing {missing}, ...)")
+        theta = np.array([float(data[n]) for n in names])
+        if not np.isfinite(theta).all():
+            raise ValueError("non-finite parameter")
+        return theta

@@ -1,4 +1,4 @@
-"""Fitness functions joining fuzzy and sim: (P, 30) parameter sets -> (P,) costs, lower is better.
+"""Fitness functions joining fuzzy and sim: (P, D) parameter sets -> (P,) costs, lower is better.
 
 ``RolloutFitness`` (the one that works: docs/paper.md): every candidate
 drives every training (arena, start) pair in one batched kinematic rollout;
@@ -49,15 +49,18 @@ def episode_costs(table, failure_penalty: float) -> np.ndarray:
 
 
 class RolloutFitness:
-    def __init__(self, task: Task, *, sensors, failure_penalty: float, navigator_kw: dict, seed: int = 0, threads=None):
+    """``population(thetas)``: a policy driving one robot per row of ``thetas`` (B, D) with that row's
+    parameters (``Navigator``, ``sim.policies.FusionPolicy``)."""
+
+    def __init__(self, task: Task, *, sensors, failure_penalty: float, population, seed: int = 0, threads=None):
         self.task, self.sensors, self.failure_penalty = task, sensors, failure_penalty
-        self.navigator_kw, self.seed, self.threads = navigator_kw, seed, threads
+        self.population, self.seed, self.threads = population, seed, threads
 
     def rollout(self, thetas: np.ndarray):
         """The rollout table of P candidates x R pairs (robot index = p * R + r)."""
         thetas = np.atleast_2d(thetas)
         P, R = thetas.shape[0], self.task.size
-        policy = Navigator(np.repeat(thetas, R, axis=0), **self.navigator_kw)
+        policy = self.population(np.repeat(thetas, R, axis=0))
         return rollout(
             policy,
             self.task.arenas,

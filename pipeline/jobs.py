@@ -21,7 +21,7 @@ from .config import Config, Task
 from .errors import ConfigError
 
 SUMMARY = ("reached", "collided", "timeout", "path_length_cm", "time_s", "path_ratio", "spl", "min_clearance_cm")
-THETA_FILE = "tuned_theta.yaml"  # a tuning run's winner, in fuzzy.theta_to_yaml's format
+THETA_FILE = "tuned_theta.yaml"  # a tuning run's winner, in its controller's theta_text format
 
 
 @dataclass(frozen=True)
@@ -65,16 +65,17 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
 
         return build_report(conf)
     controller = conf.controller
-    fuzzy = hasattr(controller, "navigator_settings")
-    if conf.task == Task.tune and not fuzzy:
-        raise ConfigError(f"task=tune needs a fuzzy controller; controller {controller.name!r} has no parameters")
-    tunes = conf.task == Task.tune or (fuzzy and controller.tuned)
+    tunable = hasattr(controller, "search_space")
+    if conf.task == Task.tune and not tunable:
+        raise ConfigError(f"task=tune needs a tunable controller; controller {controller.name!r} has no parameters")
+    tunes = conf.task == Task.tune or (tunable and controller.tuned)
+    tuning_conf = controller.tuning_for(conf.tuning) if tunable else conf.tuning
     if not tunes:
         task = None
     elif controller.in_arena:
-        task = tuning.arena_task(arena, conf.tuning.training, conf.seed)
+        task = tuning.arena_task(arena, tuning_conf.training, conf.seed)
     else:
-        task = tuning.training_task(conf.tuning.training, conf.seed, ctx.conf_dirs)
+        task = tuning.training_task(tuning_conf.training, conf.seed, ctx.conf_dirs)
     suite = None
     if conf.task == Task.suite:  # loaded before any run exists: a bad arena file is a config error
         s = conf.suite
@@ -116,14 +117,14 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     )
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
-        source = _source(conf, task, uri, out) if fuzzy else Source()
+        source = _source(conf, tuning_conf, task, uri, out) if tunable else Source()
         with tracking.JobRun(uri, conf.tracking.experiment, run_name=name, tags=tags, parent_run_id=parent) as run:
             print(f"run {run.run_id} in {uri}")
             run.log_params(tracking.flatten(settings))
             (out / "config.yaml").write_text(yaml.safe_dump(settings, sort_keys=False))
             run.log_artifact(out / "config.yaml")
             if source.key is not None:
-                theta = _tune_here(conf, task, source.key, run, out, ctx)
+                theta = _tune_here(conf, tuning_conf, task, source.key, run, out)
             else:
                 theta = source.theta
                 run.set_tags(source.tags or {})
@@ -150,16 +151,14 @@ def _described(component) -> dict:
     return {"_target_": f"{cls.__module__}.{cls.__qualname__}", **asdict(component)}
 
 
-def _load_theta(path: Path) -> np.ndarray:
-    from fuzzy import theta_from_yaml
-
+def _load_theta(controller, path: Path) -> np.ndarray:
     try:
-        return theta_from_yaml(path)
+        return controller.theta_from_file(path)
     except ValueError as error:
         raise ConfigError(f"{path.name}: {error}") from None
 
 
-def _source(conf: Config, task, uri: str, out: Path) -> Source:
+def _source(conf: Config, tuning_conf, task, uri: str, out: Path) -> Source:
     """Where this job's fuzzy parameters come from, decided before its run exists (user errors first)."""
     c = conf.controller
     if conf.task != Task.tune and c.params_from:
@@ -168,28 +167,25 @@ def _source(conf: Config, task, uri: str, out: Path) -> Source:
         except Exception as error:  # noqa: BLE001 - MLflow raises several kinds here
             first = str(error).splitlines()[0] if str(error) else type(error).__name__
             raise ConfigError(f"controller.params_from={c.params_from}: no tuned parameters there ({first})") from None
-        return Source(_load_theta(path), {"params_from": c.params_from, "tuned": "given"})
+        return Source(_load_theta(c, path), {"params_from": c.params_from, "tuned": "given"})
     if conf.task != Task.tune and not c.tuned:
         return Source(c.preset(), {})
-    described = {**c.navigator_settings(), "tune_on": str(c.tune_on)}  # the protocol picks the winner differently
-    key = tuning.tune_key(conf.tuning, conf.optimiser, described, conf.sensing_key(), conf.seed, task)
+    key = tuning.tune_key(tuning_conf, conf.optimiser, c.tuning_settings(), conf.sensing_key(), conf.seed, task)
     if conf.task != Task.tune:
         found = tracking.newest_finished_run(uri, conf.tracking.experiment, f"tags.tune_key = '{key}'")
         if found is not None:
-            theta = _load_theta(tracking.download(uri, found, THETA_FILE, out / "reused"))
+            theta = _load_theta(c, tracking.download(uri, found, THETA_FILE, out / "reused"))
             return Source(theta, {"params_from": found, "tuned": "reused"})
     return Source(key=key)
 
 
-def _tune_here(conf: Config, task, key: str, run, out: Path, ctx: JobContext) -> np.ndarray:
+def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.ndarray:
     """Tune in this job's run: best cost per iteration as a metric history, the winner as an artifact."""
-    from fuzzy import theta_to_yaml
-
-    validation = None if conf.controller.in_arena else tuning.validation_task(conf.tuning.training, conf.seed)
+    validation = None if conf.controller.in_arena else tuning.validation_task(tuning_conf.training, conf.seed)
     result = tuning.tune(
-        conf.tuning,
+        tuning_conf,
         conf.optimiser,
-        conf.controller.navigator_settings(),
+        conf.controller,
         conf.sensor_model(),
         task,
         validation,
@@ -203,7 +199,7 @@ def _tune_here(conf: Config, task, key: str, run, out: Path, ctx: JobContext) ->
     for entry in result.per_seed:
         run.log_metrics({f"tune_seed{entry['seed']}_{k}": v for k, v in entry.items() if k != "seed"})
     run.set_tags({"tune_key": key, "tuned": "here", "tuner": conf.optimiser.name, "fitness": str(conf.tuning.fitness)})
-    (out / THETA_FILE).write_text(theta_to_yaml(result.theta))
+    (out / THETA_FILE).write_text(conf.controller.theta_text(result.theta))
     run.log_artifact(out / THETA_FILE)
     pd.DataFrame(result.per_seed).to_csv(out / "tuning_seeds.csv", index=False)
     run.log_artifact(out / "tuning_seeds.csv")
@@ -351,11 +347,11 @@ def _figures(controller, arena, episodes, theta, run, out: Path, *, membership: 
     run.log_artifact(out / "trajectory.png")
     if theta is None:
         return
-    from fuzzy import PAPER_INITIAL, theta_to_yaml
+    from fuzzy import PAPER_INITIAL
 
-    (out / "theta.yaml").write_text(theta_to_yaml(theta))
+    (out / "theta.yaml").write_text(controller.theta_text(theta))
     run.log_artifact(out / "theta.yaml")
-    if membership:
+    if membership and hasattr(controller, "navigator_settings"):
         from fuzzy.plots import plot_membership
 
         untuned = np.array_equal(theta, PAPER_INITIAL)  # else before (Tables 2-3) and after

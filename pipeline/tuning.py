@@ -19,8 +19,6 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzy import PAPER_INITIAL
-
 from . import arenas as arena_pool
 from .config import Fitness, TrainingConf, TuningConf
 from .errors import ConfigError
@@ -50,12 +48,13 @@ def code_version() -> str:
 
 
 def training_task(training: TrainingConf, seed: int, conf_dirs=(arena_pool.CONF_DIR,)) -> Task:
-    """Named arenas plus generated sparse/dense ones, each from ``starts_per_arena`` jittered starts."""
+    """Named arenas plus generated ones of every level, each from ``starts_per_arena`` jittered starts."""
     t = training
     arenas = [arena_pool.named_arena(n, conf_dirs) for n in t.arenas]
     arenas = [replace(a, max_time_s=min(a.max_time_s, t.max_time_s)) for a in arenas]
-    arenas += arena_pool.generated("sparse", t.sparse, arena_pool.TRAINING_SEED + seed, t.max_time_s)
-    arenas += arena_pool.generated("dense", t.dense, arena_pool.TRAINING_SEED + 500 + seed, t.max_time_s)
+    for level, offset in arena_pool.LEVEL_SEED_OFFSETS.items():
+        count = getattr(t, level)
+        arenas += arena_pool.generated(level, count, arena_pool.TRAINING_SEED + offset + seed, t.max_time_s)
     if not arenas:
         raise ConfigError("tuning.training has no arenas: name some or generate some")
     return _task(arenas, t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed)
@@ -70,8 +69,10 @@ def arena_task(arena, training: TrainingConf, seed: int) -> Task:
 
 def validation_task(training: TrainingConf, seed: int) -> Task | None:
     t = training
-    arenas = arena_pool.generated("sparse", t.validation_sparse, arena_pool.VALIDATION_SEED + seed, t.max_time_s)
-    arenas += arena_pool.generated("dense", t.validation_dense, arena_pool.VALIDATION_SEED + 500 + seed, t.max_time_s)
+    arenas = []
+    for level, offset in arena_pool.LEVEL_SEED_OFFSETS.items():
+        count = getattr(t, f"validation_{level}")
+        arenas += arena_pool.generated(level, count, arena_pool.VALIDATION_SEED + offset + seed, t.max_time_s)
     return _task(arenas, 1, 0.0, 0.0, seed) if arenas else None
 
 
@@ -86,7 +87,8 @@ def _task(arenas, starts_per_arena, jitter_cm, jitter_deg, seed) -> Task:
 
 
 def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed: int, task: Task) -> str:
-    """The cache key of a tuning: tuner and budget, fitness, navigator, training arenas, seed, code version."""
+    """The cache key of a tuning: tuner and budget, fitness, controller settings (``navigator``), training arenas,
+    seed, code version."""
     described = {
         "optimiser": {"class": type(optimiser).__qualname__, **asdict(optimiser)},
         "tuning": asdict(tuning),
@@ -136,36 +138,47 @@ def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, p
     return np.asarray(result.X, dtype=np.float64).reshape(-1), float(np.min(result.F)), history, problem.spent
 
 
-def rollout_fitness(tuning: TuningConf, navigator: dict, sensors, task: Task, seed: int, threads=None):
+def rollout_fitness(tuning: TuningConf, controller, sensors, task: Task, seed: int, threads=None):
     return RolloutFitness(
         task,
         sensors=sensors,
         failure_penalty=tuning.failure_penalty,
-        navigator_kw=navigator,
+        population=controller.population,
         seed=seed,
         threads=threads,
     )
 
 
-def fitness_for(tuning: TuningConf, navigator: dict, sensors, task: Task, seed: int, threads=None):
+def fitness_for(tuning: TuningConf, controller, sensors, task: Task, seed: int, threads=None):
     if tuning.fitness == Fitness.rollout:
-        return rollout_fitness(tuning, navigator, sensors, task, seed, threads)
-    return CrmseFitness(task, sensors=sensors, navigator_kw=navigator, dagger_rounds=tuning.dagger_rounds, seed=seed)
+        return rollout_fitness(tuning, controller, sensors, task, seed, threads)
+    if not hasattr(controller, "navigator_settings"):
+        raise ConfigError(
+            f"tuning.fitness=crmse fits the T1-SFLS's wheel speeds; controller {controller.name!r} "
+            "tunes by rollout only"
+        )
+    return CrmseFitness(
+        task,
+        sensors=sensors,
+        navigator_kw=controller.navigator_settings(),
+        dagger_rounds=tuning.dagger_rounds,
+        seed=seed,
+    )
 
 
 def tune(
     tuning: TuningConf,
     optimiser,
-    navigator: dict,
+    controller,
     sensors,
     task: Task,
     validation: Task | None,
     base_seed: int = 0,
     threads: int | None = None,
 ) -> TuneResult:
-    """Tune with every seed ``base_seed + s`` for s in ``tuning.seeds``; pick the winner (see the module docstring)."""
-    lower, upper = tuning.bounds.vectors()
-    x0 = np.clip(PAPER_INITIAL, lower, upper)
+    """Tune ``controller`` (``search_space``, ``population``: ``pipeline.controllers``) with every seed
+    ``base_seed + s`` for s in ``tuning.seeds``; pick the winner (see the module docstring)."""
+    x0, lower, upper = controller.search_space(tuning)
     rounds = tuning.dagger_rounds if tuning.fitness == Fitness.crmse else 0
     from tqdm import tqdm
 
@@ -175,7 +188,7 @@ def tune(
     )
     runs = []
     for seed in (base_seed + s for s in tuning.seeds):
-        fun = fitness_for(tuning, navigator, sensors, task, seed, threads)
+        fun = fitness_for(tuning, controller, sensors, task, seed, threads)
         x, cost, history, nfev = run_tuner(fun, optimiser, tuning, seed, x0, lower, upper, progress)
         for _ in range(rounds):
             fun.aggregate(x)  # label the states this candidate visits, then fit again from it
@@ -184,7 +197,7 @@ def tune(
             nfev += n
         entry = {"seed": seed, "train_cost": cost, "nfev": nfev}
         if validation is not None:
-            check = rollout_fitness(tuning, navigator, sensors, validation, seed, threads)
+            check = rollout_fitness(tuning, controller, sensors, validation, seed, threads)
             entry["validation_cost"] = float(check(x)[0])
             entry["validation_success"] = check.success(x)
         runs.append((entry, x, history))

@@ -13,11 +13,13 @@ from fuzzy import LOWER, PAPER_INITIAL, PAPER_TUNED, UPPER, Navigator
 from fuzzy.references import Cherroun2013, Faisal2013
 from pipeline import optimisers, tuning
 from pipeline.config import TrainingConf, TuningConf
+from pipeline.controllers import FuzzyController
 from pipeline.fitness import CrmseFitness, RolloutFitness, episode_costs
 from sim import load_env, run_episode
 
 ENV_DIR = Path(__file__).parents[1] / "conf" / "env"
 NAV = {"gain_per_rad": 2.0, "defuzz": "weighted_average", "and_op": "min"}
+T1 = FuzzyController(name="fwdo", label="Fuzzy-WDO", **NAV)
 TRAINING = TrainingConf(
     arenas=["walls"],
     sparse=1,
@@ -55,7 +57,7 @@ def test_the_training_task_has_named_and_generated_arenas_from_jittered_starts(t
 
 
 def test_the_rollout_fitness_rewards_reaching_and_penalises_failing(task):
-    fitness = RolloutFitness(task, sensors="groups", failure_penalty=20.0, navigator_kw=NAV)
+    fitness = RolloutFitness(task, sensors="groups", failure_penalty=20.0, population=T1.population)
     table = fitness.rollout(PAPER_INITIAL)
     costs = fitness(np.stack([PAPER_INITIAL, PAPER_TUNED]))
     assert costs.shape == (2,)
@@ -72,7 +74,7 @@ def test_the_rollout_fitness_rewards_reaching_and_penalises_failing(task):
 
 
 def test_crmse_is_the_papers_equations_21_and_22(task):
-    fitness = CrmseFitness(task, sensors="groups", navigator_kw=NAV)
+    fitness = CrmseFitness(task, sensors="groups", population=T1.population)
     v_r, v_l = Navigator(PAPER_INITIAL, **NAV)(fitness.obs)
     by_hand = (0.5 * np.mean((fitness.labels[:, 0] - v_r) ** 2) + 0.5 * np.mean((fitness.labels[:, 1] - v_l) ** 2)) / 4
     assert fitness(PAPER_INITIAL)[0] == pytest.approx(by_hand, rel=1e-12)
@@ -98,7 +100,7 @@ def test_the_cache_key_changes_with_what_changes_the_result(task):
 
 @pytest.mark.parametrize("tuner", TUNERS, ids=[t.name for t in TUNERS])
 def test_every_tuner_spends_the_same_budget_from_the_untuned_controller(task, tuner):
-    result = tuning.tune(budget(), tuner, NAV, "groups", task, tuning.validation_task(TRAINING, 0))
+    result = tuning.tune(budget(), tuner, T1, "groups", task, tuning.validation_task(TRAINING, 0))
     assert result.evaluations == 4 * 3 and result.per_seed[0]["nfev"] == 4 * 3
     # one best cost per iteration, the initial population included (CMA-ES first evaluates its start alone)
     assert len(result.history) == (4 if tuner.name == "cmaes" else 3)
@@ -106,7 +108,7 @@ def test_every_tuner_spends_the_same_budget_from_the_untuned_controller(task, tu
     lower, upper = budget().bounds.vectors()
     assert np.array_equal(lower, LOWER) and np.array_equal(upper, UPPER)
     assert (result.theta >= lower - 1e-9).all() and (result.theta <= upper + 1e-9).all()
-    untuned = RolloutFitness(task, sensors="groups", failure_penalty=20.0, navigator_kw=NAV)(
+    untuned = RolloutFitness(task, sensors="groups", failure_penalty=20.0, population=T1.population)(
         np.clip(PAPER_INITIAL, lower, upper)
     )[0]
     assert result.per_seed[0]["train_cost"] <= untuned + 1e-12  # seeded: never worse than where it started
@@ -114,7 +116,7 @@ def test_every_tuner_spends_the_same_budget_from_the_untuned_controller(task, tu
 
 
 def test_several_seeds_pick_the_lowest_validation_cost(task):
-    result = tuning.tune(budget(seeds=[0, 1]), TUNERS[0], NAV, "groups", task, tuning.validation_task(TRAINING, 0))
+    result = tuning.tune(budget(seeds=[0, 1]), TUNERS[0], T1, "groups", task, tuning.validation_task(TRAINING, 0))
     costs = {e["seed"]: e["validation_cost"] for e in result.per_seed}
     assert result.seed == min(costs, key=costs.get)
 
@@ -128,8 +130,8 @@ def test_the_re_implemented_baselines_reach_their_arenas(policy, name):
 
 
 def test_wdo_through_pymoo_is_wdo_minimize_bit_for_bit(task):
-    fitness = RolloutFitness(task, sensors="groups", failure_penalty=20.0, navigator_kw=NAV)
-    result = tuning.tune(budget(), TUNERS[0], NAV, "groups", task, None)
+    fitness = RolloutFitness(task, sensors="groups", failure_penalty=20.0, population=T1.population)
+    result = tuning.tune(budget(), TUNERS[0], T1, "groups", task, None)
     direct = wdo.minimize(fitness, LOWER, UPPER, pop_size=4, max_iter=2, seed=0, x0=PAPER_INITIAL)
     assert np.array_equal(result.theta, direct.x) and result.history == list(direct.history)
 

@@ -160,6 +160,9 @@ class FusionParams(NamedTuple):
     mid: np.ndarray
     fast_pow: bool
     crisp: np.ndarray
+    goal_input: bool
+    boundary_following: bool
+    memory: bool
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -180,7 +183,7 @@ def fusion_step(p, b, obs, m, out):
             m[PREV + i] = ranges[i]
     # the fastest approach of an echo beyond what the robot's own motion explains (a moving obstacle)
     approach = 0.0
-    steady = abs(wrap(heading - m[H_PREV])) < 0.05  # a turning robot sweeps its cones: no rate to read
+    steady = p.memory and abs(wrap(heading - m[H_PREV])) < 0.05  # a turning robot sweeps its cones: no rate
     m[H_PREV] = heading
     for i in range(n_sensors):
         if steady and ranges[i] < g.max_range[i] and m[PREV + i] < g.max_range[i]:
@@ -192,6 +195,7 @@ def fusion_step(p, b, obs, m, out):
     # from its last choice); avoidance for the longest corridor away from the nearest echo
     cap = min(c[LOOK], goal_dist)
     last = wrap(m[LAST_DIR] - heading)
+    turn_cost = c[TURN_COST] if p.memory else 0.0
     gx, gy = goal_dist * math.cos(bearing), goal_dist * math.sin(bearing)
     away, away_score = wrap(near_angle + math.pi), -math.inf
     to_goal = free_distance(g, ranges, bearing, half, cap)
@@ -208,7 +212,7 @@ def fusion_step(p, b, obs, m, out):
         if to_goal >= cap or free < 2.0 * c[MARGIN]:
             continue
         ox, oy = free * math.cos(theta), free * math.sin(theta)
-        cost = free + math.sqrt((gx - ox) ** 2 + (gy - oy) ** 2) + c[TURN_COST] * abs(wrap(theta - last))
+        cost = free + math.sqrt((gx - ox) ** 2 + (gy - oy) ** 2) + turn_cost * abs(wrap(theta - last))
         if cost < h:
             best, h = theta, cost
     if h == math.inf:
@@ -226,7 +230,7 @@ def fusion_step(p, b, obs, m, out):
     else:
         m[IDLE] += 1.0
     stuck = m[WORSE] > c[WORSE_S] / DT_S or m[IDLE] > stall_steps
-    if m[MODE] == SEEKING and stuck and near < c[LOOK]:
+    if m[MODE] == SEEKING and stuck and near < c[LOOK] and p.boundary_following and p.memory:
         left, right = wrap(near_angle - 0.5 * math.pi), wrap(near_angle + 0.5 * math.pi)
         m[SIDE] = 1.0 if abs(wrap(left - bearing)) <= abs(wrap(right - bearing)) else -1.0
         m[MODE], m[STEPS], m[D_FOLLOWED], m[FOLLOW_X], m[FOLLOW_Y], m[AWAY] = FOLLOWING, 0.0, goal_dist, x, y, 0.0
@@ -259,7 +263,7 @@ def fusion_step(p, b, obs, m, out):
     rules = p.antecedents.shape[0]
     grades = m[at + 8 : at + 20].reshape((4, 3))
     w, acc = m[at + 20 : at + 20 + rules], m[at + 20 + rules : at + 20 + 5 * rules].reshape((4, rules))
-    x_in[0], x_in[1], x_in[2], x_in[3] = min(near, 60.0), detour, m[MODE], approach
+    x_in[0], x_in[1], x_in[2], x_in[3] = min(near, 60.0), detour if p.goal_input else 0.0, m[MODE], approach
     q_f = b if p.in_params.shape[0] > 1 else 0
     lo, hi, n_terms, fast_pow, cons, mid = p.lo, p.hi, p.n_terms, p.fast_pow, p.consequents, p.mid
     infer_one(
@@ -299,8 +303,10 @@ def fusion_step(p, b, obs, m, out):
     out[0], out[1] = v_r, v_l
 
 
-def fusion_params(theta) -> FusionParams:
-    """The compiled step's parameters for ``theta`` (D,) or (P, D) (:func:`fusion_layout`)."""
+def fusion_params(theta, *, goal_input=True, boundary_following=True, memory=True) -> FusionParams:
+    """The compiled step's parameters for ``theta`` (D,) or (P, D) (:func:`fusion_layout`).  The switches
+    take a part away (the ablation): the fuzzy system's goal input (``detour`` held at 0), boundary
+    following (never entered), the memory (no mode, no turning cost, no approach rate, no watches)."""
     system, _ = fusion_system()
     batch = np.atleast_2d(np.asarray(theta, dtype=np.float64))
     names = fusion_layout()[0]
@@ -319,15 +325,19 @@ def fusion_params(theta) -> FusionParams:
         tables.mid,
         tables.fast_pow,
         np.ascontiguousarray(batch[:, system.n_params :]),
+        bool(goal_input),
+        bool(boundary_following),
+        bool(memory),
     )
 
 
 class FusionPolicy(CompiledStepPolicy):
     """The fusion navigator (module docstring) with parameters ``theta`` (D,), or (B, D) one row per robot;
-    default: the hand-set values of :func:`fusion_layout`."""
+    default: the hand-set values of :func:`fusion_layout`.  The switches as :func:`fusion_params`."""
 
-    def __init__(self, theta=None):
+    def __init__(self, theta=None, *, goal_input=True, boundary_following=True, memory=True):
         values = fusion_layout()[1] if theta is None else theta
-        params = fusion_params(values)
+        switches = dict(goal_input=goal_input, boundary_following=boundary_following, memory=memory)
+        params = fusion_params(values, **switches)
         scratch = 20 + 5 * params.antecedents.shape[0]  # the fuzzy system's inputs, outputs, grades, strengths
         super().__init__(fusion_step, params, PREV + len(params.ranging.cos_h) + scratch)
