@@ -331,6 +331,11 @@ class FusionController(Tunable):
     def tuning_for(self, tuning):
         from dataclasses import replace
 
+        if str(tuning.fitness) != "rollout":
+            raise ConfigError(
+                f"tuning.fitness={tuning.fitness} fits the T1-SFLS's wheel speeds to an expert's; "
+                f"controller {self.name!r} tunes by rollout"
+            )
         n, v = self.training_per_level, self.validation_per_level
         levels = {level: n for level in LEVEL_NAMES} | {f"validation_{level}": v for level in LEVEL_NAMES}
         training = replace(tuning.training, starts_per_arena=1, max_time_s=self.max_time_s, **levels)

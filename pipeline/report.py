@@ -320,6 +320,19 @@ def leaderboard(benchmark: pd.DataFrame, uri: str, tmp: Path) -> tuple[pd.DataFr
     return frame.reset_index(drop=True), trajectories
 
 
+def ablation_table(frame: pd.DataFrame) -> pd.DataFrame | None:
+    """The fusion navigator's rows of the leaderboard side by side: success and SPL per level for the tuned
+    navigator, each variant with a part taken away, and the hand-set one (no tuning)."""
+    fusion = frame[frame["controller"].str.startswith("Fusion")]
+    if fusion["controller"].nunique() < 2:
+        return None
+    wide = fusion.pivot_table(index="controller", columns="level", values=["success", "spl"], sort=False)
+    levels = [level for level in LEVEL_ORDER if level in wide["success"].columns]
+    table = pd.concat({level: wide.xs(level, axis=1, level=1)[["success", "spl"]] for level in levels}, axis=1)
+    table.columns = [f"{level} {what}" for level, what in table.columns]
+    return table.sort_values(f"{levels[0]} success", ascending=False).reset_index()
+
+
 def _leaderboard_figures(frame: pd.DataFrame, trajectories: dict, out: Path) -> list[str]:
     """A success-vs-SPL scatter per level, and one arena per level with every controller's trajectory."""
     from matplotlib import colormaps
@@ -566,6 +579,16 @@ def build_report(conf) -> dict:
             for level in dict.fromkeys(frame["level"]):
                 shown = frame[frame["level"] == level].drop(columns="level")
                 parts.append(_markdown(f"Leaderboard — {level}", shown))
+            ablation = ablation_table(frame)
+            if ablation is not None:
+                ablation.to_csv(out / "ablation.csv", index=False)
+                parts.append(
+                    _markdown(
+                        "Ablation — the fusion navigator without each part",
+                        ablation,
+                        "Each variant tuned on its own (its own tuning key); Fusion (hand-set) is the untuned one.",
+                    )
+                )
             figures += _leaderboard_figures(frame, trajectories, out)
             figures += _leaderboard_animations(frame, trajectories, out)
             written += 1

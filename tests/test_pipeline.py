@@ -116,6 +116,39 @@ def test_fwdo_tunes_once_then_reuses_and_params_from_loads_any_run(tmp_path):
     assert runs(uri)[-1].data.tags["tuned"] == "here"
 
 
+FUSION_TINY = [
+    "controller.pop_size=3",
+    "controller.max_iter=1",
+    "controller.seeds=[0]",
+    "controller.training_per_level=1",
+    "controller.validation_per_level=1",
+    "tuning.training.arenas=[walls]",
+]
+
+
+def test_fusion_wdo_tunes_once_on_every_level_then_reuses(tmp_path):
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    args = ["env=obstacles", "controller=fusion_wdo", "sim=kinematic", *FUSION_TINY]
+    assert pipeline(tmp_path, *args).returncode == 0
+    assert pipeline(tmp_path, *args).returncode == 0
+    tuned, reused = runs(uri)
+    assert tuned.data.tags["tuned"] == "here" and reused.data.tags["tuned"] == "reused"
+    assert reused.data.metrics["path_length_cm"] == tuned.data.metrics["path_length_cm"]
+    # the paper's arena plus one of every benchmark level; 3 candidates x 2 populations
+    assert tuned.data.metrics["tune_training_pairs"] == 6 and tuned.data.metrics["tune_evaluations"] == 6
+    from mlflow.tracking import MlflowClient
+
+    from pipeline.controllers import FusionController
+    from sim.policies.fusion import fusion_layout
+
+    path = MlflowClient(uri).download_artifacts(tuned.info.run_id, "tuned_theta.yaml", str(tmp_path))
+    theta = FusionController.theta_from_file(path)
+    _, start, lower, upper = fusion_layout()
+    assert theta.shape == start.shape and (lower <= theta).all() and (theta <= upper).all()
+    crmse = pipeline(tmp_path, *args, "tuning.fitness=crmse")
+    assert crmse.returncode != 0 and "tunes by rollout" in crmse.stderr and len(runs(uri)) == 2
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "overrides, message",

@@ -74,7 +74,7 @@ def test_the_rollout_fitness_rewards_reaching_and_penalises_failing(task):
 
 
 def test_crmse_is_the_papers_equations_21_and_22(task):
-    fitness = CrmseFitness(task, sensors="groups", population=T1.population)
+    fitness = CrmseFitness(task, sensors="groups", navigator_kw=NAV)
     v_r, v_l = Navigator(PAPER_INITIAL, **NAV)(fitness.obs)
     by_hand = (0.5 * np.mean((fitness.labels[:, 0] - v_r) ** 2) + 0.5 * np.mean((fitness.labels[:, 1] - v_l) ** 2)) / 4
     assert fitness(PAPER_INITIAL)[0] == pytest.approx(by_hand, rel=1e-12)
@@ -166,3 +166,17 @@ def test_the_held_out_benchmark_is_disjoint_from_every_seed_tuning_may_use():
     assert [a.name for a in first] == [f"trap_{pool.BENCHMARK_SEEDS['trap'] * 100_003 + i}" for i in range(2)]
     with pytest.raises(ValueError, match="1..200 arenas"):
         pool.benchmark("trap", 201)
+
+
+@pytest.mark.parametrize("tuner", TUNERS, ids=[t.name for t in TUNERS])
+def test_every_tuner_tunes_the_fusion_navigator_within_its_bounds_from_its_hand_set_values(task, tuner):
+    from pipeline.controllers import FusionController
+    from sim.policies.fusion import fusion_layout
+
+    fusion = FusionController(name="fusion_wdo", label="Fusion-WDO", params="tuned")
+    result = tuning.tune(budget(), tuner, fusion, "groups", task, None)
+    _, start, lower, upper = fusion_layout()
+    assert result.evaluations == 4 * 3 and result.theta.shape == start.shape
+    assert (result.theta >= lower - 1e-9).all() and (result.theta <= upper + 1e-9).all()
+    hand_set = RolloutFitness(task, sensors="groups", failure_penalty=20.0, population=fusion.population)(start)[0]
+    assert result.per_seed[0]["train_cost"] <= hand_set + 1e-12

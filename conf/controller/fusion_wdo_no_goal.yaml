@@ -1,0 +1,8 @@
+# The ablation: fusion_wdo without the fuzzy system's goal input (the detour held at 0), tuned on its own (its own tuning key).
+defaults:
+  - fusion_wdo
+  - _self_
+name: fusion_wdo_no_goal
+label: Fusion-WDO without the goal input
+colour: plum
+goal_input: false

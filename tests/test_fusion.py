@@ -1,0 +1,136 @@
+"""The fusion navigator: its parameter vector, its compiled and NumPy forms, per-robot parameters, its
+behaviours (leaving a cup, never giving up, the rule base's intent) and its ablation switches."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sim import generate_suite, parse_arena, rollout, run_episode
+from sim.policies import FusionPolicy
+from sim.policies.fusion import CRISP, MODE, fusion_layout, fusion_system
+
+
+def wall(a, b):
+    return {"type": "wall", "from": list(a), "to": list(b), "thickness": 3}
+
+
+def open_arena(obstacles=(), heading_deg=0.0, max_time_s=60.0):
+    return parse_arena(
+        {
+            "name": "open",
+            "arena": {"width": 300, "height": 200},
+            "start": {"x": 60, "y": 100, "heading_deg": heading_deg},
+            "goal": {"x": 240, "y": 100, "radius": 5},
+            "obstacles": list(obstacles),
+            "max_time_s": max_time_s,
+        }
+    )
+
+
+# a U of thin walls across the way, its opening toward the start; the goal walled in
+CUP = [wall((170, 60), (170, 140)), wall((130, 60), (171.5, 60)), wall((130, 140), (171.5, 140))]
+PEN = [
+    wall((215, 75), (265, 75)),
+    wall((265, 75), (265, 125)),
+    wall((265, 125), (215, 125)),
+    wall((215, 125), (215, 75)),
+]
+
+
+class Recorded:
+    """The NumPy form stepped from Python, recording each step's memory row."""
+
+    def __init__(self, policy):
+        self.policy, self.wheel_limits_cm_s, self.rows = policy, policy.wheel_limits_cm_s, []
+
+    def reset(self, n_robots):
+        self.policy.reset(n_robots)
+
+    def __call__(self, obs):
+        out = self.policy(obs)
+        self.rows.append(self.policy.memory[0].copy())
+        return out
+
+
+def test_the_layout_names_every_parameter_once_with_the_hand_set_values_inside_the_bounds():
+    names, values, lower, upper = fusion_layout()
+    system, fuzzy_values = fusion_system()
+    assert len(set(names)) == len(names) == system.n_params + len(CRISP) == values.size
+    assert names[: system.n_params] == system.names() and np.array_equal(values[: system.n_params], fuzzy_values)
+    assert (lower <= values).all() and (values <= upper).all() and (lower < upper).all()
+    with pytest.raises(ValueError, match=f"theta must have {len(names)} values"):
+        FusionPolicy(values[:-1])
+
+
+@pytest.mark.parametrize("level", ["cluttered", "moving"])
+def test_the_compiled_form_drives_as_the_numpy_one(level):
+    arenas = generate_suite(level, 6, seed=4)
+    fast = rollout(FusionPolicy(), arenas, np.arange(6))
+    slow = rollout(Recorded(FusionPolicy()), arenas, np.arange(6))
+    assert list(fast["outcome"]) == list(slow["outcome"])
+    np.testing.assert_allclose(fast["path_length_cm"], slow["path_length_cm"], rtol=0, atol=1e-3)
+
+
+def test_each_robot_of_a_population_drives_its_own_parameters():
+    names, values, lower, upper = fusion_layout()
+    other = np.clip(values + np.random.default_rng(1).normal(0, 0.1, values.size) * (upper - lower), lower, upper)
+    arenas = generate_suite("dense", 4, seed=2)
+    together = rollout(FusionPolicy(np.repeat(np.stack([values, other]), 4, axis=0)), arenas, np.tile(np.arange(4), 2))
+    alone = [rollout(FusionPolicy(theta), arenas, np.arange(4)) for theta in (values, other)]
+    for k in range(2):
+        part = together.iloc[4 * k : 4 * k + 4]
+        assert np.array_equal(part["path_length_cm"].to_numpy(), alone[k]["path_length_cm"].to_numpy())
+    assert not np.array_equal(alone[0]["path_length_cm"], alone[1]["path_length_cm"])  # the rows differ
+
+
+def test_it_follows_the_boundary_out_of_the_cup_and_not_without_boundary_following():
+    ep = run_episode(FusionPolicy(), open_arena(CUP))
+    assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0
+    inside = ep.trajectory[(ep.trajectory.x > 130) & (ep.trajectory.x < 170)]
+    assert ((inside.y > 60) & (inside.y < 140)).any()  # it went into the cup, and came out of it
+    without = run_episode(FusionPolicy(boundary_following=False), open_arena(CUP)).metrics
+    assert without["reached"] == 0 and without["collided"] == 0
+
+
+def test_it_never_gives_up_on_a_walled_in_goal_and_keeps_off_the_walls():
+    m = run_episode(FusionPolicy(), open_arena(PEN, max_time_s=40.0)).metrics
+    assert m["gave_up"] == 0 and m["reached"] == 0 and m["collided"] == 0 and m["time_s"] == pytest.approx(40.0)
+
+
+def test_without_memory_it_never_enters_boundary_following():
+    recorded = Recorded(FusionPolicy(memory=False))
+    run_episode(recorded, open_arena(CUP, max_time_s=20.0))
+    assert max(row[MODE] for row in recorded.rows) == 0.0
+    recorded = Recorded(FusionPolicy())
+    run_episode(recorded, open_arena(CUP, max_time_s=20.0))
+    assert max(row[MODE] for row in recorded.rows) == 1.0
+
+
+def test_the_hand_set_rules_seek_in_the_open_follow_when_following_and_avoid_a_fast_approach():
+    system, theta = fusion_system()
+    # inputs: near (cm), detour (rad), mode, approach (cm/s); outputs: seek, follow, avoid, speed
+    open_field, following, charged, still = system(
+        theta, [[60.0, 0.0, 0.0, 0.0], [20.0, 0.5, 1.0, 0.0], [5.0, 0.2, 0.0, 20.0], [5.0, 0.2, 0.0, 0.0]]
+    )
+    assert open_field[0] > 0.95 and open_field[3] > 0.9 and open_field[2] < 0.1
+    assert following[1] > 0.9 and following[0] < 0.1
+    assert charged[2] > charged[0] and charged[2] > still[2] and charged[3] > still[3]  # away, and quicker
+
+
+PAPER_ARENAS = ("walls", "obstacles", "dynamic", "ref23_empty", "ref23_four", "ref24_many")
+
+
+def test_the_hand_set_navigator_reaches_the_papers_six_arenas_shorter_than_the_t1sfls():
+    from pathlib import Path
+
+    from fuzzy import PAPER_INITIAL, Navigator
+    from sim import load_env
+
+    for name in PAPER_ARENAS:
+        arena = load_env(Path(__file__).parents[1] / "conf" / "env" / f"{name}.yaml")
+        ours = run_episode(FusionPolicy(), arena).metrics
+        assert ours["reached"] == 1 and ours["collided"] == 0, name
+        if name in ("walls", "obstacles"):  # the paper's claim for its method, on its own two arenas
+            theirs = run_episode(Navigator(PAPER_INITIAL), arena).metrics
+            assert ours["path_length_cm"] <= 0.95 * theirs["path_length_cm"], name
