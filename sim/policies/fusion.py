@@ -8,8 +8,8 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
   straight for the goal when its corridor is free, else for the free point O of least
   |xO| + |O goal| (TangentBug's heuristic) plus ``turn_cost_cm`` per rad away from the direction it chose
   last step (without it the robot flip-flops between two gaps).  Avoidance heads for the longest corridor
-  away from the nearest echo.  Boundary following is ``sim.policies.ranging.follow`` on the followed side
-  at ``want_cm``;
+  away from the echo approaching fastest by itself when one does (over 3 cm/s), else from the nearest.
+  Boundary following is ``sim.policies.ranging.follow`` on the followed side at ``want_cm``;
 - **switches mode** (the memory): it starts following a boundary in a local minimum (the heuristic
   distance has grown for ``worse_s``, or the goal has come no nearer for ``stall_s``), on the side that
   turns toward the goal; it leaves when, after ``min_follow_s``, the free corridor toward the goal ends
@@ -182,13 +182,14 @@ def fusion_step(p, b, obs, m, out):
         for i in range(n_sensors):
             m[PREV + i] = ranges[i]
     # the fastest approach of an echo beyond what the robot's own motion explains (a moving obstacle)
-    approach = 0.0
+    approach, threat = 0.0, 0.0
     steady = p.memory and abs(wrap(heading - m[H_PREV])) < 0.05  # a turning robot sweeps its cones: no rate
     m[H_PREV] = heading
     for i in range(n_sensors):
         if steady and ranges[i] < g.max_range[i] and m[PREV + i] < g.max_range[i]:
             rate = (m[PREV + i] - ranges[i]) / DT_S - m[V_PREV] * g.cos_h[i]
-            approach = max(approach, rate)
+            if rate > approach:
+                approach, threat = rate, math.atan2(g.sin_h[i], g.cos_h[i])
         m[PREV + i] = ranges[i]
     near, near_angle = nearest_echo(g, ranges)
     # the scan: goal seeking heads for the free point O of least |xO| + |O goal| (plus a cost on turning away
@@ -197,7 +198,9 @@ def fusion_step(p, b, obs, m, out):
     last = wrap(m[LAST_DIR] - heading)
     turn_cost = c[TURN_COST] if p.memory else 0.0
     gx, gy = goal_dist * math.cos(bearing), goal_dist * math.sin(bearing)
-    away, away_score = wrap(near_angle + math.pi), -math.inf
+    # away from an echo that approaches by itself (a moving obstacle), else from the nearest
+    flee = threat if approach > 3.0 else near_angle
+    away, away_score = wrap(flee + math.pi), -math.inf
     to_goal = free_distance(g, ranges, bearing, half, cap)
     if to_goal >= cap:  # nothing in the way as far as the readings tell
         best, h = bearing, goal_dist
@@ -206,7 +209,7 @@ def fusion_step(p, b, obs, m, out):
     for j in range(DIRECTIONS):
         theta = wrap(bearing + (j - DIRECTIONS // 2) * (2.0 * math.pi / DIRECTIONS))
         free = to_goal if j == DIRECTIONS // 2 else free_distance(g, ranges, theta, half, cap)
-        score = free + 20.0 * math.cos(theta - near_angle - math.pi)
+        score = free + 20.0 * math.cos(theta - flee - math.pi)
         if score > away_score:
             away, away_score = theta, score
         if to_goal >= cap or free < 2.0 * c[MARGIN]:
