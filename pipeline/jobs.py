@@ -351,6 +351,9 @@ def _figures(controller, arena, episodes, theta, run, out: Path, *, membership: 
 
     (out / "theta.yaml").write_text(controller.theta_text(theta))
     run.log_artifact(out / "theta.yaml")
+    if membership and hasattr(controller, "fuzzy_figures"):
+        for path in controller.fuzzy_figures(theta, out):
+            run.log_artifact(path)
     if membership and hasattr(controller, "navigator_settings"):
         from fuzzy.plots import plot_membership
 

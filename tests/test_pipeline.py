@@ -141,7 +141,12 @@ def test_fusion_wdo_tunes_once_on_every_level_then_reuses(tmp_path):
     from pipeline.controllers import FusionController
     from sim.policies.fusion import fusion_layout
 
-    path = MlflowClient(uri).download_artifacts(tuned.info.run_id, "tuned_theta.yaml", str(tmp_path))
+    client = MlflowClient(uri)
+    artifacts = {a.path for a in client.list_artifacts(tuned.info.run_id)}
+    assert {"membership.png", "surface_avoid.png", "fusion.fis", "theta.yaml"} <= artifacts
+    fis = Path(client.download_artifacts(tuned.info.run_id, "fusion.fis", str(tmp_path))).read_text()
+    assert "Type='sugeno'" in fis and "NumInputs=4" in fis and "NumRules=9" in fis
+    path = client.download_artifacts(tuned.info.run_id, "tuned_theta.yaml", str(tmp_path))
     theta = FusionController.theta_from_file(path)
     _, start, lower, upper = fusion_layout()
     assert theta.shape == start.shape and (lower <= theta).all() and (theta <= upper).all()
