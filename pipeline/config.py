@@ -138,6 +138,29 @@ class BoundsConf:
 
 
 @dataclass
+class FusionBudget:
+    """How the fusion navigator is tuned (it has more parameters than the T1-SFLS): its budget and its pools,
+    ``training_per_level`` arenas of every benchmark level (plus ``training.arenas``) and
+    ``validation_per_level`` of every level for the winner of ``seeds``, ``max_time_s`` each."""
+
+    pop_size: int = 20
+    max_iter: int = 30
+    seeds: List[int] = field(default_factory=lambda: [0, 10, 20])
+    training_per_level: int = 16
+    validation_per_level: int = 10
+    max_time_s: float = 60.0
+
+    def __post_init__(self):
+        at_least("tuning.fusion.pop_size", self.pop_size, 2)
+        at_least("tuning.fusion.max_iter", self.max_iter, 1)
+        at_least("tuning.fusion.training_per_level", self.training_per_level, 0)
+        at_least("tuning.fusion.validation_per_level", self.validation_per_level, 0)
+        if not self.seeds:
+            raise ConfigError("tuning.fusion.seeds must list at least one seed")
+        positive("tuning.fusion.max_time_s", self.max_time_s)
+
+
+@dataclass
 class TuningConf:
     """The budget, fitness and training task every tuner (the ``optimiser`` group) gets alike.
 
@@ -154,6 +177,7 @@ class TuningConf:
     dagger_rounds: int = 0  # crmse only: label the states the candidates visit, this many times
     bounds: BoundsConf = field(default_factory=BoundsConf)
     training: TrainingConf = field(default_factory=TrainingConf)
+    fusion: FusionBudget = field(default_factory=FusionBudget)
 
     def __post_init__(self):
         at_least("tuning.pop_size", self.pop_size, 2)

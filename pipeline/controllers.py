@@ -11,10 +11,10 @@ budget (``search_space``, ``tuning_for``), how a population of it drives
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
-from typing import ClassVar, List, Optional
+from typing import ClassVar, Optional
 
 import numpy as np
 import yaml
@@ -286,17 +286,9 @@ class ExpertController(Controller):
 class FusionController(Tunable):
     """The fusion navigator: goal seeking, avoidance and boundary following fused by a fuzzy system, with a
     memory per robot (``sim.policies.FusionPolicy``; docs/fusion.md).  ``params``: ``initial`` (the values
-    set by hand) or ``tuned`` (by the ``optimiser`` group, by rollout on ``training_per_level`` arenas of
-    every benchmark level plus the paper's two, the winner of the seeds picked on ``validation_per_level``
-    arenas of every level).  ``pop_size``, ``max_iter``, ``seeds``: its tuning budget (it has more
-    parameters than the T1-SFLS; the job's ``tuning`` group sets the rest: the fitness and its penalty)."""
+    set by hand) or ``tuned`` (by the ``optimiser`` group through the rollout fitness, with the budget and
+    the pools of every benchmark level of ``tuning.fusion``)."""
 
-    pop_size: int = 20
-    max_iter: int = 30
-    seeds: List[int] = field(default_factory=lambda: [0, 10, 20])
-    training_per_level: int = 16
-    validation_per_level: int = 10
-    max_time_s: float = 60.0
     # the ablation's switches: take the fuzzy system's goal input, boundary following or the memory away
     goal_input: bool = True
     boundary_following: bool = True
@@ -310,10 +302,6 @@ class FusionController(Tunable):
             )
         if self.tune_on == TuneOn.job_arena:
             raise ConfigError("the fusion navigator tunes on training levels (tune_on=training)")
-        for key in ("training_per_level", "validation_per_level"):
-            if getattr(self, key) < 0:
-                raise ConfigError(f"controller.{key} must be >= 0, got {getattr(self, key)}")
-        positive("controller.max_time_s", self.max_time_s)
 
     def preset(self) -> np.ndarray | None:
         from sim.policies.fusion import fusion_layout
@@ -336,12 +324,11 @@ class FusionController(Tunable):
                 f"tuning.fitness={tuning.fitness} fits the T1-SFLS's wheel speeds to an expert's; "
                 f"controller {self.name!r} tunes by rollout"
             )
-        n, v = self.training_per_level, self.validation_per_level
+        f = tuning.fusion
+        n, v = f.training_per_level, f.validation_per_level
         levels = {level: n for level in LEVEL_NAMES} | {f"validation_{level}": v for level in LEVEL_NAMES}
-        training = replace(tuning.training, starts_per_arena=1, max_time_s=self.max_time_s, **levels)
-        return replace(
-            tuning, pop_size=self.pop_size, max_iter=self.max_iter, seeds=list(self.seeds), training=training
-        )
+        training = replace(tuning.training, starts_per_arena=1, max_time_s=f.max_time_s, **levels)
+        return replace(tuning, pop_size=f.pop_size, max_iter=f.max_iter, seeds=list(f.seeds), training=training)
 
     def search_space(self, tuning) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         from sim.policies.fusion import fusion_layout

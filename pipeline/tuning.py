@@ -91,7 +91,8 @@ def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed:
     seed, code version."""
     described = {
         "optimiser": {"class": type(optimiser).__qualname__, **asdict(optimiser)},
-        "tuning": asdict(tuning),
+        # tuning.fusion is read only through FusionController.tuning_for, which copies it into the fields above
+        "tuning": {k: v for k, v in asdict(tuning).items() if k != "fusion"},
         "sensors": str(sensors),
         "seed": seed,
         "navigator": navigator,

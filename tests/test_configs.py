@@ -80,7 +80,7 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["controller=dwa", "controller.progress=-1"], "controller.progress must be a finite weight >= 0"),
         (["controller=fusion", "controller.params=published"], "the fusion navigator has initial or tuned"),
         (["controller=fusion_wdo", "controller.tune_on=job_arena"], "tunes on training levels"),
-        (["controller=fusion_wdo", "controller.training_per_level=-1"], "training_per_level must be >= 0"),
+        (["tuning.fusion.training_per_level=-1"], "tuning.fusion.training_per_level must be >= 0"),
     ],
 )
 def test_bad_settings_fail_naming_them(overrides, message):

@@ -117,11 +117,11 @@ def test_fwdo_tunes_once_then_reuses_and_params_from_loads_any_run(tmp_path):
 
 
 FUSION_TINY = [
-    "controller.pop_size=3",
-    "controller.max_iter=1",
-    "controller.seeds=[0]",
-    "controller.training_per_level=1",
-    "controller.validation_per_level=1",
+    "tuning.fusion.pop_size=3",
+    "tuning.fusion.max_iter=1",
+    "tuning.fusion.seeds=[0]",
+    "tuning.fusion.training_per_level=1",
+    "tuning.fusion.validation_per_level=1",
     "tuning.training.arenas=[walls]",
 ]
 
