@@ -5,8 +5,10 @@
 Prints evaluations per second (median of the repeats) for: skfuzzy.control
 with one compute() per input and with array inputs; this engine for one input
 (latency, the lean ``evaluate_one`` path); and batched at P x N = 1 x 10,000,
-50 x 200 and 50 x 2,000, in both defuzzification modes.  One core: the
-kernels are serial.  Ratios are against skfuzzy one input at a time.
+50 x 200 and 50 x 2,000, in both defuzzification modes; and the general engine
+(``fuzzy.system``) on the same T1-SFLS and on the fusion navigator's 4-input
+Sugeno system.  One core: the kernels are serial.  Ratios are against skfuzzy
+one input at a time.
 """
 
 from __future__ import annotations
@@ -85,9 +87,32 @@ def main() -> None:
             rows.append(
                 ("this engine, batched", defuzz, f"{p} x {n}", median_rate(lambda: batch(x), p * n, args.repeats))
             )
-    print(f"{'what':45s} {'defuzz':17s} {'P x N':>10s} {'evals/s':>14s} {'x skfuzzy':>10s} {'us/eval':>9s}")
+    from fuzzy.system import t1sfls
+
+    for defuzz in ("weighted_average", "centroid"):
+        system = t1sfls(defuzz=defuzz)
+        for p, n in ((1, 10_000), (50, 2_000)):
+            tables = system.tables(LOWER + rng.random((p, 30)) * (UPPER - LOWER))
+            x = rng.uniform(20, 150, (p, n, 3))
+            rows.append(
+                ("general engine, T1-SFLS", defuzz, f"{p} x {n}", median_rate(lambda: tables(x), p * n, args.repeats))
+            )
+    from sim.policies.fusion import fusion_system
+
+    system, theta = fusion_system()
+    tables = system.tables(theta)
+    x = np.stack([rng.uniform(v.low, v.high, 10_000) for v in system.inputs], axis=1)
+    rows.append(
+        (
+            "general engine, fusion (4 in, 9 rules, Sugeno)",
+            "weighted_average",
+            "1 x 10000",
+            median_rate(lambda: tables(x), len(x), args.repeats),
+        )
+    )
+    print(f"{'what':48s} {'defuzz':17s} {'P x N':>10s} {'evals/s':>14s} {'x skfuzzy':>10s} {'us/eval':>9s}")
     for what, defuzz, shape, rate in rows:
-        print(f"{what:45s} {defuzz:17s} {shape:>10s} {rate:14,.0f} {rate / sk_one:10.0f} {1e6 / rate:9.3f}")
+        print(f"{what:48s} {defuzz:17s} {shape:>10s} {rate:14,.0f} {rate / sk_one:10.0f} {1e6 / rate:9.3f}")
 
 
 if __name__ == "__main__":
