@@ -97,6 +97,9 @@ def test_the_report_builds_every_table_from_the_runs(store):
     for _, level in board.groupby("level", sort=False):
         assert list(level["success"]) == sorted(level["success"], reverse=True)
     assert board["physics_success"].notna().all()
+    ablation = pd.read_csv(out / "ablation.csv")  # the fusion navigator, each part taken away, untuned
+    assert set(ablation["controller"]) == {c for c in board["controller"] if c.startswith("Fusion")}
+    assert len(ablation) == 5 and {"sparse success", "moving spl"} <= set(ablation.columns)
     by = board[board["level"] != "moving"].set_index(["level", "controller"])["success"]
     for level in ("sparse", "dense", "cluttered", "trap"):  # the map's ceiling over the blind floor
         assert by[(level, "expert (knows the map)")] >= by[(level, "Straight to the goal")]
@@ -140,7 +143,7 @@ def test_an_ad_hoc_job_after_a_sweep_changes_no_table(store):
         assert done.returncode == 0, done.stderr[-3000:]
     assert pipeline(store, "task=report", f"report.out_dir={after}", uri=uri).returncode == 0
     tables = sorted(p.name for p in before.glob("*.csv"))
-    assert len(tables) == 10 and tables == sorted(p.name for p in after.glob("*.csv"))
+    assert len(tables) == 11 and tables == sorted(p.name for p in after.glob("*.csv"))
     for name in tables:
         assert (before / name).read_bytes() == (after / name).read_bytes(), name
 
