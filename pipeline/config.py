@@ -175,6 +175,7 @@ class TuningConf:
     fitness: Fitness = Fitness.rollout
     failure_penalty: float = 20.0
     dagger_rounds: int = 0  # crmse only: label the states the candidates visit, this many times
+    checkpoint_every: int = 5  # iterations between a tuning's checkpoints (the same command resumes from one)
     bounds: BoundsConf = field(default_factory=BoundsConf)
     training: TrainingConf = field(default_factory=TrainingConf)
     fusion: FusionBudget = field(default_factory=FusionBudget)
@@ -183,6 +184,7 @@ class TuningConf:
         at_least("tuning.pop_size", self.pop_size, 2)
         at_least("tuning.max_iter", self.max_iter, 1)
         at_least("tuning.dagger_rounds", self.dagger_rounds, 0)
+        at_least("tuning.checkpoint_every", self.checkpoint_every, 1)
         if not self.seeds:
             raise ConfigError("tuning.seeds must list at least one seed")
         positive("tuning.failure_penalty", self.failure_penalty)
@@ -237,6 +239,7 @@ class Config:
     figures: bool = True  # a job's own trajectory and membership figures (the report draws what it shows)
     animation: Optional[bool] = None  # a GIF of the job's first episode (None: for a single job, not in sweeps)
     threads: Optional[int] = None  # threads for this job's compiled rollouts (default: numba's, every core)
+    checkpoints: str = "outputs/checkpoints"  # a tuning checkpoints in <this>/<its key>; the same command resumes
     controller: Any = MISSING  # built by pipeline.config.build
     env: EnvConf = MISSING
     sim: Any = MISSING

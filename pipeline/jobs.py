@@ -191,6 +191,7 @@ def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.
         validation,
         base_seed=conf.seed,
         threads=conf.threads,
+        checkpoints=Path(conf.checkpoints) / key,
     )
     run.log_history("tune_best_cost", result.history)
     run.log_metrics(

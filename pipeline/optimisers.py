@@ -82,6 +82,9 @@ class DE(Optimiser):
         return Algorithm(pop_size=pop_size, sampling=self.sampling(pop_size, x0, lower, upper, rng))
 
 
+CMA_SEED_FOR_0 = 2**31 - 1
+
+
 @dataclass
 class CMAES(Optimiser):
     sigma: float = 0.25  # initial step, as a share of the bounds' width
@@ -92,4 +95,13 @@ class CMAES(Optimiser):
     def algorithm(self, pop_size, x0, lower, upper, rng):
         from pymoo.algorithms.soo.nonconvex.cmaes import CMAES as Algorithm
 
-        return Algorithm(x0=x0, popsize=pop_size, sigma=self.sigma, restarts=0)
+        class Seeded(Algorithm):
+            """pymoo hands the run's seed to the ``cma`` library, which reads a seed of 0 as "seed from the
+            clock": seed 0 gets a fixed stand-in instead, so that every seed reproduces (others unchanged)."""
+
+            def _setup(self, problem, **kwargs):
+                super()._setup(problem, **kwargs)
+                if not self.options["seed"]:
+                    self.options["seed"] = CMA_SEED_FOR_0
+
+        return Seeded(x0=x0, popsize=pop_size, sigma=self.sigma, restarts=0)

@@ -13,6 +13,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import pickle
+import shutil
 import sys
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -91,8 +94,9 @@ def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed:
     seed, code version."""
     described = {
         "optimiser": {"class": type(optimiser).__qualname__, **asdict(optimiser)},
-        # tuning.fusion is read only through FusionController.tuning_for, which copies it into the fields above
-        "tuning": {k: v for k, v in asdict(tuning).items() if k != "fusion"},
+        # tuning.fusion is read only through FusionController.tuning_for, which copies it into the fields above;
+        # how often a tuning checkpoints does not change what it finds
+        "tuning": {k: v for k, v in asdict(tuning).items() if k not in ("fusion", "checkpoint_every")},
         "sensors": str(sensors),
         "seed": seed,
         "navigator": navigator,
@@ -103,16 +107,67 @@ def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed:
     return hashlib.sha256(json.dumps(described, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
 
-def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, progress):
+class EvaluationLog:
+    """Every batch a tuner evaluated, in order, saved to ``path`` (.npz) on :meth:`save`.
+
+    A checkpoint without pickling the tuner: a tuner is deterministic given its seed, so a resumed run replays
+    it, answering each batch already in the log from the log (after checking that it asks for the same
+    candidates) and evaluating only the rest: it ends bit-identical to a run never stopped.
+    """
+
+    def __init__(self, path: Path | None):
+        self.path, self.xs, self.costs, self.replayed = path, [], [], 0
+        if path is not None and path.exists():
+            with np.load(path) as saved:
+                sizes = np.cumsum(saved["sizes"])[:-1]
+                self.xs = np.split(saved["x"], sizes)
+                self.costs = np.split(saved["cost"], sizes)
+
+    def evaluate(self, fun, x: np.ndarray) -> np.ndarray:
+        if self.replayed < len(self.xs):
+            if not np.array_equal(self.xs[self.replayed], x):
+                raise RuntimeError(f"{self.path}: the tuning asks for other candidates than it did; remove it")
+            self.replayed += 1
+            return self.costs[self.replayed - 1]
+        costs = np.asarray(fun(x), dtype=np.float64)
+        self.xs.append(np.array(x, dtype=np.float64))
+        self.costs.append(costs)
+        self.replayed += 1
+        return costs
+
+    def save(self) -> None:
+        if self.path is None or not self.xs:
+            return
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        part = self.path.with_name(self.path.name + ".part.npz")
+        sizes = [len(c) for c in self.costs]
+        np.savez(part, x=np.concatenate(self.xs), cost=np.concatenate(self.costs), sizes=sizes)
+        os.replace(part, self.path)  # a kill leaves the old checkpoint or the new one, never half of one
+
+
+def save_atomically(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` so that a kill leaves the old file or the new one, never half of one."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    part = path.with_name(path.name + ".part")
+    part.write_bytes(data)
+    os.replace(part, path)
+
+
+def run_tuner(
+    fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, progress, checkpoint: Path | None = None
+):
     """One seed of one tuner: (x (D,), cost, history of the best cost per iteration, evaluations).
 
     Every tuner spends exactly ``tuning.evaluations_per_seed`` evaluations: candidates asked for past the
     budget (CMA-ES evaluates its start point first, so its last generation overshoots) cost +inf, unevaluated.
+    With ``checkpoint`` (a .npz path) its evaluations are saved there every ``tuning.checkpoint_every``
+    iterations and a run that finds the file resumes from it (:class:`EvaluationLog`).
     """
     from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
 
     budget = tuning.evaluations_per_seed
+    log = EvaluationLog(checkpoint)
 
     class Tuning(Problem):
         def __init__(self):
@@ -122,7 +177,7 @@ def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, p
         def _evaluate(self, x, out, *args, **kwargs):
             k = min(len(x), budget - self.spent)
             costs = np.full(len(x), np.inf)
-            costs[:k] = fun(x[:k]) if k > 0 else []
+            costs[:k] = log.evaluate(fun, x[:k]) if k > 0 else []
             self.spent += k
             out["F"] = costs.reshape(-1, 1)
 
@@ -132,6 +187,8 @@ def run_tuner(fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, p
         history.append(float(algorithm.opt.get("F").min()))
         progress.update(1)
         progress.set_postfix(best=f"{history[-1]:.3f}")
+        if len(history) % tuning.checkpoint_every == 0 and log.replayed == len(log.xs):
+            log.save()
 
     problem = Tuning()
     algorithm = optimiser.algorithm(tuning.pop_size, x0, lower, upper, np.random.default_rng(seed))
@@ -176,9 +233,14 @@ def tune(
     validation: Task | None,
     base_seed: int = 0,
     threads: int | None = None,
+    checkpoints: Path | None = None,
 ) -> TuneResult:
     """Tune ``controller`` (``search_space``, ``population``: ``pipeline.controllers``) with every seed
-    ``base_seed + s`` for s in ``tuning.seeds``; pick the winner (see the module docstring)."""
+    ``base_seed + s`` for s in ``tuning.seeds``; pick the winner (see the module docstring).
+
+    With ``checkpoints`` (a folder), each seed's tuning is checkpointed there and each finished one kept,
+    so that the same call after a kill resumes and ends bit-identical; the folder is removed at the end.
+    """
     x0, lower, upper = controller.search_space(tuning)
     rounds = tuning.dagger_rounds if tuning.fitness == Fitness.crmse else 0
     from tqdm import tqdm
@@ -190,10 +252,20 @@ def tune(
     runs = []
     for seed in (base_seed + s for s in tuning.seeds):
         fun = fitness_for(tuning, controller, sensors, task, seed, threads)
-        x, cost, history, nfev = run_tuner(fun, optimiser, tuning, seed, x0, lower, upper, progress)
-        for _ in range(rounds):
-            fun.aggregate(x)  # label the states this candidate visits, then fit again from it
-            x, cost, more, n = run_tuner(fun, optimiser, tuning, seed, x, lower, upper, progress)
+        x, history, nfev = x0, [], 0
+        for stage in range(rounds + 1):
+            if stage:
+                fun.aggregate(x)  # label the states this candidate visits, then fit again from it
+            done = None if checkpoints is None else checkpoints / f"seed{seed}_round{stage}.done"
+            if done is not None and done.exists():
+                x, cost, more, n = pickle.loads(done.read_bytes())
+                progress.update(len(more))
+            else:
+                running = None if checkpoints is None else checkpoints / f"seed{seed}_round{stage}.npz"
+                x, cost, more, n = run_tuner(fun, optimiser, tuning, seed, x, lower, upper, progress, running)
+                if done is not None:
+                    save_atomically(done, pickle.dumps((x, cost, more, n)))
+                    running.unlink(missing_ok=True)
             history += more
             nfev += n
         entry = {"seed": seed, "train_cost": cost, "nfev": nfev}
@@ -203,6 +275,8 @@ def tune(
             entry["validation_success"] = check.success(x)
         runs.append((entry, x, history))
     progress.close()
+    if checkpoints is not None:
+        shutil.rmtree(checkpoints, ignore_errors=True)
     pick = "validation_cost" if validation is not None else "train_cost"
     entry, x, history = min(runs, key=lambda run: run[0][pick])
     return TuneResult(

@@ -26,7 +26,11 @@ def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None):
     env = {**os.environ, "MLFLOW_TRACKING_URI": uri}
     if pythonpath:
         env["PYTHONPATH"] = os.pathsep.join([str(pythonpath), env.get("PYTHONPATH", "")])
-    dirs = [f"hydra.run.dir={tmp_path / 'run'}", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
+    dirs = [
+        f"hydra.run.dir={tmp_path / 'run'}",
+        f"hydra.sweep.dir={tmp_path / 'sweep'}",
+        f"checkpoints={tmp_path / 'checkpoints'}",
+    ]
     given = {o.split("=")[0] for o in overrides}
     if "animation" not in given and not multirun:
         overrides = (*overrides, "animation=false")  # a GIF costs a single job 4 s: only the tests of it make one

@@ -180,3 +180,58 @@ def test_every_tuner_tunes_the_fusion_navigator_within_its_bounds_from_its_hand_
     assert (result.theta >= lower - 1e-9).all() and (result.theta <= upper + 1e-9).all()
     hand_set = RolloutFitness(task, sensors="groups", failure_penalty=20.0, population=fusion.population)(start)[0]
     assert result.per_seed[0]["train_cost"] <= hand_set + 1e-12
+
+
+class Killed(Exception):
+    """Stands for the process dying mid-tuning."""
+
+
+def sphere_fitness(kill_at=None):
+    """A cheap cost for the tuners' own machinery; raises :class:`Killed` on call ``kill_at``."""
+    calls = [0]
+
+    def fitness_for(tuning_conf, controller, sensors, task, seed, threads=None):
+        def cost(x):
+            calls[0] += 1
+            if calls[0] == kill_at:
+                raise Killed
+            return np.sum(((x - LOWER) / (UPPER - LOWER) - 0.3 - 0.01 * seed) ** 2, axis=1)
+
+        return cost
+
+    return fitness_for
+
+
+@pytest.mark.parametrize("tuner", TUNERS, ids=[t.name for t in TUNERS])
+def test_a_killed_tuning_resumes_from_its_checkpoint_bit_for_bit(tmp_path, monkeypatch, task, tuner):
+    conf = budget(max_iter=8, seeds=[0, 1], checkpoint_every=2)
+    monkeypatch.setattr(tuning, "fitness_for", sphere_fitness())
+    whole = tuning.tune(conf, tuner, T1, "groups", task, None, checkpoints=tmp_path / "whole")
+    assert not (tmp_path / "whole").exists()  # a finished tuning leaves no checkpoint
+    # killed during the second seed, after its fourth iteration's checkpoint
+    monkeypatch.setattr(tuning, "fitness_for", sphere_fitness(kill_at=9 + 6))
+    with pytest.raises(Killed):
+        tuning.tune(conf, tuner, T1, "groups", task, None, checkpoints=tmp_path / "cut")
+    kept = sorted(p.name for p in (tmp_path / "cut").iterdir())
+    assert kept == ["seed0_round0.done", "seed1_round0.npz"]
+    monkeypatch.setattr(tuning, "fitness_for", sphere_fitness())
+    resumed = tuning.tune(conf, tuner, T1, "groups", task, None, checkpoints=tmp_path / "cut")
+    assert np.array_equal(resumed.theta, whole.theta)
+    assert resumed.history == whole.history and resumed.per_seed == whole.per_seed
+    assert resumed.evaluations == whole.evaluations == 2 * 4 * 9
+
+
+def test_tuning_checkpoint_every_is_not_part_of_the_key(task):
+    wdo_ = TUNERS[0]
+    assert tuning.tune_key(budget(), wdo_, NAV, "groups", 0, task) == tuning.tune_key(
+        budget(checkpoint_every=1), wdo_, NAV, "groups", 0, task
+    )
+
+
+@pytest.mark.parametrize("tuner", TUNERS, ids=[t.name for t in TUNERS])
+def test_every_tuner_repeats_itself_at_seed_0(monkeypatch, task, tuner):
+    # the cma library reads a seed of 0 as "from the clock"
+    monkeypatch.setattr(tuning, "fitness_for", sphere_fitness())
+    conf = budget(max_iter=4)
+    first, again = (tuning.tune(conf, tuner, T1, "groups", task, None) for _ in range(2))
+    assert np.array_equal(first.theta, again.theta) and first.history == again.history
