@@ -19,7 +19,7 @@ def main(cfg: DictConfig):
     from hydra.types import RunMode
 
     from .config import load
-    from .errors import ConfigError
+    from .errors import ConfigError, TrackingError
     from .jobs import JobContext, run_job
 
     hydra_cfg = HydraConfig.get()
@@ -30,12 +30,16 @@ def main(cfg: DictConfig):
         job_num=hydra_cfg.job.num if multirun else None,
         experiment=hydra_cfg.runtime.choices.get("experiment"),
         conf_dirs=conf_dirs,
+        output_dir=Path(hydra_cfg.runtime.output_dir),
     )
     try:
         return run_job(load(cfg), context)
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)
+    except TrackingError as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(3)
 
 
 if __name__ == "__main__":

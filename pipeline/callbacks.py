@@ -29,10 +29,16 @@ class ParentRun(Callback):
         exp = tracking.experiment_id(mlflow_client, config.tracking.experiment, uri)
         overrides = " ".join(config.hydra.overrides.task)
         experiment = config.hydra.runtime.choices.get("experiment") or ""
+        what = f"experiment={experiment}" if experiment else "a sweep"
+        tables = f"; it makes the report's {', '.join(config.tables)} tables" if config.tables else ""
+        description = (
+            f"{what} ({sweep_dir.name}): `python -m pipeline -m {overrides}`; its jobs are its children{tables}."
+        )
         run = mlflow_client.create_run(
             exp,
-            run_name=f"sweep {experiment} {sweep_dir.name}".replace("  ", " "),
+            run_name=" · ".join(p for p in ("sweep", experiment, sweep_dir.name) if p),
             tags={
+                "mlflow.note.content": description,
                 "kind": "sweep",
                 "sweep_id": sweep_dir.name,
                 "overrides": overrides,

@@ -28,7 +28,7 @@ from sim import LEVELS, SENSINGS, SENSOR_MODELS, SensorModel, sensor_model
 from .arenas import BENCHMARK_SIZE, LEVEL_SEED_OFFSETS
 from .errors import ConfigError
 
-Task = StrEnum("Task", ["run", "tune", "suite", "report"])
+Task = StrEnum("Task", ["run", "tune", "suite", "report", "sync"])
 Sensors = StrEnum("Sensors", list(SENSOR_MODELS))
 Sensing = StrEnum("Sensing", list(SENSINGS))
 Fitness = StrEnum("Fitness", ["rollout", "crmse"])
@@ -239,6 +239,7 @@ class Config:
     figures: bool = True  # a job's own trajectory and membership figures (the report draws what it shows)
     animation: Optional[bool] = None  # a GIF of the job's first episode (None: for a single job, not in sweeps)
     threads: Optional[int] = None  # threads for this job's compiled rollouts (default: numba's, every core)
+    run_dir: Optional[str] = None  # task=sync: a job's output folder, whose results go to its store
     checkpoints: str = "outputs/checkpoints"  # a tuning checkpoints in <this>/<its key>; the same command resumes
     controller: Any = MISSING  # built by pipeline.config.build
     env: EnvConf = MISSING

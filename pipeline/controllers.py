@@ -11,7 +11,7 @@ budget (``search_space``, ``tuning_for``), how a population of it drives
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import StrEnum
 from pathlib import Path
 from typing import ClassVar, Optional
@@ -20,7 +20,16 @@ import numpy as np
 import yaml
 from omegaconf import MISSING
 
-from fuzzy import PAPER_INITIAL, PAPER_TUNED, Cherroun2013, Faisal2013, Navigator, theta_from_yaml, theta_to_yaml
+from fuzzy import (
+    PAPER_INITIAL,
+    PAPER_TUNED,
+    PARAM_NAMES,
+    Cherroun2013,
+    Faisal2013,
+    Navigator,
+    theta_from_yaml,
+    theta_to_yaml,
+)
 from fuzzy.engine import AND_OPS, DEFUZZ_MODES
 
 from .config import LEVEL_NAMES, positive
@@ -77,6 +86,12 @@ class Tunable(Controller):
         """The tuning configuration it is tuned with (the job's own unless the controller sets its own)."""
         return tuning
 
+    def labelled_for(self, tuner: str | None) -> "Tunable":
+        """This controller labelled with the tuner that made its parameters (``Fuzzy-PSO``); WDO's keep theirs."""
+        if not tuner or "-WDO" not in self.label:
+            return self
+        return replace(self, label=self.label.replace("-WDO", f"-{tuner}"))
+
 
 @dataclass
 class FuzzyController(Tunable):
@@ -122,6 +137,10 @@ class FuzzyController(Tunable):
 
     def policy(self, arena, theta=None) -> Navigator:
         return Navigator(self.preset() if theta is None else theta, **self.navigator_settings())
+
+    @staticmethod
+    def theta_names() -> tuple[str, ...]:
+        return tuple(PARAM_NAMES)
 
     @staticmethod
     def theta_text(theta) -> str:
@@ -317,8 +336,6 @@ class FusionController(Tunable):
         return {"goal_input": self.goal_input, "boundary_following": self.boundary_following, "memory": self.memory}
 
     def tuning_for(self, tuning):
-        from dataclasses import replace
-
         if str(tuning.fitness) != "rollout":
             raise ConfigError(
                 f"tuning.fitness={tuning.fitness} fits the T1-SFLS's wheel speeds to an expert's; "
@@ -345,6 +362,12 @@ class FusionController(Tunable):
         from sim.policies import FusionPolicy
 
         return FusionPolicy(self.preset() if theta is None else theta, **self.switches())
+
+    @staticmethod
+    def theta_names() -> tuple[str, ...]:
+        from sim.policies.fusion import fusion_layout
+
+        return tuple(fusion_layout()[0])
 
     @staticmethod
     def theta_text(theta) -> str:

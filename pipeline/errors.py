@@ -4,3 +4,7 @@ line on stderr, a non-zero exit and no traceback, before any MLflow run exists."
 
 class ConfigError(ValueError):
     pass
+
+
+class TrackingError(RuntimeError):
+    """The tracking store is unreachable or failed: one line naming it, a non-zero exit, no traceback."""

@@ -6,7 +6,7 @@ import json
 import math
 import subprocess
 import tempfile
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +32,7 @@ class JobContext:
     job_num: int | None = None
     experiment: str | None = None
     conf_dirs: tuple = (arena_pool.CONF_DIR,)
+    output_dir: Path | None = None  # the job's folder (Hydra's); None: a new temporary one
 
 
 @dataclass
@@ -58,7 +59,10 @@ def git_commit() -> str:
 
 
 def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
-    """Run one job; returns its summary metrics.  Raises ConfigError for user errors before any run exists."""
+    """Run one job; returns its summary metrics.  Raises ConfigError for user errors before any run exists,
+    TrackingError when the store cannot be reached (before) or fails (after the job, its folder complete)."""
+    if conf.task == Task.sync:
+        return _sync(conf)
     arena = arena_pool.job_arena(conf.env)
     if conf.task == Task.report:
         from .report import build_report
@@ -86,11 +90,25 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
         else:
             suite = arena_pool.suite_arenas(s.level, s.count)
     uri = tracking.tracking_uri(conf.tracking.uri)
+    tracking.check_store(uri)
     parent = None
     if ctx.sweep_dir is not None and (ctx.sweep_dir / tracking.PARENT_FILE).exists():
         parent = (ctx.sweep_dir / tracking.PARENT_FILE).read_text().strip()
+    out = ctx.output_dir or Path(tempfile.mkdtemp(prefix="pipeline-"))
+    out.mkdir(parents=True, exist_ok=True)
+    with tracking.reaching(uri):
+        source = _source(conf, tuning_conf, task, uri, out) if tunable else Source()
+    if tunable:  # labelled with the tuner that made its parameters: Fuzzy-PSO, ...
+        tuner = conf.optimiser.label if source.key else (source.tags or {}).get("tuner_label")
+        controller = controller.labelled_for(tuner)
+        conf = replace(conf, controller=controller)
     where = f"{conf.suite.dir or conf.suite.level} suite" if conf.task == Task.suite else arena.name
-    name = f"{conf.task} {controller.name} {where}" + ("" if ctx.job_num is None else f" #{ctx.job_num}")
+    parts = [controller.label, where, conf.sim.backend, f"seed {conf.seed}"]
+    if conf.task != Task.run:
+        parts.insert(0, str(conf.task))
+    if ctx.job_num is not None:
+        parts.append(f"#{ctx.job_num}")
+    name = " · ".join(parts)
     kind = {Task.tune: "tuning", Task.suite: "suite"}.get(conf.task, "episodes")
     tags = {
         "kind": kind,
@@ -115,29 +133,40 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
             "optimiser": _described(conf.optimiser),
         }
     )
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp)
-        source = _source(conf, tuning_conf, task, uri, out) if tunable else Source()
-        with tracking.JobRun(uri, conf.tracking.experiment, run_name=name, tags=tags, parent_run_id=parent) as run:
-            print(f"run {run.run_id} in {uri}")
-            run.log_params(tracking.flatten(settings))
-            (out / "config.yaml").write_text(yaml.safe_dump(settings, sort_keys=False))
-            run.log_artifact(out / "config.yaml")
-            if source.key is not None:
-                theta = _tune_here(conf, tuning_conf, task, source.key, run, out)
-            else:
-                theta = source.theta
-                run.set_tags(source.tags or {})
-            if conf.task == Task.tune:
-                summary = {"tuned": 1.0}
-                print(f"tuned: run {run.run_id} (key {source.key})")
-            elif conf.task == Task.suite:
-                summary = _suite(conf, suite, theta, run, out)
-            else:
-                # the membership figure belongs to the run that made the parameters (a reused run links it)
-                animate = conf.animation if conf.animation is not None else ctx.sweep_dir is None
-                summary = _episodes(conf, arena, theta, run, out, membership=not source.tags, animate=animate)
+    with tracking.JobRun(
+        uri, conf.tracking.experiment, run_name=name, tags=tags, folder=out, parent_run_id=parent
+    ) as run:
+        print(f"run {run.run_id} ({name}), its files in {out}")
+        run.log_params(tracking.flatten(settings))
+        (out / "config.yaml").write_text(yaml.safe_dump(settings, sort_keys=False))
+        run.log_artifact(out / "config.yaml")
+        if source.key is not None:
+            print(f"tuning {controller.label} (key {source.key}; none with this key in the store yet)")
+            theta = _tune_here(conf, tuning_conf, task, source.key, run, out)
+        else:
+            theta = source.theta
+            run.set_tags(source.tags or {})
+        if theta is not None:  # as params too, so that MLflow's compare view can set runs side by side
+            run.log_params({f"theta.{k}": repr(float(v)) for k, v in zip(controller.theta_names(), theta)})
+        if conf.task == Task.tune:
+            summary = {"tuned": 1.0}
+        elif conf.task == Task.suite:
+            summary = _suite(conf, suite, theta, run, out)
+        else:
+            # the membership figure belongs to the run that made the parameters (a reused run links it)
+            animate = conf.animation if conf.animation is not None else ctx.sweep_dir is None
+            summary = _episodes(conf, arena, theta, run, out, membership=not source.tags, animate=animate)
+    print(f"run {run.run_id} FINISHED in {uri}; to see it: {tracking.how_to_open(uri, run.run_id)}")
     return summary
+
+
+def _sync(conf: Config) -> dict:
+    """``task=sync run_dir=...``: log what a job's folder holds and its store has not got."""
+    if not conf.run_dir:
+        raise ConfigError("task=sync needs run_dir=<a job's output folder>")
+    uri, run_id, sent = tracking.sync(Path(conf.run_dir))
+    print(f"synced {sent} entries of run {run_id} into {uri}; to see it: {tracking.how_to_open(uri, run_id)}")
+    return {"synced": float(sent)}
 
 
 def plain(settings: dict) -> dict:
@@ -167,7 +196,11 @@ def _source(conf: Config, tuning_conf, task, uri: str, out: Path) -> Source:
         except Exception as error:  # noqa: BLE001 - MLflow raises several kinds here
             first = str(error).splitlines()[0] if str(error) else type(error).__name__
             raise ConfigError(f"controller.params_from={c.params_from}: no tuned parameters there ({first})") from None
-        return Source(_load_theta(c, path), {"params_from": c.params_from, "tuned": "given"})
+        with tracking.reaching(uri):
+            given = tracking.client(uri).get_run(c.params_from).data.tags
+        tags = {"params_from": c.params_from, "tuned": "given"}
+        tags.update({k: given[k] for k in ("tuner", "tuner_label") if k in given})
+        return Source(_load_theta(c, path), tags)
     if conf.task != Task.tune and not c.tuned:
         return Source(c.preset(), {})
     key = tuning.tune_key(tuning_conf, conf.optimiser, c.tuning_settings(), conf.sensing_key(), conf.seed, task)
@@ -175,7 +208,9 @@ def _source(conf: Config, tuning_conf, task, uri: str, out: Path) -> Source:
         found = tracking.newest_finished_run(uri, conf.tracking.experiment, f"tags.tune_key = '{key}'")
         if found is not None:
             theta = _load_theta(c, tracking.download(uri, found, THETA_FILE, out / "reused"))
-            return Source(theta, {"params_from": found, "tuned": "reused"})
+            print(f"reusing the tuning of run {found} (the same key {key}: same settings, arenas, code)")
+            tags = {"params_from": found, "tuned": "reused"}
+            return Source(theta, {**tags, "tuner": conf.optimiser.name, "tuner_label": conf.optimiser.label})
     return Source(key=key)
 
 
@@ -199,7 +234,15 @@ def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.
     )
     for entry in result.per_seed:
         run.log_metrics({f"tune_seed{entry['seed']}_{k}": v for k, v in entry.items() if k != "seed"})
-    run.set_tags({"tune_key": key, "tuned": "here", "tuner": conf.optimiser.name, "fitness": str(conf.tuning.fitness)})
+    run.set_tags(
+        {
+            "tune_key": key,
+            "tuned": "here",
+            "tuner": conf.optimiser.name,
+            "tuner_label": conf.optimiser.label,
+            "fitness": str(conf.tuning.fitness),
+        }
+    )
     (out / THETA_FILE).write_text(conf.controller.theta_text(result.theta))
     run.log_artifact(out / THETA_FILE)
     pd.DataFrame(result.per_seed).to_csv(out / "tuning_seeds.csv", index=False)
@@ -370,5 +413,7 @@ def _print_summary(label: str, env: str, backend: str, summary: dict) -> None:
     n = int(summary["episodes"])
     print(f"{label} on {env} ({backend}, {n} episode{'s' if n > 1 else ''}):")
     for key in SUMMARY:
+        if not math.isfinite(summary[key]):  # path_ratio with no episode reaching the goal
+            continue
         spread = f" ± {summary[key + '_std']:.3g}" if n > 1 else ""
         print(f"  {key:18s} {summary[key]:.4g}{spread}")

@@ -17,12 +17,19 @@ from wdo import WDOSettings
 
 from .config import positive
 
+LABELS = {"wdo": "WDO", "pso": "PSO", "ga": "GA", "de": "DE", "cmaes": "CMA-ES"}
+
 
 @dataclass
 class Optimiser:
     """What every tuner has: a ``name`` for tags and tables."""
 
     name: str = MISSING
+
+    @property
+    def label(self) -> str:
+        """The tuner as tables and controller labels name it (``Fuzzy-PSO``)."""
+        return LABELS.get(self.name, self.name.upper())
 
     def algorithm(self, pop_size: int, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, rng: np.random.Generator):
         """A pymoo algorithm with ``pop_size`` candidates per iteration that starts from ``x0`` (D,)."""

@@ -596,9 +596,10 @@ def build_report(conf) -> dict:
             figures.insert(0, "trajectories.png")
     parts += [f"![{f}]({f})\n" for f in figures]
     (out / "report.md").write_text("\n".join(parts))
-    with tracking.JobRun(uri, conf.tracking.experiment, run_name="report", tags={"kind": "report"}) as run:
+    with tracking.JobRun(uri, conf.tracking.experiment, run_name="report", tags={"kind": "report"}, folder=out) as run:
         for path in sorted(out.iterdir()):
-            run.log_artifact(path, "report")
+            if path.name not in (tracking.JOURNAL, tracking.SYNCED):
+                run.log_artifact(path, "report")
         run.log_metrics({"tables": written})
     print(f"report: {written} tables in {out / 'report.md'}")
     return {"tables": written}

@@ -152,6 +152,26 @@ def wall_box(start, end, thickness: float) -> Box:
     return Box((x0 + x1) / 2, (y0 + y1) / 2, length, thickness, math.atan2(y1 - y0, x1 - x0))
 
 
+def _require_inside(where: str, width: float, height: float, obstacle) -> None:
+    """Refuse an obstacle with no part inside the arena: it would load, and nothing would ever meet it."""
+    import shapely
+    from shapely.geometry import LineString, Point
+    from shapely.geometry import box as shapely_box
+
+    if isinstance(obstacle, Circle):
+        shape = Point(obstacle.x, obstacle.y).buffer(obstacle.r)
+    elif isinstance(obstacle, Box):
+        b = obstacle
+        shape = shapely.affinity.rotate(
+            shapely_box(-b.w / 2, -b.h / 2, b.w / 2, b.h / 2), b.angle, origin=(0, 0), use_radians=True
+        )
+        shape = shapely.affinity.translate(shape, b.x, b.y)
+    else:  # a moving circle: its whole track
+        shape = LineString(obstacle.waypoints).buffer(obstacle.r)
+    if not shape.intersection(shapely_box(0.0, 0.0, width, height)).area > 0.0:
+        raise ArenaError(f"{where}: lies wholly outside the arena [0, {width:g}] x [0, {height:g}]")
+
+
 def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
     """Build an :class:`Arena` from a mapping in the file format; geometry checked."""
     src = source
@@ -206,6 +226,7 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
             if a == b:
                 raise ArenaError(f"{where}: a wall needs two different end points")
             boxes.append(wall_box(a, b, thickness))
+        _require_inside(where, width, height, circles[-1] if ob["type"] == "circle" else boxes[-1])
     movers = top.get("moving") or []
     if not isinstance(movers, list):
         raise ArenaError(f"{src}: moving: expected a list, got {movers!r}")
@@ -229,6 +250,7 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
                 mode,
             )
         )
+        _require_inside(where, width, height, moving[-1])
     arena = Arena(
         name=name,
         width=width,

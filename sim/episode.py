@@ -101,7 +101,7 @@ def summary_metrics(
         "path_length_cm": float(path_length_cm),
         "time_s": float(time_s),
         "optimal_length_cm": optimal,
-        "path_ratio": path_length_cm / optimal if optimal > 0 else float("nan"),
+        "path_ratio": path_length_cm / optimal if reached and optimal > 0 else float("nan"),  # of successes only
         "spl": float(reached) * optimal / max(path_length_cm, optimal)
         if optimal > 0
         else float(reached and optimal == 0),

@@ -16,9 +16,12 @@ its wheels are invisible to the sensors by their masks.
 
 from __future__ import annotations
 
+import ctypes
 import math
 import os
+import sys
 import tempfile
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,6 +90,26 @@ class PhysicsSettings:
             raise ValueError(
                 f"physics setting solver_iterations must be an integer >= 1, got {self.solver_iterations!r}"
             )
+
+
+@contextmanager
+def _c_output_silenced():
+    """Send what C code writes to file descriptors 1 and 2 to /dev/null meanwhile (Python's own output is
+    flushed first; a Python exception still propagates as usual)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    libc = ctypes.CDLL(None)
+    saved = [os.dup(1), os.dup(2)]
+    try:
+        with open(os.devnull, "wb") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            os.dup2(devnull.fileno(), 2)
+        yield
+    finally:
+        libc.fflush(None)  # C's buffers, before the descriptors are the terminal or pipes again
+        for fd, kept in zip((1, 2), saved):
+            os.dup2(kept, fd)
+            os.close(kept)
 
 
 def _inertia_cylinder(mass, radius, height):
@@ -171,13 +194,14 @@ class PhysicsWorld:
         profile: RobotProfile | None = None,
         settings: PhysicsSettings = PhysicsSettings(),
     ):
-        import pybullet
-        from pybullet_utils.bullet_client import BulletClient
+        with _c_output_silenced():  # pybullet's C code prints its build time on import, argv[0] on connecting
+            import pybullet
+            from pybullet_utils.bullet_client import BulletClient
 
+            self.client = BulletClient(connection_mode=pybullet.GUI if settings.gui else pybullet.DIRECT)
         self.arena, self.robot, self.settings = arena, robot, settings
         self.profile = profile or robot_profile("ideal")
         self._pb = pybullet
-        self.client = BulletClient(connection_mode=pybullet.GUI if settings.gui else pybullet.DIRECT)
         self._cid = self.client._client  # hot calls go straight to pybullet with this id: the wrapper costs ~4 us each
         c = self.client
         c.setGravity(0, 0, -9.81)

@@ -65,6 +65,19 @@ def with_obstacle(ob):
         (base(goal={"x": 220, "y": -1}), r"goal \(220, -1\) is outside the arena"),
         (base(start={"x": 3, "y": 30}), "within the robot's radius"),
         (base(moving=[{"r": 8, "waypoints": [[50, 50]], "speed": 6}]), "at least two points"),
+        # wholly outside the arena (entry 1: the file's order, circles and boxes mixed)
+        (
+            base(
+                obstacles=[
+                    {"type": "box", "x": 60, "y": 90, "w": 30, "h": 20},
+                    {"type": "circle", "x": 400, "y": 40, "r": 9},
+                ]
+            ),
+            r"obstacles\[1\]: lies wholly outside the arena \[0, 250\] x \[0, 250\]",
+        ),
+        (with_obstacle({"type": "box", "x": -20, "y": 100, "w": 30, "h": 10}), r"obstacles\[0\]: lies wholly outside"),
+        (with_obstacle({"type": "wall", "from": [-5, 0], "to": [-5, 250]}), r"obstacles\[0\]: lies wholly outside"),
+        (base(moving=[{"r": 8, "waypoints": [[300, 50], [400, 50]], "speed": 6}]), r"moving\[0\]: lies wholly outside"),
         (base(moving=[{"r": 8, "waypoints": [[50, 50], [9, 9]], "speed": 6, "mode": "bounce"}]), "pingpong"),
         (base(moving=[{"r": 8, "waypoints": [[50, 50], [9, 9]], "speed": -1}]), r"speed: must be >= 0"),
         # goal walled in: unreachable
@@ -95,6 +108,12 @@ def test_every_fault_is_named(tmp_path, data, match):
     with pytest.raises(ArenaError, match=match) as err:
         load_env(path)
     assert str(path) in str(err.value) and "\n" not in str(err.value)
+
+
+def test_an_obstacle_partly_inside_or_along_the_boundary_loads():
+    along = {"type": "wall", "from": [0, 0], "to": [0, 250], "thickness": 2}  # half inside
+    partly = {"type": "circle", "x": 255, "y": 120, "r": 10}
+    assert len(load_env(base(obstacles=[along, partly])).boxes) == 1
 
 
 def test_file_faults_are_named(tmp_path):

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import os
-import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
+from servers import MlflowServer
 
 ROOT = Path(__file__).parents[1]
 TINY = [
@@ -194,6 +193,10 @@ def test_a_multirun_is_a_parent_run_with_its_jobs_as_children(tmp_path):
     assert parent.info.status == "FINISHED" and parent.data.tags["jobs"] == "2"
     assert parent.data.tags["experiment"] == "" and parent.data.tags["tables"] == ""  # an ad-hoc sweep: no table
     assert sorted(c.data.tags["env"] for c in children) == ["ref24_many", "walls"]
+    note = parent.data.tags["mlflow.note.content"]  # the description the UI shows
+    assert "python -m pipeline -m" in note and "env=walls,ref24_many" in note
+    names = [c.info.run_name for c in children]
+    assert len(set(names)) == 2 and all(n.startswith("T1-SFLS · ") and " · kinematic · seed 0 · #" in n for n in names)
 
 
 def user_arena(tmp_path, name: str, body: str) -> str:
@@ -305,60 +308,10 @@ def test_a_joblib_multirun_on_a_new_store_gives_a_parent_with_four_finished_chil
     }
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture
 def mlflow_server(tmp_path):
-    port = free_port()
-    env = {**os.environ, "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false"}
-    env.pop("MLFLOW_TRACKING_URI", None)
-    server = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "mlflow",
-            "server",
-            "--host",
-            "127.0.0.1",
-            "--port",
-            str(port),
-            "--workers",
-            "1",
-            "--backend-store-uri",
-            f"sqlite:///{tmp_path / 'server.db'}",
-            "--artifacts-destination",
-            (tmp_path / "server-artifacts").as_uri(),
-        ],
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        start_new_session=True,
-    )
-    uri = f"http://127.0.0.1:{port}"
-    try:
-        import urllib.request
-
-        deadline = time.time() + 90
-        while True:
-            try:
-                with urllib.request.urlopen(f"{uri}/health", timeout=2) as reply:
-                    if reply.status == 200:
-                        break
-            except OSError:
-                if time.time() > deadline or server.poll() is not None:
-                    raise RuntimeError("mlflow server did not start") from None
-                time.sleep(0.5)
-        yield uri
-    finally:
-        server.terminate()
-        try:
-            server.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            server.kill()
+    with MlflowServer(f"sqlite:///{tmp_path / 'server.db'}", tmp_path / "server-artifacts") as server:
+        yield server.uri
 
 
 @pytest.mark.slow
@@ -392,3 +345,47 @@ def test_a_single_job_logs_a_gif_of_its_episode_and_the_jobs_of_a_sweep_do_not(t
         assert image.n_frames > 10
     for child in children:
         assert "episode.gif" not in {a.path for a in client.list_artifacts(child.info.run_id)}
+
+
+@pytest.mark.slow
+def test_the_console_says_run_store_how_to_open_it_and_tuned_or_reused_and_the_label_names_the_tuner(tmp_path):
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    args = ["env=walls", "controller=fwdo", "sim=kinematic", "optimiser=pso", *TINY]
+    first, second = pipeline(tmp_path, *args), pipeline(tmp_path, *args)
+    assert first.returncode == 0 and second.returncode == 0, first.stderr + second.stderr
+    tuned, reused = runs(uri)
+    assert f"run {tuned.info.run_id} (Fuzzy-PSO · walls · kinematic · seed 0)" in first.stdout
+    assert "tuning Fuzzy-PSO (key " in first.stdout and "reusing" not in first.stdout
+    assert f"reusing the tuning of run {tuned.info.run_id}" in second.stdout and "tuning Fuzzy-PSO" not in second.stdout
+    for done, run in ((first, tuned), (second, reused)):
+        assert done.stdout.strip().splitlines()[-1] == (
+            f"run {run.info.run_id} FINISHED in {uri}; to see it: mlflow ui --backend-store-uri {uri}"
+        )
+        assert "Fuzzy-PSO on walls" in done.stdout and "Fuzzy-WDO" not in done.stdout
+        assert run.data.tags["controller_label"] == "Fuzzy-PSO" and run.data.tags["tuner"] == "pso"
+        # the tuned parameters as params by name, so that the compare view diffs them
+        thetas = {k: v for k, v in run.data.params.items() if k.startswith("theta.")}
+        assert len(thetas) == 30 and "theta.d_f.near.a" in thetas
+    assert tuned.data.params["theta.d_f.near.a"] == reused.data.params["theta.d_f.near.a"]
+    given = pipeline(
+        tmp_path, "env=walls", "controller=fwdo", "sim=kinematic", f"controller.params_from={tuned.info.run_id}"
+    )
+    assert given.returncode == 0 and runs(uri)[-1].data.tags["controller_label"] == "Fuzzy-PSO"
+
+
+@pytest.mark.slow
+def test_a_pybullet_job_prints_no_banner_and_a_failed_episode_no_path_ratio(tmp_path):
+    wall_ahead = """arena: {width: 200, height: 200}
+start: {x: 20, y: 100}
+goal: {x: 180, y: 100}
+obstacles:
+  - {type: box, x: 100, y: 100, w: 20, h: 80}
+"""
+    search = user_arena(tmp_path, "wall_ahead", wall_ahead)
+    done = pipeline(tmp_path, "env=wall_ahead", "controller=straight", search)  # the blind tracker hits it
+    assert done.returncode == 0, done.stderr
+    assert "pybullet build time" not in done.stdout + done.stderr and "argv[0]" not in done.stdout + done.stderr
+    (run,) = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    assert run.data.metrics["collided"] == 1.0 and run.data.metrics["spl"] == 0.0
+    assert "path_ratio" not in run.data.metrics
+    assert "path_ratio" not in done.stdout and "spl" in done.stdout
