@@ -31,6 +31,7 @@ def main(cfg: DictConfig):
         experiment=hydra_cfg.runtime.choices.get("experiment"),
         conf_dirs=conf_dirs,
         output_dir=Path(hydra_cfg.runtime.output_dir),
+        overrides=tuple(hydra_cfg.overrides.task),
     )
     try:
         return run_job(load(cfg), context)

@@ -18,6 +18,11 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
 
+def job_overrides(overrides) -> str:
+    """A job's overrides as its run's ``overrides`` tag: what tells it apart in its sweep (``resume`` left out)."""
+    return " ".join(sorted(o for o in overrides if not o.startswith("resume=")))
+
+
 class ParentRun(Callback):
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         from . import tracking
@@ -27,12 +32,21 @@ class ParentRun(Callback):
         sweep_dir.mkdir(parents=True, exist_ok=True)
         mlflow_client = tracking.client(uri)
         exp = tracking.experiment_id(mlflow_client, config.tracking.experiment, uri)
+        if config.resume:  # the jobs say so when no such sweep exists (Hydra makes a callback's errors warnings)
+            found = mlflow_client.search_runs(
+                [exp], filter_string=f"tags.kind = 'sweep' and tags.sweep_id = '{config.resume}'", max_results=1
+            )
+            if found:
+                mlflow_client.update_run(found[0].info.run_id, status="RUNNING")
+                (sweep_dir / tracking.PARENT_FILE).write_text(found[0].info.run_id)
+            return
         overrides = " ".join(config.hydra.overrides.task)
         experiment = config.hydra.runtime.choices.get("experiment") or ""
         what = f"experiment={experiment}" if experiment else "a sweep"
         tables = f"; it makes the report's {', '.join(config.tables)} tables" if config.tables else ""
         description = (
-            f"{what} ({sweep_dir.name}): `python -m pipeline -m {overrides}`; its jobs are its children{tables}."
+            f"{what} ({sweep_dir.name}): `python -m pipeline -m {overrides}`; its jobs are its children{tables}; "
+            f"`resume={sweep_dir.name}` reruns only those not FINISHED."
         )
         run = mlflow_client.create_run(
             exp,
@@ -60,7 +74,12 @@ class ParentRun(Callback):
         children = mlflow_client.search_runs(
             [run.info.experiment_id], filter_string=f"tags.mlflow.parentRunId = '{parent}'"
         )
-        failed = [c for c in children if c.info.status != "FINISHED"]
-        mlflow_client.set_tag(parent, "jobs", str(len(children)))
+        # a resumed sweep holds several runs of a job: it is done when one of them FINISHED
+        finished = {}
+        for c in children:
+            key = c.data.tags.get("overrides", c.info.run_id)
+            finished[key] = finished.get(key, False) or c.info.status == "FINISHED"
+        failed = [k for k, done in finished.items() if not done]
+        mlflow_client.set_tag(parent, "jobs", str(len(finished)))
         mlflow_client.set_tag(parent, "jobs_not_finished", str(len(failed)))
-        mlflow_client.set_terminated(parent, "FAILED" if failed or not children else "FINISHED")
+        mlflow_client.set_terminated(parent, "FAILED" if failed or not finished else "FINISHED")

@@ -240,6 +240,7 @@ class Config:
     animation: Optional[bool] = None  # a GIF of the job's first episode (None: for a single job, not in sweeps)
     threads: Optional[int] = None  # threads for this job's compiled rollouts (default: numba's, every core)
     run_dir: Optional[str] = None  # task=sync: a job's output folder, whose results go to its store
+    resume: Optional[str] = None  # with -m: the sweep (its id) to rerun, skipping the jobs that FINISHED in it
     checkpoints: str = "outputs/checkpoints"  # a tuning checkpoints in <this>/<its key>; the same command resumes
     controller: Any = MISSING  # built by pipeline.config.build
     env: EnvConf = MISSING

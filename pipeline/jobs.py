@@ -17,6 +17,7 @@ from sim import METRICS, run_episode
 
 from . import arenas as arena_pool
 from . import tracking, tuning
+from .callbacks import job_overrides
 from .config import Config, Task
 from .errors import ConfigError
 
@@ -33,6 +34,7 @@ class JobContext:
     experiment: str | None = None
     conf_dirs: tuple = (arena_pool.CONF_DIR,)
     output_dir: Path | None = None  # the job's folder (Hydra's); None: a new temporary one
+    overrides: tuple = ()  # the job's command-line overrides (in a sweep: what tells it apart)
 
 
 @dataclass
@@ -94,6 +96,13 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     parent = None
     if ctx.sweep_dir is not None and (ctx.sweep_dir / tracking.PARENT_FILE).exists():
         parent = (ctx.sweep_dir / tracking.PARENT_FILE).read_text().strip()
+    overrides = job_overrides(ctx.overrides)
+    if conf.resume:
+        with tracking.reaching(uri):
+            done = _finished_in_sweep(conf.resume, parent, overrides, uri)
+        if done is not None:
+            print(f"already FINISHED in sweep {conf.resume}: run {done.info.run_id} ({done.info.run_name}); skipped")
+            return dict(done.data.metrics)
     out = ctx.output_dir or Path(tempfile.mkdtemp(prefix="pipeline-"))
     out.mkdir(parents=True, exist_ok=True)
     with tracking.reaching(uri):
@@ -123,7 +132,8 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
         "git_commit": git_commit(),
         "figure": arena.figure or "",
         "experiment": ctx.experiment or "",
-        "sweep_id": ctx.sweep_dir.name if ctx.sweep_dir else "",
+        "sweep_id": conf.resume or (ctx.sweep_dir.name if ctx.sweep_dir else ""),
+        "overrides": overrides,
     }
     settings = plain(
         {
@@ -158,6 +168,19 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
             summary = _episodes(conf, arena, theta, run, out, membership=not source.tags, animate=animate)
     print(f"run {run.run_id} FINISHED in {uri}; to see it: {tracking.how_to_open(uri, run.run_id)}")
     return summary
+
+
+def _finished_in_sweep(sweep_id: str, parent: str | None, overrides: str, uri: str):
+    """The FINISHED run of this job (the same overrides) in the sweep being resumed, or None."""
+    if parent is None:
+        raise ConfigError(f"resume={sweep_id}: no sweep {sweep_id} in {uri} (resume reruns a sweep: with -m)")
+    c = tracking.client(uri)
+    runs = c.search_runs(
+        [c.get_run(parent).info.experiment_id],
+        filter_string=f"tags.mlflow.parentRunId = '{parent}' and attributes.status = 'FINISHED'",
+        max_results=5000,
+    )
+    return next((r for r in runs if r.data.tags.get("overrides") == overrides), None)
 
 
 def _sync(conf: Config) -> dict:

@@ -389,3 +389,28 @@ obstacles:
     assert run.data.metrics["collided"] == 1.0 and run.data.metrics["spl"] == 0.0
     assert "path_ratio" not in run.data.metrics
     assert "path_ratio" not in done.stdout and "spl" in done.stdout
+
+
+@pytest.mark.slow
+def test_a_resumed_sweep_reruns_only_the_jobs_that_did_not_finish(tmp_path):
+    from mlflow.tracking import MlflowClient
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    sweep = ["env=walls,obstacles,ref24_many", "controller=t1sfls", "sim=kinematic"]
+    first = pipeline(tmp_path, *sweep, multirun=True)
+    assert first.returncode == 0, first.stderr
+    (parent,) = [r for r in runs(uri) if r.data.tags.get("kind") == "sweep"]
+    sweep_id = parent.data.tags["sweep_id"]
+    lost = next(r for r in runs(uri) if r.data.tags.get("env") == "obstacles")
+    MlflowClient(uri).set_terminated(lost.info.run_id, "FAILED")  # as if that job had failed
+    again = pipeline(tmp_path, *sweep, f"resume={sweep_id}", f"hydra.sweep.dir={tmp_path / 'sweep2'}", multirun=True)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.count(f"already FINISHED in sweep {sweep_id}") == 2
+    found = runs(uri)
+    (parent,) = [r for r in found if r.data.tags.get("kind") == "sweep"]  # the same parent, no second one
+    children = [r for r in found if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
+    assert sorted(c.data.tags["env"] for c in children) == ["obstacles", "obstacles", "ref24_many", "walls"]
+    assert parent.info.status == "FINISHED" and parent.data.tags["jobs"] == "3"
+    assert parent.data.tags["jobs_not_finished"] == "0"
+    wrong = pipeline(tmp_path, "env=walls", "controller=t1sfls", "sim=kinematic", "resume=nosuchsweep")
+    assert wrong.returncode == 2 and "resume=nosuchsweep: no sweep nosuchsweep" in wrong.stderr
