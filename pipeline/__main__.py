@@ -13,8 +13,8 @@ from .config import register
 register()
 
 
-@hydra.main(config_path="../conf", config_name="config", version_base="1.3")
-def main(cfg: DictConfig):
+def job(cfg: DictConfig):
+    """One Hydra job: its context from Hydra, user errors as one line and an exit code (2: config, 3: store)."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
@@ -43,5 +43,23 @@ def main(cfg: DictConfig):
         sys.exit(3)
 
 
+def cli() -> None:
+    """``python -m pipeline``.  Hydra ends a bad override or an unknown option with exit 1, as it ends a job
+    that crashed; the first come before any job starts, and are made exit 2 like every config error."""
+    started = []
+
+    @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
+    def main(cfg: DictConfig):
+        started.append(True)
+        return job(cfg)
+
+    try:
+        main()
+    except SystemExit as stop:
+        if stop.code == 1 and not started:
+            sys.exit(2)
+        raise
+
+
 if __name__ == "__main__":
-    main()
+    cli()

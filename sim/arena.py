@@ -138,7 +138,7 @@ def _mapping(where: str, value, keys: set[str], required: set[str]) -> Mapping:
         raise ArenaError(f"{where}: expected a mapping, got {value!r}")
     unknown = set(value) - keys
     if unknown:
-        raise ArenaError(f"{where}: unknown key(s) {sorted(unknown)}; allowed: {sorted(keys)}")
+        raise ArenaError(f"{where}: unknown key(s) {sorted(map(str, unknown))}; allowed: {sorted(keys)}")
     missing = required - set(value)
     if missing:
         raise ArenaError(f"{where}: missing field(s) {sorted(missing)}")
@@ -198,7 +198,7 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
         raise ArenaError(f"{src}: obstacles: expected a list, got {obstacles!r}")
     for i, ob in enumerate(obstacles):
         where = f"{src}: obstacles[{i}]"
-        if not isinstance(ob, Mapping) or ob.get("type") not in _OBSTACLE_KEYS:
+        if not isinstance(ob, Mapping) or not isinstance(ob.get("type"), str) or ob["type"] not in _OBSTACLE_KEYS:
             raise ArenaError(f"{where}: 'type' must be one of {sorted(_OBSTACLE_KEYS)}, got {ob!r}")
         keys = _OBSTACLE_KEYS[ob["type"]]
         _mapping(where, ob, keys, keys - _OPTIONAL)
@@ -298,8 +298,11 @@ def load_env(
                 data = yaml.safe_load(fh)
         except OSError as exc:
             raise ArenaError(f"{path}: cannot read: {exc.strerror}") from None
+        except UnicodeDecodeError as exc:
+            raise ArenaError(f"{path}: not UTF-8 text (byte {exc.start})") from None
         except yaml.YAMLError as exc:
-            raise ArenaError(f"{path}: not valid YAML: {str(exc).splitlines()[0]}") from None
+            first = str(exc).strip().splitlines()
+            raise ArenaError(f"{path}: not valid YAML: {first[0] if first else type(exc).__name__}") from None
         if not isinstance(data, Mapping):
             raise ArenaError(f"{path}: expected a mapping at the top level")
         arena = parse_arena(data, path)

@@ -48,10 +48,15 @@ class MlflowServer:
         cmd = [sys.executable, "-m", "mlflow", "server", "--host", "127.0.0.1", "--port", str(self.port)]
         cmd += ["--workers", str(self.workers), "--backend-store-uri", self.backend]
         cmd += ["--artifacts-destination", self.artifacts.as_uri()]
-        self.process = subprocess.Popen(
-            cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
-        )
-        wait_healthy(self.uri, self.process)
+        self.artifacts.mkdir(parents=True, exist_ok=True)
+        self.log = self.artifacts.parent / f"mlflow-server-{self.port}.log"
+        with open(self.log, "ab") as log:
+            self.process = subprocess.Popen(cmd, env=env, stdout=log, stderr=log, start_new_session=True)
+        try:
+            wait_healthy(self.uri, self.process)
+        except RuntimeError:
+            self.stop()
+            raise RuntimeError(f"mlflow server did not start: {self.log.read_text()[-2000:]}") from None
         return self
 
     def stop(self) -> None:
@@ -123,3 +128,54 @@ class FailingProxy:
     def __exit__(self, *exc):
         self.server.shutdown()
         self.server.server_close()
+
+
+class Postgres:
+    """A throw-away PostgreSQL server (Debian's) on a free port of 127.0.0.1, with one database ``mlflow``.
+
+    PostgreSQL refuses to run as root: as root (CI) its programs run as the ``postgres`` user the package
+    creates, in a folder of /tmp that user owns (pytest's own folders are private to root).
+    """
+
+    def __init__(self):
+        import glob
+        import tempfile
+
+        found = sorted(glob.glob("/usr/lib/postgresql/*/bin/initdb"))
+        if not found:
+            raise RuntimeError("PostgreSQL is not installed (Debian: apt-get install postgresql)")
+        self.bin = os.path.dirname(found[-1])
+        self.port = free_port()
+        self.root = tempfile.mkdtemp(prefix="pg-")
+        self.data = os.path.join(self.root, "data")
+        self.as_root = os.geteuid() == 0
+        if self.as_root:
+            import shutil
+
+            shutil.chown(self.root, "postgres", "postgres")
+        self.uri = f"postgresql://postgres@127.0.0.1:{self.port}/mlflow"
+
+    def _run(self, *cmd):
+        prefix = ["runuser", "-u", "postgres", "--"] if self.as_root else []
+        return subprocess.run([*prefix, *cmd], check=True, capture_output=True, text=True, timeout=120)
+
+    def start(self) -> "Postgres":
+        self._run(f"{self.bin}/initdb", "-D", self.data, "-A", "trust", "-U", "postgres", "--no-sync")
+        options = f"-p {self.port} -h 127.0.0.1 -k {self.root} -c fsync=off"
+        self._run(f"{self.bin}/pg_ctl", "-D", self.data, "-o", options, "-l", f"{self.root}/log", "-w", "start")
+        self._run(f"{self.bin}/createdb", "-h", "127.0.0.1", "-p", str(self.port), "-U", "postgres", "mlflow")
+        return self
+
+    def stop(self) -> None:
+        import shutil
+
+        try:
+            self._run(f"{self.bin}/pg_ctl", "-D", self.data, "-m", "fast", "-w", "stop")
+        finally:
+            shutil.rmtree(self.root, ignore_errors=True)
+
+    def __enter__(self):
+        return self.start()
+
+    def __exit__(self, *exc):
+        self.stop()
