@@ -23,6 +23,22 @@ def job_overrides(overrides) -> str:
     return " ".join(sorted(o for o in overrides if not o.startswith("resume=")))
 
 
+SIZE_FILE = ".sweep_jobs"  # in a multirun's sweep dir: how many jobs it has (for each job's "[k/N]")
+
+
+def sweep_size(config: DictConfig) -> int:
+    """How many jobs the basic sweeper makes of the command line's and the experiment's sweeps."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    given = list(config.hydra.overrides.task)
+    given += [f"{k}={v}" for k, v in (config.hydra.sweeper.get("params") or {}).items()]
+    size = 1
+    for override in OverridesParser.create().parse_overrides(given):
+        if override.is_sweep_override():
+            size *= len(list(override.sweep_string_iterator()))
+    return size
+
+
 class ParentRun(Callback):
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         from . import tracking
@@ -30,6 +46,12 @@ class ParentRun(Callback):
         uri = tracking.tracking_uri(config.tracking.uri)
         sweep_dir = Path(config.hydra.sweep.dir)
         sweep_dir.mkdir(parents=True, exist_ok=True)
+        try:
+            size = sweep_size(config)
+            (sweep_dir / SIZE_FILE).write_text(str(size))
+            print(f"sweep {sweep_dir.name}: {size} jobs, into {uri}")
+        except Exception:  # noqa: BLE001 - a sweeper of another kind: the jobs just say their number
+            pass
         mlflow_client = tracking.client(uri)
         exp = tracking.experiment_id(mlflow_client, config.tracking.experiment, uri)
         if config.resume:  # the jobs say so when no such sweep exists (Hydra makes a callback's errors warnings)
@@ -83,3 +105,8 @@ class ParentRun(Callback):
         mlflow_client.set_tag(parent, "jobs", str(len(finished)))
         mlflow_client.set_tag(parent, "jobs_not_finished", str(len(failed)))
         mlflow_client.set_terminated(parent, "FAILED" if failed or not finished else "FINISHED")
+        how = tracking.how_to_open(tracking.tracking_uri(config.tracking.uri), parent)
+        print(
+            f"sweep {Path(config.hydra.sweep.dir).name}: {len(finished) - len(failed)} of {len(finished)} jobs "
+            f"FINISHED, under run {parent}; to see it: {how}"
+        )

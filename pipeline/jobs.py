@@ -17,7 +17,7 @@ from sim import METRICS, run_episode
 
 from . import arenas as arena_pool
 from . import tracking, tuning
-from .callbacks import job_overrides
+from .callbacks import SIZE_FILE, job_overrides
 from .config import Config, Task
 from .errors import ConfigError
 
@@ -146,7 +146,7 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     with tracking.JobRun(
         uri, conf.tracking.experiment, run_name=name, tags=tags, folder=out, parent_run_id=parent
     ) as run:
-        print(f"run {run.run_id} ({name}), its files in {out}")
+        print(f"{_place(ctx)}run {run.run_id} ({name}), its files in {out}")
         run.log_params(tracking.flatten(settings))
         (out / "config.yaml").write_text(yaml.safe_dump(settings, sort_keys=False))
         run.log_artifact(out / "config.yaml")
@@ -168,6 +168,14 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
             summary = _episodes(conf, arena, theta, run, out, membership=not source.tags, animate=animate)
     print(f"run {run.run_id} FINISHED in {uri}; to see it: {tracking.how_to_open(uri, run.run_id)}")
     return summary
+
+
+def _place(ctx: JobContext) -> str:
+    """``[k/N] `` for the k-th job of a sweep of N (its progress), else nothing."""
+    if ctx.job_num is None or ctx.sweep_dir is None:
+        return ""
+    size = ctx.sweep_dir / SIZE_FILE
+    return f"[{ctx.job_num + 1}/{size.read_text().strip() if size.exists() else '?'}] "
 
 
 def _finished_in_sweep(sweep_id: str, parent: str | None, overrides: str, uri: str):

@@ -193,6 +193,8 @@ def test_a_multirun_is_a_parent_run_with_its_jobs_as_children(tmp_path):
     assert parent.info.status == "FINISHED" and parent.data.tags["jobs"] == "2"
     assert parent.data.tags["experiment"] == "" and parent.data.tags["tables"] == ""  # an ad-hoc sweep: no table
     assert sorted(c.data.tags["env"] for c in children) == ["ref24_many", "walls"]
+    assert "sweep sweep: 2 jobs" in done.stdout and "[1/2] run " in done.stdout and "[2/2] run " in done.stdout
+    assert f"sweep sweep: 2 of 2 jobs FINISHED, under run {parent.info.run_id}" in done.stdout
     note = parent.data.tags["mlflow.note.content"]  # the description the UI shows
     assert "python -m pipeline -m" in note and "env=walls,ref24_many" in note
     names = [c.info.run_name for c in children]
@@ -363,6 +365,10 @@ def test_the_console_says_run_store_how_to_open_it_and_tuned_or_reused_and_the_l
         )
         assert "Fuzzy-PSO on walls" in done.stdout and "Fuzzy-WDO" not in done.stdout
         assert run.data.tags["controller_label"] == "Fuzzy-PSO" and run.data.tags["tuner"] == "pso"
+        from mlflow.tracking import MlflowClient
+
+        experiment = MlflowClient(uri).get_experiment(run.info.experiment_id)
+        assert experiment.tags["mlflow.experimentKind"] == "custom_model_development"  # the UI opens its runs
         # the tuned parameters as params by name, so that the compare view diffs them
         thetas = {k: v for k, v in run.data.params.items() if k.startswith("theta.")}
         assert len(thetas) == 30 and "theta.d_f.near.a" in thetas
