@@ -9,23 +9,12 @@ import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from test_arena import base
 
 from fuzzy import LOWER, OUTPUT_RANGE_CM_S, UPPER, evaluate, t1sfls
 from sim import ArenaError, load_env
 
-VALID = {
-    "name": "t",
-    "arena": {"width": 250, "height": 250},
-    "start": {"x": 30, "y": 30, "heading_deg": 45},
-    "goal": {"x": 220, "y": 210, "radius": 5},
-    "obstacles": [
-        {"type": "circle", "x": 120, "y": 140, "r": 12},
-        {"type": "box", "x": 60, "y": 90, "w": 30, "h": 20, "angle_deg": 15},
-        {"type": "wall", "from": [0, 180], "to": [90, 180], "thickness": 2},
-    ],
-    "moving": [{"type": "circle", "r": 8, "waypoints": [[50, 50], [200, 50]], "speed": 6, "mode": "pingpong"}],
-    "max_time_s": 60,
-}
+VALID = base()  # a valid arena with every kind of entry
 
 junk = st.recursive(
     st.none()

@@ -37,34 +37,22 @@ def test_a_parallel_sweep_of_8_jobs_into_a_postgresql_backed_server_loses_and_re
         assert_whole(server.uri, 8)
 
 
-@pytest.mark.slow
-def test_submitit_in_its_local_mode_sweeps_4_jobs_into_one_server(tmp_path):
-    with MlflowServer(f"sqlite:///{tmp_path / 'server.db'}", tmp_path / "artifacts") as server:
-        done = pipeline(
-            tmp_path,
-            *FOUR,
-            "hydra/launcher=submitit_local",
-            "hydra.launcher.timeout_min=20",
-            uri=server.uri,
-            multirun=True,
-        )
-        assert done.returncode == 0, done.stderr
-        assert_whole(server.uri, 4)
+LAUNCHERS = {
+    "submitit_local": ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=20"],
+    "ray_local": [
+        "hydra/launcher=ray",
+        "hydra.launcher.ray.init.address=null",  # a local Ray instance, started and stopped by the launcher
+        "+hydra.launcher.ray.init.num_cpus=2",
+        "+hydra.launcher.ray.init.include_dashboard=false",
+        "hydra.launcher.ray.remote.num_cpus=1",
+    ],
+}
 
 
 @pytest.mark.slow
-def test_ray_on_a_local_instance_sweeps_4_jobs_into_one_server(tmp_path):
+@pytest.mark.parametrize("launcher", list(LAUNCHERS))
+def test_the_cluster_launchers_run_locally_a_4_job_sweep_into_one_server(tmp_path, launcher):
     with MlflowServer(f"sqlite:///{tmp_path / 'server.db'}", tmp_path / "artifacts") as server:
-        done = pipeline(
-            tmp_path,
-            *FOUR,
-            "hydra/launcher=ray",
-            "hydra.launcher.ray.init.address=null",
-            "+hydra.launcher.ray.init.num_cpus=2",
-            "+hydra.launcher.ray.init.include_dashboard=false",
-            "hydra.launcher.ray.remote.num_cpus=1",
-            uri=server.uri,
-            multirun=True,
-        )
+        done = pipeline(tmp_path, *FOUR, *LAUNCHERS[launcher], uri=server.uri, multirun=True)
         assert done.returncode == 0, done.stderr
         assert_whole(server.uri, 4)
