@@ -11,6 +11,8 @@ from the newest finished sweep that makes it.
 
 from __future__ import annotations
 
+import os
+import socket
 from pathlib import Path
 from typing import Any
 
@@ -75,6 +77,8 @@ class ParentRun(Callback):
             run_name=" · ".join(p for p in ("sweep", experiment, sweep_dir.name) if p),
             tags={
                 "mlflow.note.content": description,
+                "host": socket.gethostname(),  # a sweep whose process died is marked KILLED as a job's run is
+                "pid": str(os.getpid()),
                 "kind": "sweep",
                 "sweep_id": sweep_dir.name,
                 "overrides": overrides,
