@@ -61,8 +61,11 @@ class ParentRun(Callback):
                 [exp], filter_string=f"tags.kind = 'sweep' and tags.sweep_id = '{config.resume}'", max_results=1
             )
             if found:
-                mlflow_client.update_run(found[0].info.run_id, status="RUNNING")
-                (sweep_dir / tracking.PARENT_FILE).write_text(found[0].info.run_id)
+                parent = found[0].info.run_id
+                mlflow_client.set_tag(parent, "host", socket.gethostname())  # this process runs it now
+                mlflow_client.set_tag(parent, "pid", str(os.getpid()))
+                mlflow_client.update_run(parent, status="RUNNING")
+                (sweep_dir / tracking.PARENT_FILE).write_text(parent)
             return
         overrides = " ".join(config.hydra.overrides.task)
         experiment = config.hydra.runtime.choices.get("experiment") or ""
