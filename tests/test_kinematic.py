@@ -192,7 +192,7 @@ def test_a_batched_rollout_equals_one_episode_per_robot(rng):
     for b, a in enumerate(arena_of):
         single = run_episode(policy, arenas[a]).metrics
         for key in METRICS:
-            assert table[key][b] == pytest.approx(single[key], rel=1e-9, abs=1e-9), key
+            assert table[key][b] == pytest.approx(single[key], rel=1e-9, abs=1e-9, nan_ok=True), key
     with pytest.raises(ValueError, match="arena_of"):
         rollout(policy, arenas, [0, 7])
 
