@@ -112,7 +112,7 @@ class ParentRun(Callback):
         mlflow_client.set_tag(parent, "jobs", str(len(finished)))
         mlflow_client.set_tag(parent, "jobs_not_finished", str(len(failed)))
         mlflow_client.set_terminated(parent, "FAILED" if failed or not finished else "FINISHED")
-        how = tracking.how_to_open(tracking.tracking_uri(config.tracking.uri), parent)
+        how = tracking.how_to_open(tracking.tracking_uri(config.tracking.uri), run.info.experiment_id, parent)
         print(
             f"sweep {Path(config.hydra.sweep.dir).name}: {len(finished) - len(failed)} of {len(finished)} jobs "
             f"FINISHED, under run {parent}; to see it: {how}"

@@ -166,7 +166,7 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
             # the membership figure belongs to the run that made the parameters (a reused run links it)
             animate = conf.animation if conf.animation is not None else ctx.sweep_dir is None
             summary = _episodes(conf, arena, theta, run, out, membership=not source.tags, animate=animate)
-    print(f"run {run.run_id} FINISHED in {uri}; to see it: {tracking.how_to_open(uri, run.run_id)}")
+    print(f"run {run.run_id} FINISHED in {uri}; to see it: {tracking.how_to_open(uri, run.experiment_id, run.run_id)}")
     return summary
 
 
@@ -195,8 +195,9 @@ def _sync(conf: Config) -> dict:
     """``task=sync run_dir=...``: log what a job's folder holds and its store has not got."""
     if not conf.run_dir:
         raise ConfigError("task=sync needs run_dir=<a job's output folder>")
-    uri, run_id, sent = tracking.sync(Path(conf.run_dir))
-    print(f"synced {sent} entries of run {run_id} into {uri}; to see it: {tracking.how_to_open(uri, run_id)}")
+    uri, experiment, run_id, sent = tracking.sync(Path(conf.run_dir))
+    how = tracking.how_to_open(uri, experiment, run_id)
+    print(f"synced {sent} entries of run {run_id} into {uri}; to see it: {how}")
     return {"synced": float(sent)}
 
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import socket
 import time
 from contextlib import contextmanager
@@ -114,8 +113,9 @@ class JobRun:
             exp = experiment_id(self.client, experiment, uri)
             mark_dead_runs(self.client, exp)
             self.run_id = self.client.create_run(exp, tags=all_tags, run_name=run_name).info.run_id
-        journal = self.folder / JOURNAL
-        journal.write_text(json.dumps({"op": "create", "uri": uri, "run_id": self.run_id}) + "\n")
+        self.experiment_id = exp
+        created = {"op": "create", "uri": uri, "run_id": self.run_id, "experiment_id": exp}
+        (self.folder / JOURNAL).write_text(json.dumps(created) + "\n")
         self._entries = 1
         (self.folder / SYNCED).write_text("1")
 
@@ -133,15 +133,9 @@ class JobRun:
         self._do({"op": "tags", "tags": {k: str(v) for k, v in tags.items()}})
 
     def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None:
-        """Log a file of the run's folder (a file elsewhere is copied into it first)."""
-        path = Path(path).resolve()
-        folder = self.folder.resolve()
-        if not path.is_relative_to(folder):
-            kept = folder / "artifacts" / (artifact_path or "") / path.name
-            kept.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(path, kept)
-            path = kept
-        self._do({"op": "artifact", "path": path.relative_to(folder).as_posix(), "artifact_path": artifact_path})
+        """Log a file of the run's folder (kept there: :func:`sync` may send it later)."""
+        relative = Path(path).resolve().relative_to(self.folder.resolve())
+        self._do({"op": "artifact", "path": relative.as_posix(), "artifact_path": artifact_path})
 
     def _do(self, entry: dict) -> None:
         with open(self.folder / JOURNAL, "a", encoding="utf-8") as journal:
@@ -198,37 +192,35 @@ def push(mlflow_client, run_id: str, folder: Path, entry: dict) -> None:
         mlflow_client.set_terminated(run_id, entry["status"])
 
 
-def sync(folder: Path) -> tuple[str, str, int]:
-    """Log what a job's folder holds and its store has not got (:class:`JobRun`): (store, run id, entries sent)."""
+def sync(folder: Path) -> tuple[str, str, str, int]:
+    """Log what a job's folder holds and its store has not got (:class:`JobRun`):
+    (store, experiment id, run id, entries sent)."""
     folder = Path(folder)
     journal, synced = folder / JOURNAL, folder / SYNCED
     if not journal.is_file():
         raise ConfigError(f"run_dir={folder}: no {JOURNAL} there (not a job's output folder)")
     entries = [json.loads(line) for line in journal.read_text(encoding="utf-8").splitlines() if line.strip()]
     done = int(synced.read_text()) if synced.is_file() else 1
-    uri, run_id = entries[0]["uri"], entries[0]["run_id"]
+    uri, experiment, run_id = entries[0]["uri"], entries[0]["experiment_id"], entries[0]["run_id"]
     mlflow_client = client(uri)
     with reaching(uri):
         for k in range(done, len(entries)):
             push(mlflow_client, run_id, folder, entries[k])
             synced.write_text(str(k + 1))
-    return uri, run_id, len(entries) - done
+    return uri, experiment, run_id, len(entries) - done
 
 
-def mark_dead_runs(mlflow_client, experiment: str) -> list[str]:
+def mark_dead_runs(mlflow_client, experiment: str) -> None:
     """Mark KILLED the experiment's RUNNING runs started on this host by a process that no longer exists."""
     host = socket.gethostname()
     running = mlflow_client.search_runs(
         [experiment], filter_string=f"attributes.status = 'RUNNING' and tags.host = '{host}'", max_results=1000
     )
-    dead = []
     for run in running:
         pid = run.data.tags.get("pid", "")
         if pid.isdigit() and not _alive(int(pid)):
             mlflow_client.set_tag(run.info.run_id, "error", f"its process ({host}, pid {pid}) died")
             mlflow_client.set_terminated(run.info.run_id, "KILLED")
-            dead.append(run.info.run_id)
-    return dead
 
 
 def _alive(pid: int) -> bool:
@@ -257,11 +249,10 @@ def reaching(uri: str):
         raise TrackingError(f"tracking store {uri}: {first_line(error)}") from None
 
 
-def how_to_open(uri: str, run_id: str) -> str:
+def how_to_open(uri: str, experiment_id: str, run_id: str) -> str:
     """The one command (a local store) or address (a server) that shows the run in MLflow's UI."""
     if uri.startswith(("http://", "https://")):
-        run = client(uri).get_run(run_id)
-        return f"{uri.rstrip('/')}/#/experiments/{run.info.experiment_id}/runs/{run_id}"
+        return f"{uri.rstrip('/')}/#/experiments/{experiment_id}/runs/{run_id}"
     return f"mlflow ui --backend-store-uri {uri}"
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import pickle
 import shutil
 import sys
 from dataclasses import asdict, dataclass, field, replace
@@ -122,6 +121,7 @@ class EvaluationLog:
                 sizes = np.cumsum(saved["sizes"])[:-1]
                 self.xs = np.split(saved["x"], sizes)
                 self.costs = np.split(saved["cost"], sizes)
+        self.saved = len(self.xs)
 
     def evaluate(self, fun, x: np.ndarray) -> np.ndarray:
         if self.replayed < len(self.xs):
@@ -136,21 +136,15 @@ class EvaluationLog:
         return costs
 
     def save(self) -> None:
-        if self.path is None or not self.xs:
+        """Write the log if it holds batches not yet written."""
+        if self.path is None or len(self.xs) == self.saved:
             return
         self.path.parent.mkdir(parents=True, exist_ok=True)
         part = self.path.with_name(self.path.name + ".part.npz")
         sizes = [len(c) for c in self.costs]
         np.savez(part, x=np.concatenate(self.xs), cost=np.concatenate(self.costs), sizes=sizes)
         os.replace(part, self.path)  # a kill leaves the old checkpoint or the new one, never half of one
-
-
-def save_atomically(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` so that a kill leaves the old file or the new one, never half of one."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    part = path.with_name(path.name + ".part")
-    part.write_bytes(data)
-    os.replace(part, path)
+        self.saved = len(self.xs)
 
 
 def run_tuner(
@@ -161,7 +155,8 @@ def run_tuner(
     Every tuner spends exactly ``tuning.evaluations_per_seed`` evaluations: candidates asked for past the
     budget (CMA-ES evaluates its start point first, so its last generation overshoots) cost +inf, unevaluated.
     With ``checkpoint`` (a .npz path) its evaluations are saved there every ``tuning.checkpoint_every``
-    iterations and a run that finds the file resumes from it (:class:`EvaluationLog`).
+    iterations and when it ends, and a run that finds the file resumes from it (:class:`EvaluationLog`;
+    a finished one replays without evaluating anything).
     """
     from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
@@ -187,12 +182,13 @@ def run_tuner(
         history.append(float(algorithm.opt.get("F").min()))
         progress.update(1)
         progress.set_postfix(best=f"{history[-1]:.3f}")
-        if len(history) % tuning.checkpoint_every == 0 and log.replayed == len(log.xs):
+        if len(history) % tuning.checkpoint_every == 0:
             log.save()
 
     problem = Tuning()
     algorithm = optimiser.algorithm(tuning.pop_size, x0, lower, upper, np.random.default_rng(seed))
     result = minimize(problem, algorithm, ("n_eval", budget), seed=seed, callback=callback, verbose=False)
+    log.save()
     return np.asarray(result.X, dtype=np.float64).reshape(-1), float(np.min(result.F)), history, problem.spent
 
 
@@ -238,8 +234,8 @@ def tune(
     """Tune ``controller`` (``search_space``, ``population``: ``pipeline.controllers``) with every seed
     ``base_seed + s`` for s in ``tuning.seeds``; pick the winner (see the module docstring).
 
-    With ``checkpoints`` (a folder), each seed's tuning is checkpointed there and each finished one kept,
-    so that the same call after a kill resumes and ends bit-identical; the folder is removed at the end.
+    With ``checkpoints`` (a folder), each seed's (and round's) tuning is checkpointed there, so that the
+    same call after a kill resumes and ends bit-identical; the folder is removed at the end.
     """
     x0, lower, upper = controller.search_space(tuning)
     rounds = tuning.dagger_rounds if tuning.fitness == Fitness.crmse else 0
@@ -256,16 +252,8 @@ def tune(
         for stage in range(rounds + 1):
             if stage:
                 fun.aggregate(x)  # label the states this candidate visits, then fit again from it
-            done = None if checkpoints is None else checkpoints / f"seed{seed}_round{stage}.done"
-            if done is not None and done.exists():
-                x, cost, more, n = pickle.loads(done.read_bytes())
-                progress.update(len(more))
-            else:
-                running = None if checkpoints is None else checkpoints / f"seed{seed}_round{stage}.npz"
-                x, cost, more, n = run_tuner(fun, optimiser, tuning, seed, x, lower, upper, progress, running)
-                if done is not None:
-                    save_atomically(done, pickle.dumps((x, cost, more, n)))
-                    running.unlink(missing_ok=True)
+            log = None if checkpoints is None else checkpoints / f"seed{seed}_round{stage}.npz"
+            x, cost, more, n = run_tuner(fun, optimiser, tuning, seed, x, lower, upper, progress, log)
             history += more
             nfev += n
         entry = {"seed": seed, "train_cost": cost, "nfev": nfev}

@@ -154,18 +154,15 @@ def wall_box(start, end, thickness: float) -> Box:
 
 def _require_inside(where: str, width: float, height: float, obstacle) -> None:
     """Refuse an obstacle with no part inside the arena: it would load, and nothing would ever meet it."""
-    import shapely
     from shapely.geometry import LineString, Point
     from shapely.geometry import box as shapely_box
+
+    from .planner import box_polygon
 
     if isinstance(obstacle, Circle):
         shape = Point(obstacle.x, obstacle.y).buffer(obstacle.r)
     elif isinstance(obstacle, Box):
-        b = obstacle
-        shape = shapely.affinity.rotate(
-            shapely_box(-b.w / 2, -b.h / 2, b.w / 2, b.h / 2), b.angle, origin=(0, 0), use_radians=True
-        )
-        shape = shapely.affinity.translate(shape, b.x, b.y)
+        shape = box_polygon(obstacle)
     else:  # a moving circle: its whole track
         shape = LineString(obstacle.waypoints).buffer(obstacle.r)
     if not shape.intersection(shapely_box(0.0, 0.0, width, height)).area > 0.0:

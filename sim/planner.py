@@ -37,15 +37,18 @@ class Path:
     points: np.ndarray
 
 
+def box_polygon(b) -> shapely.Polygon:
+    """A box (centre, width, height, angle) as its rotated rectangle."""
+    rect = shapely_box(-b.w / 2, -b.h / 2, b.w / 2, b.h / 2)
+    rect = shapely.affinity.rotate(rect, b.angle, origin=(0, 0), use_radians=True)
+    return shapely.affinity.translate(rect, b.x, b.y)
+
+
 def inflated_obstacles(arena: Arena, radius_cm: float):
     """Static obstacles grown by ``radius_cm`` (circumscribed), as one shapely geometry."""
     grow = 1.0 / math.cos(math.pi / (4 * QUAD_SEGS))
     shapes = [Point(c.x, c.y).buffer((c.r + radius_cm) * grow, quad_segs=QUAD_SEGS) for c in arena.circles]
-    for b in arena.boxes:
-        rect = shapely_box(-b.w / 2, -b.h / 2, b.w / 2, b.h / 2)
-        rect = shapely.affinity.rotate(rect, b.angle, origin=(0, 0), use_radians=True)
-        rect = shapely.affinity.translate(rect, b.x, b.y)
-        shapes.append(rect.buffer(radius_cm * grow, quad_segs=QUAD_SEGS))
+    shapes += [box_polygon(b).buffer(radius_cm * grow, quad_segs=QUAD_SEGS) for b in arena.boxes]
     return unary_union(shapes) if shapes else shapely.Polygon()
 
 

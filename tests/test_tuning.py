@@ -213,7 +213,7 @@ def test_a_killed_tuning_resumes_from_its_checkpoint_bit_for_bit(tmp_path, monke
     with pytest.raises(Killed):
         tuning.tune(conf, tuner, T1, "groups", task, None, checkpoints=tmp_path / "cut")
     kept = sorted(p.name for p in (tmp_path / "cut").iterdir())
-    assert kept == ["seed0_round0.done", "seed1_round0.npz"]
+    assert kept == ["seed0_round0.npz", "seed1_round0.npz"]
     monkeypatch.setattr(tuning, "fitness_for", sphere_fitness())
     resumed = tuning.tune(conf, tuner, T1, "groups", task, None, checkpoints=tmp_path / "cut")
     assert np.array_equal(resumed.theta, whole.theta)
