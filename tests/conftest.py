@@ -1,9 +1,17 @@
+import os
 import warnings
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from fuzzy import LOWER, UPPER
+
+# The suite draws the same hypothesis examples on every run, so a green run stays green;
+# HYPOTHESIS_PROFILE=explore draws new ones each time to look for more failures.
+settings.register_profile("repeatable", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
 
 
 @pytest.fixture

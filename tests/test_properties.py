@@ -73,7 +73,7 @@ def test_a_mutated_arena_file_loads_or_is_one_arena_error_line(tmp_path_factory,
     for path, action, value in mutations:
         try:
             data = mutated(data, path, action, value)
-        except (KeyError, IndexError, TypeError):  # an earlier mutation removed the way there
+        except (KeyError, IndexError, TypeError, AttributeError):  # an earlier mutation changed the way there
             continue
     path = tmp_path_factory.mktemp("arena") / "mutated.yaml"
     path.write_text(yaml.safe_dump(data))
