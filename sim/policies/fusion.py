@@ -8,7 +8,8 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
   straight for the goal when its corridor is free, else for the free point O of least
   |xO| + |O goal| (TangentBug's heuristic) plus ``turn_cost_cm`` per rad away from the direction it chose
   last step (without it the robot flip-flops between two gaps).  Avoidance heads for the longest corridor
-  away from the echo approaching fastest by itself when one does (over 3 cm/s), else from the nearest.
+  away from the nearest moving obstacle when one is seen (:mod:`sim.policies.motion`), else from the
+  nearest echo.
   Boundary following is ``sim.policies.ranging.follow`` on the followed side at ``want_cm``;
 - **switches mode** (the memory): it starts following a boundary in a local minimum (the heuristic
   distance has grown for ``worse_s``, or the goal has come no nearer for ``stall_s``), on the side that
@@ -18,8 +19,8 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
   (within ``home_cm``), when it turns a full circle within ``circle_cm`` (round a wall's end its cones
   miss) and when following has brought the goal no nearer for ten times ``stall_s``.  It never gives up;
 - **fuses**: a zero-order Sugeno system (:func:`fusion_system`) reads the nearest echo, how far off the
-  goal the best free heading lies, the mode and the fastest approach of an echo (cm/s beyond what the
-  robot's own motion explains: a moving obstacle; read only while the robot is not turning) and gives
+  goal the best free heading lies, the mode and how fast the nearest moving obstacle came in (cm/s, a
+  lower bound: :func:`sim.policies.motion.mover_echo`; 0 when none is seen) and gives
   each behaviour a weight and the speed (a share of the top speed).  Seeking and avoidance fuse as
   directions (the weighted mean), the result with following as wheel commands (the weighted mean), on
   the robot's full wheel range (turning in place allowed; ``gain_per_rad`` the turn per rad of error).
@@ -39,6 +40,7 @@ from numba import njit
 from fuzzy._system import infer_one
 from fuzzy.system import Variable, from_rules
 
+from .motion import LAG, infrared_cones, mover_echo, take_snapshot
 from .ranging import (
     CompiledStepPolicy,
     Ranging,
@@ -72,7 +74,7 @@ CRISP = (
 )
 LOOK, MARGIN, TURN_COST, WORSE_S, STALL_S, MIN_FOLLOW_S, LEAVE, WANT, LOST, HOME, GAIN, CIRCLE = range(len(CRISP))
 
-# memory slots, then the previous step's ranges
+# memory slots, then the fuzzy system's scratch, then the last LAG steps' snapshots (sim.policies.motion)
 (
     MODE,
     SIDE,
@@ -84,14 +86,13 @@ LOOK, MARGIN, TURN_COST, WORSE_S, STALL_S, MIN_FOLLOW_S, LEAVE, WANT, LOST, HOME
     LAST_DIR,
     BEST_DIST,
     IDLE,
-    V_PREV,
+    TICKS,
     STARTED,
-    H_PREV,
     BEST_H,
     WORSE,
     WATCH,
-) = range(16)
-PREV = WATCH + 5  # the circling watch: x, y where it began, -, the turn since, the last heading
+) = range(15)
+SCRATCH = WATCH + 5  # the circling watch: x, y where it began, -, the turn since, the last heading
 SEEKING, FOLLOWING = 0.0, 1.0
 
 
@@ -99,14 +100,14 @@ def fusion_system():
     """The fuzzy system that weighs the behaviours, and its hand-set parameters (D,).
 
     Inputs: ``near`` (cm, the nearest echo), ``detour`` (rad, the best free heading off the goal), ``mode``
-    (0 seeking, 1 following), ``approach`` (cm/s, the fastest echo approach beyond the robot's own motion).
+    (0 seeking, 1 following), ``approach`` (cm/s, how fast the nearest moving obstacle came in; 0: none).
     Outputs (zero-order Sugeno): ``seek``, ``follow``, ``avoid`` weights and ``speed`` (share of v_max).
     """
     inputs = (
         Variable("near", 0.0, 60.0, ("close", "mid", "far")),
         Variable("detour", 0.0, math.pi, ("small", "large")),
         Variable("mode", 0.0, 1.0, ("seeking", "following")),
-        Variable("approach", 0.0, 20.0, ("calm", "fast")),
+        Variable("approach", 0.0, 10.0, ("calm", "fast")),
     )
     outputs = tuple(Variable(n, 0.0, 1.0, ("value",)) for n in ("seek", "follow", "avoid", "speed"))
 
@@ -129,7 +130,7 @@ def fusion_system():
         (12.0, 2.0, 0.0), (12.0, 2.0, 25.0), (20.0, 2.0, 60.0),  # near: close, mid, far
         (0.8, 2.0, 0.0), (1.2, 2.0, math.pi),  # detour: small, large
         (0.5, 2.0, 0.0), (0.5, 2.0, 1.0),  # mode: seeking, following
-        (5.0, 2.0, 0.0), (8.0, 2.0, 20.0),  # approach: calm, fast
+        (1.0, 2.0, 0.0), (4.0, 2.0, 10.0),  # approach: calm, fast
     ]  # fmt: skip
     return system, np.concatenate([np.ravel(bells), constants.ravel()])
 
@@ -160,6 +161,8 @@ class FusionParams(NamedTuple):
     mid: np.ndarray
     fast_pow: bool
     crisp: np.ndarray
+    watched: np.ndarray
+    half: np.ndarray
     goal_input: bool
     boundary_following: bool
     memory: bool
@@ -178,19 +181,19 @@ def fusion_step(p, b, obs, m, out):
     stall_steps = c[STALL_S] / DT_S
     if m[STARTED] == 0.0:
         m[STARTED], m[LAST_DIR], m[BEST_DIST] = 1.0, heading + bearing, goal_dist
-        m[FOLLOW_X], m[FOLLOW_Y], m[H_PREV] = x, y, heading
-        for i in range(n_sensors):
-            m[PREV + i] = ranges[i]
-    # the fastest approach of an echo beyond what the robot's own motion explains (a moving obstacle)
+        m[FOLLOW_X], m[FOLLOW_Y] = x, y
+    # a moving obstacle: the nearest echo that moved into space the readings of LAG steps ago saw empty
+    at = SCRATCH
+    rules = p.antecedents.shape[0]
+    snaps = m[at + 20 + 5 * rules :].reshape((LAG, 4 + n_sensors))
+    snap = snaps[int(m[TICKS]) % LAG]
     approach, threat = 0.0, 0.0
-    steady = p.memory and abs(wrap(heading - m[H_PREV])) < 0.05  # a turning robot sweeps its cones: no rate
-    m[H_PREV] = heading
-    for i in range(n_sensors):
-        if steady and ranges[i] < g.max_range[i] and m[PREV + i] < g.max_range[i]:
-            rate = (m[PREV + i] - ranges[i]) / DT_S - m[V_PREV] * g.cos_h[i]
-            if rate > approach:
-                approach, threat = rate, math.atan2(g.sin_h[i], g.cos_h[i])
-        m[PREV + i] = ranges[i]
+    if p.memory and m[TICKS] >= LAG:
+        reading, angle, slack = mover_echo(g, p.watched, p.half, ranges, x, y, heading, snap)
+        if reading < math.inf:
+            approach, threat = slack / (LAG * DT_S), angle
+    take_snapshot(snap, ranges, x, y, heading, goal_dist)
+    m[TICKS] += 1.0
     near, near_angle = nearest_echo(g, ranges)
     # the scan: goal seeking heads for the free point O of least |xO| + |O goal| (plus a cost on turning away
     # from its last choice); avoidance for the longest corridor away from the nearest echo
@@ -198,8 +201,8 @@ def fusion_step(p, b, obs, m, out):
     last = wrap(m[LAST_DIR] - heading)
     turn_cost = c[TURN_COST] if p.memory else 0.0
     gx, gy = goal_dist * math.cos(bearing), goal_dist * math.sin(bearing)
-    # away from an echo that approaches by itself (a moving obstacle), else from the nearest
-    flee = threat if approach > 3.0 else near_angle
+    # away from a moving obstacle when one is seen, else from the nearest echo
+    flee = threat if approach > 0.0 else near_angle
     away, away_score = wrap(flee + math.pi), -math.inf
     to_goal = free_distance(g, ranges, bearing, half, cap)
     if to_goal >= cap:  # nothing in the way as far as the readings tell
@@ -261,9 +264,7 @@ def fusion_step(p, b, obs, m, out):
             m[BEST_DIST] = goal_dist
     # the behaviours' directions and the fuzzy weights
     # the fuzzy system's scratch lives in the memory row after the ranges (no allocation per step)
-    at = PREV + n_sensors
     x_in, weights = m[at : at + 4], m[at + 4 : at + 8]
-    rules = p.antecedents.shape[0]
     grades = m[at + 8 : at + 20].reshape((4, 3))
     w, acc = m[at + 20 : at + 20 + rules], m[at + 20 + rules : at + 20 + 5 * rules].reshape((4, rules))
     x_in[0], x_in[1], x_in[2], x_in[3] = min(near, 60.0), detour if p.goal_input else 0.0, m[MODE], approach
@@ -302,14 +303,13 @@ def fusion_step(p, b, obs, m, out):
         v_r = (w_other * v_r + w_follow * follow_r) / (w_other + w_follow)
         v_l = (w_other * v_l + w_follow * follow_l) / (w_other + w_follow)
     m[LAST_DIR] = heading + best
-    m[V_PREV] = 0.5 * (v_r + v_l)
     out[0], out[1] = v_r, v_l
 
 
 def fusion_params(theta, *, goal_input=True, boundary_following=True, memory=True) -> FusionParams:
     """The compiled step's parameters for ``theta`` (D,) or (P, D) (:func:`fusion_layout`).  The switches
     take a part away (the ablation): the fuzzy system's goal input (``detour`` held at 0), boundary
-    following (never entered), the memory (no mode, no turning cost, no approach rate, no watches)."""
+    following (never entered), the memory (no mode, no turning cost, no moving obstacles seen, no watches)."""
     system, _ = fusion_system()
     batch = np.atleast_2d(np.asarray(theta, dtype=np.float64))
     names = fusion_layout()[0]
@@ -328,6 +328,7 @@ def fusion_params(theta, *, goal_input=True, boundary_following=True, memory=Tru
         tables.mid,
         tables.fast_pow,
         np.ascontiguousarray(batch[:, system.n_params :]),
+        *infrared_cones(),
         bool(goal_input),
         bool(boundary_following),
         bool(memory),
@@ -343,4 +344,5 @@ class FusionPolicy(CompiledStepPolicy):
         switches = dict(goal_input=goal_input, boundary_following=boundary_following, memory=memory)
         params = fusion_params(values, **switches)
         scratch = 20 + 5 * params.antecedents.shape[0]  # the fuzzy system's inputs, outputs, grades, strengths
-        super().__init__(fusion_step, params, PREV + len(params.ranging.cos_h) + scratch)
+        snapshots = LAG * (4 + len(params.ranging.cos_h))
+        super().__init__(fusion_step, params, SCRATCH + scratch + snapshots)

@@ -1,0 +1,95 @@
+"""Telling a moving obstacle from the robot's own motion: an echo where the readings of a moment ago saw
+nothing.
+
+A sensor reads the nearest reflector in its cone, so a reading ``r`` certifies that the cone is empty up
+to ``r`` from its apex.  A static obstacle can never later echo from inside a region once certified empty;
+whatever does moved in.  The test holds whether the robot drives or turns (a turning robot sweeps its
+cones, so range rates are no guide then): an echo is a **mover** when every point of its arc (the
+reading's distance across the cone, where the reflector must lie) lies inside a cone of ``LAG`` steps ago,
+nearer than that cone's reading, or inside the robot's body of then.  How far inside (the least over the
+arc, ``slack``, cm) is how far at least it came in those steps.
+
+Only the infrared sensors take part: noise-free and short (30 cm), they see what is about to hit; an
+ultrasonic echo that drops out would read as empty space and make a static wall look as if it moved in.
+A snapshot is ``x, y, heading, goal distance`` then the ranges; the goal-aware reading (an echo beyond
+the goal reads as none) certifies nothing beyond the goal.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..robot import KHEPERA3
+from ..sensors import sensor_model
+
+LAG = 3  # steps between the snapshot and the readings compared with it
+ARC_POINTS = 5  # points across a cone's arc tested
+TOLERANCE_CM = 0.2  # how far inside certified space a point must lie
+GOAL_RADIUS_CM = 10.0  # the largest goal radius assumed where the goal-aware reading may have masked an echo
+
+
+def infrared_cones():
+    """(watched, half): ``watched`` (S,) True for the infrared sensors, ``half`` (S,) each cone's half angle (rad)."""
+    watched = np.array([s.kind == "infrared" for s in KHEPERA3.sensors])
+    return watched, np.asarray(sensor_model("groups").half, dtype=np.float64)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _certified(g, watched, half, snap, px, py):
+    """How far (cm) world point (px, py) lay inside space the snapshot ``snap`` saw empty (-inf: not seen)."""
+    x, y, heading, goal_dist = snap[0], snap[1], snap[2], snap[3]
+    ranges = snap[4:]
+    dx, dy = px - x, py - y
+    centre = math.sqrt(dx * dx + dy * dy)
+    best = g.radius - centre  # the robot's own body of then
+    ch, sh = math.cos(heading), math.sin(heading)
+    for j in range(ranges.shape[0]):
+        if not watched[j]:
+            continue
+        cj, sj = ch * g.cos_h[j] - sh * g.sin_h[j], sh * g.cos_h[j] + ch * g.sin_h[j]
+        vx, vy = px - x - g.radius * cj, py - y - g.radius * sj
+        d = math.sqrt(vx * vx + vy * vy)
+        if vx * cj + vy * sj < d * math.cos(half[j]):
+            continue
+        empty = ranges[j]
+        if empty >= g.max_range[j]:  # no echo: empty to the range, or only to the goal when it masked one
+            empty = min(empty, goal_dist - g.radius - GOAL_RADIUS_CM)
+        best = max(best, empty - d)
+    return best
+
+
+@njit(cache=True, error_model="numpy")
+def mover_echo(g, watched, half, ranges, x, y, heading, snap):
+    """The nearest echo that moved in since snapshot ``snap`` (module docstring).
+
+    Returns (reading cm, direction rad in the robot frame, slack cm); reading inf when none did.
+    """
+    best, angle, best_slack = math.inf, 0.0, 0.0
+    ch, sh = math.cos(heading), math.sin(heading)
+    for i in range(ranges.shape[0]):
+        r = ranges[i]
+        if not watched[i] or r >= g.max_range[i] or r >= best:
+            continue
+        ci, si = ch * g.cos_h[i] - sh * g.sin_h[i], sh * g.cos_h[i] + ch * g.sin_h[i]
+        ox, oy = x + g.radius * ci, y + g.radius * si
+        slack = math.inf
+        for k in range(ARC_POINTS):
+            offset = half[i] * (2.0 * k / (ARC_POINTS - 1) - 1.0)
+            co, so = math.cos(offset), math.sin(offset)
+            ux, uy = ci * co - si * so, si * co + ci * so
+            slack = min(slack, _certified(g, watched, half, snap, ox + r * ux, oy + r * uy))
+            if slack < TOLERANCE_CM:
+                break
+        if slack >= TOLERANCE_CM:
+            best, angle, best_slack = r, math.atan2(g.sin_h[i], g.cos_h[i]), slack
+    return best, angle, best_slack
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def take_snapshot(snap, ranges, x, y, heading, goal_dist):
+    """Write the pose, the goal distance and the ranges into ``snap`` (4 + S,)."""
+    snap[0], snap[1], snap[2], snap[3] = x, y, heading, goal_dist
+    snap[4:] = ranges
