@@ -379,7 +379,7 @@ class FusionController(Tunable):
     @staticmethod
     def fuzzy_figures(theta, out: Path) -> list[Path]:
         """Its fuzzy system with ``theta``'s values: the membership functions (over the hand-set ones when they
-        differ), the avoidance weight over the nearest echo and its approach rate, and a ``.fis`` export."""
+        differ), the avoidance weight over the nearest echo and the detour, and a ``.fis`` export."""
         from fuzzy.fis import export_system_fis
         from fuzzy.plots import plot_system_membership, plot_system_surface
         from sim.policies.fusion import fusion_system
@@ -389,7 +389,7 @@ class FusionController(Tunable):
         same = np.array_equal(mine, hand_set)
         fig = plot_system_membership(system, hand_set, None if same else mine, labels=("hand-set", "tuned"))
         fig.savefig(out / "membership.png", dpi=100)
-        surface = plot_system_surface(system, mine, "near", "approach", "avoid", fixed={"mode": 0.0, "detour": 0.3})
+        surface = plot_system_surface(system, mine, "near", "detour", "avoid", fixed={"mode": 0.0})
         surface.savefig(out / "surface_avoid.png", dpi=100)
         export_system_fis(system, mine, out / "fusion.fis", name="fusion")
         return [out / "membership.png", out / "surface_avoid.png", out / "fusion.fis"]

@@ -107,15 +107,15 @@ def test_without_memory_it_never_enters_boundary_following():
     assert max(row[MODE] for row in recorded.rows) == 1.0
 
 
-def test_the_hand_set_rules_seek_in_the_open_follow_when_following_and_avoid_a_fast_approach():
+def test_the_hand_set_rules_seek_in_the_open_follow_when_following_and_avoid_near_an_echo():
     system, theta = fusion_system()
-    # inputs: near (cm), detour (rad), mode, approach (cm/s); outputs: seek, follow, avoid, speed
-    open_field, following, charged, still = system(
-        theta, [[60.0, 0.0, 0.0, 0.0], [20.0, 0.5, 1.0, 0.0], [5.0, 0.2, 0.0, 20.0], [5.0, 0.2, 0.0, 0.0]]
+    # inputs: near (cm), detour (rad), mode; outputs: seek, follow, avoid, speed
+    open_field, following, close, far = system(
+        theta, [[60.0, 0.0, 0.0], [20.0, 0.5, 1.0], [2.0, 0.2, 0.0], [40.0, 0.2, 0.0]]
     )
     assert open_field[0] > 0.95 and open_field[3] > 0.9 and open_field[2] < 0.1
     assert following[1] > 0.9 and following[0] < 0.1
-    assert charged[2] > charged[0] and charged[2] > still[2] and charged[3] > still[3]  # away, and quicker
+    assert close[2] > far[2] and close[3] < far[3]  # away, and slower, near an echo
 
 
 PAPER_ARENAS = ("walls", "obstacles", "dynamic", "ref23_empty", "ref23_four", "ref24_many")

@@ -55,6 +55,7 @@ from .ranging import (
 )
 
 DIRECTIONS = 36
+DODGE_CM = 20.0  # how free (cm, or as far as the goal) a heading evasion takes must be
 DT_S = 0.1  # the closed loop's step (s): the thresholds in seconds count steps of it
 
 #: The crisp parameters: name, hand-set value, lower and upper bound.
@@ -71,8 +72,12 @@ CRISP = (
     ("home_cm", 8.0, 4.0, 15.0),
     ("gain_per_rad", 2.5, 1.0, 5.0),
     ("circle_cm", 35.0, 15.0, 60.0),
+    ("evade_s", 1.0, 0.0, 1.5),
+    ("dodge_deg", 120.0, 90.0, 180.0),
 )
-LOOK, MARGIN, TURN_COST, WORSE_S, STALL_S, MIN_FOLLOW_S, LEAVE, WANT, LOST, HOME, GAIN, CIRCLE = range(len(CRISP))
+(LOOK, MARGIN, TURN_COST, WORSE_S, STALL_S, MIN_FOLLOW_S, LEAVE, WANT, LOST, HOME, GAIN, CIRCLE, EVADE, DODGE) = range(
+    len(CRISP)
+)
 
 # memory slots, then the fuzzy system's scratch, then the last LAG steps' snapshots (sim.policies.motion)
 (
@@ -90,8 +95,10 @@ LOOK, MARGIN, TURN_COST, WORSE_S, STALL_S, MIN_FOLLOW_S, LEAVE, WANT, LOST, HOME
     STARTED,
     BEST_H,
     WORSE,
+    EVADE_LEFT,
+    EVADE_FROM,
     WATCH,
-) = range(15)
+) = range(17)
 SCRATCH = WATCH + 5  # the circling watch: x, y where it began, -, the turn since, the last heading
 SEEKING, FOLLOWING = 0.0, 1.0
 
@@ -100,14 +107,13 @@ def fusion_system():
     """The fuzzy system that weighs the behaviours, and its hand-set parameters (D,).
 
     Inputs: ``near`` (cm, the nearest echo), ``detour`` (rad, the best free heading off the goal), ``mode``
-    (0 seeking, 1 following), ``approach`` (cm/s, how fast the nearest moving obstacle came in; 0: none).
+    (0 seeking, 1 following).
     Outputs (zero-order Sugeno): ``seek``, ``follow``, ``avoid`` weights and ``speed`` (share of v_max).
     """
     inputs = (
         Variable("near", 0.0, 60.0, ("close", "mid", "far")),
         Variable("detour", 0.0, math.pi, ("small", "large")),
         Variable("mode", 0.0, 1.0, ("seeking", "following")),
-        Variable("approach", 0.0, 10.0, ("calm", "fast")),
     )
     outputs = tuple(Variable(n, 0.0, 1.0, ("value",)) for n in ("seek", "follow", "avoid", "speed"))
 
@@ -121,8 +127,6 @@ def fusion_system():
         rule({"mode": "following", "near": "far"}, 0.2, 1.0, 0.0, 0.9),
         rule({"mode": "following", "near": "mid"}, 0.0, 1.0, 0.0, 0.8),
         rule({"mode": "following", "near": "close"}, 0.0, 1.0, 0.3, 0.5),
-        rule({"approach": "fast", "near": "close"}, 0.0, 0.0, 1.0, 1.0),
-        rule({"approach": "fast", "near": "mid"}, 0.3, 0.0, 1.0, 1.0),
         rule({"mode": "seeking", "detour": "large"}, 1.0, 0.0, 0.0, 0.5),
     ]
     system, constants = from_rules(inputs, outputs, rules, kind="sugeno", and_op="product")
@@ -130,7 +134,6 @@ def fusion_system():
         (12.0, 2.0, 0.0), (12.0, 2.0, 25.0), (20.0, 2.0, 60.0),  # near: close, mid, far
         (0.8, 2.0, 0.0), (1.2, 2.0, math.pi),  # detour: small, large
         (0.5, 2.0, 0.0), (0.5, 2.0, 1.0),  # mode: seeking, following
-        (1.0, 2.0, 0.0), (4.0, 2.0, 10.0),  # approach: calm, fast
     ]  # fmt: skip
     return system, np.concatenate([np.ravel(bells), constants.ravel()])
 
@@ -182,18 +185,19 @@ def fusion_step(p, b, obs, m, out):
     if m[STARTED] == 0.0:
         m[STARTED], m[LAST_DIR], m[BEST_DIST] = 1.0, heading + bearing, goal_dist
         m[FOLLOW_X], m[FOLLOW_Y] = x, y
-    # a moving obstacle: the nearest echo that moved into space the readings of LAG steps ago saw empty
+    # a moving obstacle (an echo inside space the last LAG steps' readings saw empty): evade it for evade_s,
+    # fleeing the way it was seen last
     at = SCRATCH
     rules = p.antecedents.shape[0]
-    snaps = m[at + 20 + 5 * rules :].reshape((LAG, 4 + n_sensors))
-    snap = snaps[int(m[TICKS]) % LAG]
-    approach, threat = 0.0, 0.0
-    if p.memory and m[TICKS] >= LAG:
-        reading, angle, slack = mover_echo(g, p.watched, p.half, ranges, x, y, heading, snap)
+    snaps = m[at + 16 + 5 * rules :].reshape((LAG, 4 + n_sensors))
+    if p.memory:
+        reading, angle = mover_echo(g, p.watched, p.half, ranges, x, y, heading, snaps, int(m[TICKS]))
         if reading < math.inf:
-            approach, threat = slack / (LAG * DT_S), angle
-    take_snapshot(snap, ranges, x, y, heading, goal_dist)
-    m[TICKS] += 1.0
+            m[EVADE_LEFT], m[EVADE_FROM] = c[EVADE] / DT_S, heading + angle
+        take_snapshot(snaps[int(m[TICKS]) % LAG], ranges, x, y, heading, goal_dist)
+        m[TICKS] += 1.0
+    evading = m[EVADE_LEFT] > 0.0
+    m[EVADE_LEFT] = max(m[EVADE_LEFT] - 1.0, 0.0)
     near, near_angle = nearest_echo(g, ranges)
     # the scan: goal seeking heads for the free point O of least |xO| + |O goal| (plus a cost on turning away
     # from its last choice); avoidance for the longest corridor away from the nearest echo
@@ -201,9 +205,11 @@ def fusion_step(p, b, obs, m, out):
     last = wrap(m[LAST_DIR] - heading)
     turn_cost = c[TURN_COST] if p.memory else 0.0
     gx, gy = goal_dist * math.cos(bearing), goal_dist * math.sin(bearing)
-    # away from a moving obstacle when one is seen, else from the nearest echo
-    flee = threat if approach > 0.0 else near_angle
+    # away from the moving obstacle when evading, else from the nearest echo
+    flee = wrap(m[EVADE_FROM] - heading) if evading else near_angle
     away, away_score = wrap(flee + math.pi), -math.inf
+    # evading: the free heading nearest the goal's at least dodge_deg off the mover's direction
+    dodge, dodge_off, dodge_to = math.radians(c[DODGE]), math.inf, away
     to_goal = free_distance(g, ranges, bearing, half, cap)
     if to_goal >= cap:  # nothing in the way as far as the readings tell
         best, h = bearing, goal_dist
@@ -215,6 +221,9 @@ def fusion_step(p, b, obs, m, out):
         score = free + 20.0 * math.cos(theta - flee - math.pi)
         if score > away_score:
             away, away_score = theta, score
+        off_goal = abs(wrap(theta - bearing))
+        if abs(wrap(theta - flee)) >= dodge and free >= min(cap, DODGE_CM) and off_goal < dodge_off:
+            dodge_to, dodge_off = theta, off_goal
         if to_goal >= cap or free < 2.0 * c[MARGIN]:
             continue
         ox, oy = free * math.cos(theta), free * math.sin(theta)
@@ -223,6 +232,8 @@ def fusion_step(p, b, obs, m, out):
             best, h = theta, cost
     if h == math.inf:
         best, h = away, 2.0 * goal_dist
+    if evading and dodge_off < math.inf:
+        away = dodge_to
     detour = abs(wrap(best - bearing))
     # local minima: the heuristic distance growing, or the goal no nearer for long
     m[STEPS] += 1.0
@@ -264,10 +275,10 @@ def fusion_step(p, b, obs, m, out):
             m[BEST_DIST] = goal_dist
     # the behaviours' directions and the fuzzy weights
     # the fuzzy system's scratch lives in the memory row after the ranges (no allocation per step)
-    x_in, weights = m[at : at + 4], m[at + 4 : at + 8]
-    grades = m[at + 8 : at + 20].reshape((4, 3))
-    w, acc = m[at + 20 : at + 20 + rules], m[at + 20 + rules : at + 20 + 5 * rules].reshape((4, rules))
-    x_in[0], x_in[1], x_in[2], x_in[3] = min(near, 60.0), detour if p.goal_input else 0.0, m[MODE], approach
+    x_in, weights = m[at : at + 3], m[at + 3 : at + 7]
+    grades = m[at + 7 : at + 16].reshape((3, 3))
+    w, acc = m[at + 16 : at + 16 + rules], m[at + 16 + rules : at + 16 + 5 * rules].reshape((4, rules))
+    x_in[0], x_in[1], x_in[2] = min(near, 60.0), detour if p.goal_input else 0.0, m[MODE]
     q_f = b if p.in_params.shape[0] > 1 else 0
     lo, hi, n_terms, fast_pow, cons, mid = p.lo, p.hi, p.n_terms, p.fast_pow, p.consequents, p.mid
     infer_one(
@@ -290,12 +301,15 @@ def fusion_step(p, b, obs, m, out):
     w_seek, w_follow, w_avoid = max(weights[0], 0.0), max(weights[1], 0.0), max(weights[2], 0.0)
     if m[MODE] == SEEKING:
         w_seek, w_follow = w_seek + w_follow, 0.0
+    speed = min(max(weights[3], 0.0), 1.0)
+    if evading:  # out of the mover's way at full speed, whatever the fusion says
+        w_seek, w_follow, w_avoid, speed = 0.0, 0.0, 1.0, 1.0
     # seeking and avoidance fuse as directions (their weighted mean), then with following as wheel commands
     rg = Ranging(g.cos_h, g.sin_h, g.max_range, g.radius, g.v_max, g.half_axle, c[GAIN])
     cx = w_seek * math.cos(best) + w_avoid * math.cos(away)
     cy = w_seek * math.sin(best) + w_avoid * math.sin(away)
     phi = math.atan2(cy, cx) if cx * cx + cy * cy > 1e-12 else best
-    v_r, v_l = steer(phi, min(max(weights[3], 0.0), 1.0), rg)
+    v_r, v_l = steer(phi, speed, rg)
     if m[MODE] == FOLLOWING and w_follow > 0.0:
         reading, angle = nearest_on_side(g, ranges, m[SIDE], c[WANT])
         follow_r, follow_l = follow(reading, angle, m[SIDE], c[WANT], c[LOST], rg)
@@ -343,6 +357,6 @@ class FusionPolicy(CompiledStepPolicy):
         values = fusion_layout()[1] if theta is None else theta
         switches = dict(goal_input=goal_input, boundary_following=boundary_following, memory=memory)
         params = fusion_params(values, **switches)
-        scratch = 20 + 5 * params.antecedents.shape[0]  # the fuzzy system's inputs, outputs, grades, strengths
+        scratch = 16 + 5 * params.antecedents.shape[0]  # the fuzzy system's inputs, outputs, grades, strengths
         snapshots = LAG * (4 + len(params.ranging.cos_h))
         super().__init__(fusion_step, params, SCRATCH + scratch + snapshots)

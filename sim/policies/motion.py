@@ -5,9 +5,8 @@ A sensor reads the nearest reflector in its cone, so a reading ``r`` certifies t
 to ``r`` from its apex.  A static obstacle can never later echo from inside a region once certified empty;
 whatever does moved in.  The test holds whether the robot drives or turns (a turning robot sweeps its
 cones, so range rates are no guide then): an echo is a **mover** when every point of its arc (the
-reading's distance across the cone, where the reflector must lie) lies inside a cone of ``LAG`` steps ago,
-nearer than that cone's reading, or inside the robot's body of then.  How far inside (the least over the
-arc, ``slack``, cm) is how far at least it came in those steps.
+reading's distance across the cone, where the reflector must lie) lies inside a cone of one of the last
+``LAG`` steps, nearer than that cone's reading, or inside the robot's body of then.
 
 Only the infrared sensors take part: noise-free and short (30 cm), they see what is about to hit; an
 ultrasonic echo that drops out would read as empty space and make a static wall look as if it moved in.
@@ -25,7 +24,7 @@ from numba import njit
 from ..robot import KHEPERA3
 from ..sensors import sensor_model
 
-LAG = 3  # steps between the snapshot and the readings compared with it
+LAG = 10  # snapshots kept: the readings of the last LAG steps are compared with the new ones
 ARC_POINTS = 5  # points across a cone's arc tested
 TOLERANCE_CM = 0.2  # how far inside certified space a point must lie
 GOAL_RADIUS_CM = 10.0  # the largest goal radius assumed where the goal-aware reading may have masked an echo
@@ -54,20 +53,20 @@ def _certified(g, watched, half, snap, px, py):
         d = math.sqrt(vx * vx + vy * vy)
         if vx * cj + vy * sj < d * math.cos(half[j]):
             continue
-        empty = ranges[j]
-        if empty >= g.max_range[j]:  # no echo: empty to the range, or only to the goal when it masked one
-            empty = min(empty, goal_dist - g.radius - GOAL_RADIUS_CM)
+        # empty up to the reading, and no farther than the goal (the goal-aware reading masks echoes beyond it)
+        empty = min(ranges[j], goal_dist - g.radius - GOAL_RADIUS_CM)
         best = max(best, empty - d)
     return best
 
 
 @njit(cache=True, error_model="numpy")
-def mover_echo(g, watched, half, ranges, x, y, heading, snap):
-    """The nearest echo that moved in since snapshot ``snap`` (module docstring).
+def mover_echo(g, watched, half, ranges, x, y, heading, snaps, ticks):
+    """The nearest echo that moved in since one of the snapshots (module docstring).
 
-    Returns (reading cm, direction rad in the robot frame, slack cm); reading inf when none did.
+    ``snaps`` (LAG, 4 + S): step ``t`` wrote row ``t % LAG``; ``ticks`` the steps taken so far (rows not yet
+    written are skipped).  Returns (reading cm, direction rad in the robot frame); reading inf when none did.
     """
-    best, angle, best_slack = math.inf, 0.0, 0.0
+    best, angle = math.inf, 0.0
     ch, sh = math.cos(heading), math.sin(heading)
     for i in range(ranges.shape[0]):
         r = ranges[i]
@@ -75,17 +74,19 @@ def mover_echo(g, watched, half, ranges, x, y, heading, snap):
             continue
         ci, si = ch * g.cos_h[i] - sh * g.sin_h[i], sh * g.cos_h[i] + ch * g.sin_h[i]
         ox, oy = x + g.radius * ci, y + g.radius * si
-        slack = math.inf
-        for k in range(ARC_POINTS):
-            offset = half[i] * (2.0 * k / (ARC_POINTS - 1) - 1.0)
-            co, so = math.cos(offset), math.sin(offset)
-            ux, uy = ci * co - si * so, si * co + ci * so
-            slack = min(slack, _certified(g, watched, half, snap, ox + r * ux, oy + r * uy))
-            if slack < TOLERANCE_CM:
+        for row in range(min(ticks, snaps.shape[0])):
+            inside = True
+            for k in range(ARC_POINTS):
+                offset = half[i] * (2.0 * k / (ARC_POINTS - 1) - 1.0)
+                co, so = math.cos(offset), math.sin(offset)
+                ux, uy = ci * co - si * so, si * co + ci * so
+                if _certified(g, watched, half, snaps[row], ox + r * ux, oy + r * uy) < TOLERANCE_CM:
+                    inside = False
+                    break
+            if inside:
+                best, angle = r, math.atan2(g.sin_h[i], g.cos_h[i])
                 break
-        if slack >= TOLERANCE_CM:
-            best, angle, best_slack = r, math.atan2(g.sin_h[i], g.cos_h[i]), slack
-    return best, angle, best_slack
+    return best, angle
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -1,0 +1,67 @@
+"""Seeing moving obstacles: an echo inside space the last readings saw empty.  Never on a static arena,
+whatever the robot does; evading what it sees avoids most collisions with movers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sim import generate_suite, rollout
+from sim.policies import FusionPolicy
+from sim.policies.fusion import EVADE_LEFT, fusion_layout
+from sim.policies.motion import LAG, infrared_cones, mover_echo
+from sim.policies.ranging import khepera_ranging
+
+GOAL_RADIUS_CM = 5.0  # the generated arenas' goal
+
+
+class EvasionCount:
+    """The fusion navigator's NumPy form, counting the robot-steps on which it evades (robots still out of
+    the goal: a robot whose episode ended is still stepped, standing where it stopped)."""
+
+    def __init__(self, policy):
+        self.policy, self.wheel_limits_cm_s, self.evading = policy, policy.wheel_limits_cm_s, 0
+
+    def reset(self, n_robots):
+        self.policy.reset(n_robots)
+
+    def __call__(self, obs):
+        out = self.policy(obs)
+        driving = np.asarray(obs["goal_distance_cm"]) > GOAL_RADIUS_CM
+        self.evading += int((self.policy.memory[driving, EVADE_LEFT] > 0.0).sum())
+        return out
+
+
+@pytest.mark.parametrize("level", ["dense", "cluttered", "trap"])
+def test_no_static_arena_shows_a_mover_while_the_robot_drives_and_turns(level):
+    arenas = generate_suite(level, 12, seed=5)
+    counted = EvasionCount(FusionPolicy())
+    rollout(counted, arenas, np.arange(len(arenas)), sensors="groups")
+    assert counted.evading == 0
+
+
+def test_an_echo_nearer_than_the_same_cone_read_a_moment_ago_is_a_mover_and_one_as_far_is_not():
+    g = khepera_ranging()
+    watched, half = infrared_cones()
+    sensor = int(np.flatnonzero(watched)[3])  # an infrared sensor looking ahead
+    before = np.array(g.max_range)
+    before[sensor] = 20.0
+    snaps = np.zeros((LAG, 4 + before.size))
+    snaps[0, :4], snaps[0, 4:] = (50.0, 50.0, 0.3, 200.0), before
+    now = before.copy()
+    now[sensor] = 18.0  # the robot stood still: whatever echoes 2 cm nearer came in
+    reading, angle = mover_echo(g, watched, half, now, 50.0, 50.0, 0.3, snaps, 1)
+    assert reading == 18.0 and angle == pytest.approx(np.arctan2(g.sin_h[sensor], g.cos_h[sensor]))
+    reading, _ = mover_echo(g, watched, half, before, 50.0, 50.0, 0.3, snaps, 1)
+    assert reading == np.inf
+
+
+def test_evading_what_it_sees_avoids_most_collisions_with_movers():
+    arenas = generate_suite("moving", 80, seed=7)
+    names, values, _, _ = fusion_layout()
+    blind = values.copy()
+    blind[names.index("evade_s")] = 0.0
+    evading = rollout(FusionPolicy(values), arenas, np.arange(len(arenas)), sensors="groups")
+    not_evading = rollout(FusionPolicy(blind), arenas, np.arange(len(arenas)), sensors="groups")
+    assert evading.collided.sum() <= 0.5 * not_evading.collided.sum()
+    assert evading.reached.mean() > not_evading.reached.mean()
