@@ -148,7 +148,7 @@ def test_fusion_wdo_tunes_once_on_every_level_then_reuses(tmp_path):
     artifacts = {a.path for a in client.list_artifacts(tuned.info.run_id)}
     assert {"membership.png", "surface_avoid.png", "fusion.fis", "theta.yaml"} <= artifacts
     fis = Path(client.download_artifacts(tuned.info.run_id, "fusion.fis", str(tmp_path))).read_text()
-    assert "Type='sugeno'" in fis and "NumInputs=4" in fis and "NumRules=9" in fis
+    assert "Type='sugeno'" in fis and "NumInputs=3" in fis and "NumRules=7" in fis
     path = client.download_artifacts(tuned.info.run_id, "tuned_theta.yaml", str(tmp_path))
     theta = FusionController.theta_from_file(path)
     _, start, lower, upper = fusion_layout()

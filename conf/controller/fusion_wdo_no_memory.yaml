@@ -1,5 +1,5 @@
 # The ablation: fusion_wdo without the memory (no mode, so no boundary following; no turning cost, no
-# approach rate, no watches): a reactive fusion of seeking and avoidance, tuned on its own (its own key).
+# movers seen, no watches): a reactive fusion of seeking and avoidance, tuned on its own (its own key).
 defaults:
   - fusion_wdo
   - _self_
