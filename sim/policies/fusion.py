@@ -8,8 +8,7 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
   straight for the goal when its corridor is free, else for the free point O of least
   |xO| + |O goal| (TangentBug's heuristic) plus ``turn_cost_cm`` per rad away from the direction it chose
   last step (without it the robot flip-flops between two gaps).  Avoidance heads for the longest corridor
-  away from the nearest moving obstacle when one is seen (:mod:`sim.policies.motion`), else from the
-  nearest echo.
+  away from the nearest echo.
   Boundary following is ``sim.policies.ranging.follow`` on the followed side at ``want_cm``;
 - **switches mode** (the memory): it starts following a boundary in a local minimum (the heuristic
   distance has grown for ``worse_s``, or the goal has come no nearer for ``stall_s``), on the side that
@@ -18,9 +17,12 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
   condition), or reaches the goal.  It follows the other way when it comes back where following began
   (within ``home_cm``), when it turns a full circle within ``circle_cm`` (round a wall's end its cones
   miss) and when following has brought the goal no nearer for ten times ``stall_s``.  It never gives up;
+- **evades** a moving obstacle (:func:`sim.policies.motion.mover_echo`: an infrared echo inside space the
+  last steps' readings saw empty) for ``evade_s`` after it last saw one: full speed toward the free heading
+  nearest the goal's at least ``dodge_deg`` off the mover's direction (else the longest corridor away from
+  it), seeking and following set aside;
 - **fuses**: a zero-order Sugeno system (:func:`fusion_system`) reads the nearest echo, how far off the
-  goal the best free heading lies, the mode and how fast the nearest moving obstacle came in (cm/s, a
-  lower bound: :func:`sim.policies.motion.mover_echo`; 0 when none is seen) and gives
+  goal the best free heading lies and the mode and gives
   each behaviour a weight and the speed (a share of the top speed).  Seeking and avoidance fuse as
   directions (the weighted mean), the result with following as wheel commands (the weighted mean), on
   the robot's full wheel range (turning in place allowed; ``gain_per_rad`` the turn per rad of error).
@@ -186,7 +188,7 @@ def fusion_step(p, b, obs, m, out):
         m[STARTED], m[LAST_DIR], m[BEST_DIST] = 1.0, heading + bearing, goal_dist
         m[FOLLOW_X], m[FOLLOW_Y] = x, y
     # a moving obstacle (an echo inside space the last LAG steps' readings saw empty): evade it for evade_s,
-    # fleeing the way it was seen last
+    # from the direction it was seen in last (held in the world frame)
     at = SCRATCH
     rules = p.antecedents.shape[0]
     snaps = m[at + 16 + 5 * rules :].reshape((LAG, 4 + n_sensors))
@@ -274,7 +276,7 @@ def fusion_step(p, b, obs, m, out):
             m[MODE], m[STEPS], m[IDLE], m[WORSE] = SEEKING, 0.0, 0.0, 0.0
             m[BEST_DIST] = goal_dist
     # the behaviours' directions and the fuzzy weights
-    # the fuzzy system's scratch lives in the memory row after the ranges (no allocation per step)
+    # the fuzzy system's scratch lives in the memory row after the slots (no allocation per step)
     x_in, weights = m[at : at + 3], m[at + 3 : at + 7]
     grades = m[at + 7 : at + 16].reshape((3, 3))
     w, acc = m[at + 16 : at + 16 + rules], m[at + 16 + rules : at + 16 + 5 * rules].reshape((4, rules))
