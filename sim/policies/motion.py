@@ -38,7 +38,7 @@ def infrared_cones():
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _certified(g, watched, half, snap, px, py):
-    """How far (cm) world point (px, py) lay inside space the snapshot ``snap`` saw empty (-inf: not seen)."""
+    """How far (cm) world point (px, py) lay inside space the snapshot ``snap`` saw empty (negative: not inside)."""
     x, y, heading, goal_dist = snap[0], snap[1], snap[2], snap[3]
     ranges = snap[4:]
     dx, dy = px - x, py - y
