@@ -10,7 +10,7 @@ from sim import generate_suite, rollout
 from sim.policies import FusionPolicy
 from sim.policies.fusion import EVADE_LEFT, fusion_layout
 from sim.policies.motion import LAG, infrared_cones, mover_echo
-from sim.policies.ranging import khepera_ranging
+from sim.policies.ranging import khepera_ranging, steer, steer_either_way
 
 GOAL_RADIUS_CM = 5.0  # the generated arenas' goal
 
@@ -65,3 +65,15 @@ def test_evading_what_it_sees_avoids_most_collisions_with_movers():
     not_evading = rollout(FusionPolicy(blind), arenas, np.arange(len(arenas)), sensors="groups")
     assert evading.collided.sum() <= 0.5 * not_evading.collided.sum()
     assert evading.reached.mean() > not_evading.reached.mean()
+
+
+@pytest.mark.parametrize("phi_deg", [180.0, 150.0, -120.0, 100.0])
+def test_a_way_out_behind_is_backed_out_along_not_turned_round_to(phi_deg):
+    g = khepera_ranging()
+    phi = np.radians(phi_deg)
+    v_r, v_l = steer_either_way(phi, 1.0, g)
+    forward, turn = 0.5 * (v_r + v_l), (v_r - v_l) / (2.0 * g.half_axle)
+    assert forward < 0.0  # it moves at once, backward
+    back = np.arctan2(np.sin(phi - np.pi), np.cos(phi - np.pi))  # phi seen from the robot's back
+    assert turn * back >= 0.0 and (abs(back) < 1e-9) == (abs(turn) < 1e-9)  # its back turns toward phi
+    assert steer_either_way(0.3, 1.0, g) == steer(0.3, 1.0, g)  # ahead: as steer

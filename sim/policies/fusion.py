@@ -53,6 +53,7 @@ from .ranging import (
     nearest_on_side,
     seen_free,
     steer,
+    steer_either_way,
     wrap,
 )
 
@@ -75,7 +76,7 @@ CRISP = (
     ("gain_per_rad", 2.5, 1.0, 5.0),
     ("circle_cm", 35.0, 15.0, 60.0),
     ("evade_s", 1.0, 0.0, 1.5),
-    ("dodge_deg", 120.0, 90.0, 180.0),
+    ("dodge_deg", 90.0, 60.0, 180.0),
 )
 (LOOK, MARGIN, TURN_COST, WORSE_S, STALL_S, MIN_FOLLOW_S, LEAVE, WANT, LOST, HOME, GAIN, CIRCLE, EVADE, DODGE) = range(
     len(CRISP)
@@ -99,8 +100,9 @@ CRISP = (
     WORSE,
     EVADE_LEFT,
     EVADE_FROM,
+    EVADE_TO,
     WATCH,
-) = range(17)
+) = range(18)
 SCRATCH = WATCH + 5  # the circling watch: x, y where it began, -, the turn since, the last heading
 SEEKING, FOLLOWING = 0.0, 1.0
 
@@ -195,6 +197,8 @@ def fusion_step(p, b, obs, m, out):
     if p.memory:
         reading, angle = mover_echo(g, p.watched, p.half, ranges, x, y, heading, snaps, int(m[TICKS]))
         if reading < math.inf:
+            if m[EVADE_LEFT] <= 0.0:
+                m[EVADE_TO] = math.nan  # a new evasion: its heading is chosen below
             m[EVADE_LEFT], m[EVADE_FROM] = c[EVADE] / DT_S, heading + angle
         take_snapshot(snaps[int(m[TICKS]) % LAG], ranges, x, y, heading, goal_dist)
         m[TICKS] += 1.0
@@ -234,8 +238,14 @@ def fusion_step(p, b, obs, m, out):
             best, h = theta, cost
     if h == math.inf:
         best, h = away, 2.0 * goal_dist
-    if evading and dodge_off < math.inf:
-        away = dodge_to
+    if evading:  # the heading this evasion chose, while it stays free and off the mover (no flip-flop)
+        held = wrap(m[EVADE_TO] - heading)
+        keep = not math.isnan(m[EVADE_TO]) and abs(wrap(held - flee)) >= dodge
+        if keep and free_distance(g, ranges, held, half, cap) >= min(cap, DODGE_CM):
+            away = held
+        elif dodge_off < math.inf:
+            away = dodge_to
+        m[EVADE_TO] = heading + away
     detour = abs(wrap(best - bearing))
     # local minima: the heuristic distance growing, or the goal no nearer for long
     m[STEPS] += 1.0
@@ -311,7 +321,8 @@ def fusion_step(p, b, obs, m, out):
     cx = w_seek * math.cos(best) + w_avoid * math.cos(away)
     cy = w_seek * math.sin(best) + w_avoid * math.sin(away)
     phi = math.atan2(cy, cx) if cx * cx + cy * cy > 1e-12 else best
-    v_r, v_l = steer(phi, speed, rg)
+    # evading, a way out behind is backed out along (turning round first cost the time the mover needed)
+    v_r, v_l = steer_either_way(phi, speed, rg) if evading else steer(phi, speed, rg)
     if m[MODE] == FOLLOWING and w_follow > 0.0:
         reading, angle = nearest_on_side(g, ranges, m[SIDE], c[WANT])
         follow_r, follow_l = follow(reading, angle, m[SIDE], c[WANT], c[LOST], rg)

@@ -62,6 +62,17 @@ def steer(phi, slow, g):
     return (forward + spin) / scale, (forward - spin) / scale
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def steer_either_way(phi, slow, g):
+    """Like :func:`steer`, but a direction behind (more than 90 deg off) is driven backward: the robot turns
+    its back toward ``phi`` instead of its front, so it starts moving that way at once."""
+    if abs(phi) <= 0.5 * math.pi:
+        return steer(phi, slow, g)
+    v_r, v_l = steer(wrap(phi + math.pi), slow, g)
+    forward, spin = 0.5 * (v_r + v_l), 0.5 * (v_r - v_l)
+    return spin - forward, -spin - forward
+
+
 @njit(cache=True, error_model="numpy")
 def arc(speed, radius_cm, side, g):
     """Wheel speeds for a circle of ``radius_cm`` (centre to centre) at ``speed`` cm/s, turning left for side +1."""
