@@ -141,14 +141,16 @@ class BoundsConf:
 class FusionBudget:
     """How the fusion navigator is tuned (it has more parameters than the T1-SFLS): its budget and its pools,
     ``training_per_level`` arenas of every benchmark level (plus ``training.arenas``) and
-    ``validation_per_level`` of every level for the winner of ``seeds``, ``max_time_s`` each."""
+    ``validation_per_level`` of every level for the winner of ``seeds``, ``max_time_s`` each; a collision
+    costs ``collision_penalty`` (a time-out ``tuning.failure_penalty``)."""
 
     pop_size: int = 20
     max_iter: int = 30
     seeds: List[int] = field(default_factory=lambda: [0, 10, 20])
     training_per_level: int = 16
-    validation_per_level: int = 10
+    validation_per_level: int = 30
     max_time_s: float = 60.0
+    collision_penalty: float = 40.0
 
     def __post_init__(self):
         at_least("tuning.fusion.pop_size", self.pop_size, 2)
@@ -158,6 +160,7 @@ class FusionBudget:
         if not self.seeds:
             raise ConfigError("tuning.fusion.seeds must list at least one seed")
         positive("tuning.fusion.max_time_s", self.max_time_s)
+        positive("tuning.fusion.collision_penalty", self.collision_penalty)
 
 
 @dataclass
@@ -174,6 +177,7 @@ class TuningConf:
     seeds: List[int] = field(default_factory=lambda: [0])  # offsets to the job's seed
     fitness: Fitness = Fitness.rollout
     failure_penalty: float = 20.0
+    collision_penalty: Optional[float] = None  # a collision's cost (rollout); default the failure penalty
     dagger_rounds: int = 0  # crmse only: label the states the candidates visit, this many times
     checkpoint_every: int = 5  # iterations between a tuning's checkpoints (the same command resumes from one)
     bounds: BoundsConf = field(default_factory=BoundsConf)
@@ -188,6 +192,8 @@ class TuningConf:
         if not self.seeds:
             raise ConfigError("tuning.seeds must list at least one seed")
         positive("tuning.failure_penalty", self.failure_penalty)
+        if self.collision_penalty is not None:
+            positive("tuning.collision_penalty", self.collision_penalty)
 
     @property
     def evaluations_per_seed(self) -> int:

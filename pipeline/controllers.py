@@ -345,7 +345,14 @@ class FusionController(Tunable):
         n, v = f.training_per_level, f.validation_per_level
         levels = {level: n for level in LEVEL_NAMES} | {f"validation_{level}": v for level in LEVEL_NAMES}
         training = replace(tuning.training, starts_per_arena=1, max_time_s=f.max_time_s, **levels)
-        return replace(tuning, pop_size=f.pop_size, max_iter=f.max_iter, seeds=list(f.seeds), training=training)
+        return replace(
+            tuning,
+            pop_size=f.pop_size,
+            max_iter=f.max_iter,
+            seeds=list(f.seeds),
+            collision_penalty=f.collision_penalty,
+            training=training,
+        )
 
     def search_space(self, tuning) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         from sim.policies.fusion import fusion_layout

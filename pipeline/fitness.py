@@ -3,8 +3,9 @@
 ``RolloutFitness`` (the one that works: docs/paper.md): every candidate
 drives every training (arena, start) pair in one batched kinematic rollout;
 a robot that reaches the goal costs the mean of its path and time over the
-optimum's, one that collides or times out costs ``failure_penalty`` plus
-the distance it left to the goal over the optimum.
+optimum's, one that times out costs ``failure_penalty`` plus the distance it
+left to the goal over the optimum, one that collides ``collision_penalty``
+(by default the failure penalty) plus that distance.
 
 ``CrmseFitness`` (the paper's equations 21-22, faithfully):
 ``RMSE_m = (1/z) sum_i 1/2 (m_actual - m_FW)^2`` per wheel and
@@ -38,13 +39,15 @@ class Task:
         return int(self.arena_of.shape[0])
 
 
-def episode_costs(table, failure_penalty: float) -> np.ndarray:
+def episode_costs(table, failure_penalty: float, collision_penalty: float | None = None) -> np.ndarray:
     """Per-robot cost from a rollout table (see the module docstring)."""
     opt = table["optimal_length_cm"].to_numpy()
     ideal_time = opt / KHEPERA3.v_max_cm_s
     reached = table["reached"].to_numpy() == 1
     good = 0.5 * table["path_length_cm"].to_numpy() / opt + 0.5 * table["time_s"].to_numpy() / ideal_time
-    bad = failure_penalty + table["goal_distance_cm"].to_numpy() / opt
+    collided = table["collided"].to_numpy() == 1
+    penalty = np.where(collided, failure_penalty if collision_penalty is None else collision_penalty, failure_penalty)
+    bad = penalty + table["goal_distance_cm"].to_numpy() / opt
     return np.where(reached, good, bad)
 
 
@@ -52,8 +55,19 @@ class RolloutFitness:
     """``population(thetas)``: a policy driving one robot per row of ``thetas`` (B, D) with that row's
     parameters (``Navigator``, ``sim.policies.FusionPolicy``)."""
 
-    def __init__(self, task: Task, *, sensors, failure_penalty: float, population, seed: int = 0, threads=None):
+    def __init__(
+        self,
+        task: Task,
+        *,
+        sensors,
+        failure_penalty: float,
+        population,
+        collision_penalty: float | None = None,
+        seed: int = 0,
+        threads=None,
+    ):
         self.task, self.sensors, self.failure_penalty = task, sensors, failure_penalty
+        self.collision_penalty = collision_penalty
         self.population, self.seed, self.threads = population, seed, threads
 
     def rollout(self, thetas: np.ndarray):
@@ -73,7 +87,7 @@ class RolloutFitness:
 
     def __call__(self, thetas: np.ndarray) -> np.ndarray:
         thetas = np.atleast_2d(thetas)
-        costs = episode_costs(self.rollout(thetas), self.failure_penalty)
+        costs = episode_costs(self.rollout(thetas), self.failure_penalty, self.collision_penalty)
         return costs.reshape(thetas.shape[0], self.task.size).mean(axis=1)
 
     def success(self, theta: np.ndarray) -> float:

@@ -197,6 +197,7 @@ def rollout_fitness(tuning: TuningConf, controller, sensors, task: Task, seed: i
         task,
         sensors=sensors,
         failure_penalty=tuning.failure_penalty,
+        collision_penalty=tuning.collision_penalty,
         population=controller.population,
         seed=seed,
         threads=threads,

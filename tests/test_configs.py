@@ -81,6 +81,8 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["controller=fusion", "controller.params=published"], "the fusion navigator has initial or tuned"),
         (["controller=fusion_wdo", "controller.tune_on=job_arena"], "tunes on training levels"),
         (["tuning.fusion.training_per_level=-1"], "tuning.fusion.training_per_level must be >= 0"),
+        (["tuning.fusion.collision_penalty=0"], "tuning.fusion.collision_penalty must be > 0"),
+        (["+tuning.collision_penalty=nan"], "tuning.collision_penalty must be > 0 and finite"),
     ],
 )
 def test_bad_settings_fail_naming_them(overrides, message):

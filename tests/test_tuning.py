@@ -73,6 +73,25 @@ def test_the_rollout_fitness_rewards_reaching_and_penalises_failing(task):
     assert (per_robot[reached] < 5).all() and (per_robot[~reached] >= 20).all()
 
 
+def test_a_collision_can_cost_more_than_a_time_out():
+    import pandas as pd
+
+    table = pd.DataFrame(
+        {
+            "reached": [0, 0, 1],
+            "collided": [1, 0, 0],
+            "optimal_length_cm": [100.0, 100.0, 100.0],
+            "path_length_cm": [50.0, 80.0, 120.0],
+            "time_s": [4.0, 60.0, 8.0],
+            "goal_distance_cm": [30.0, 30.0, 0.0],
+        }
+    )
+    same = episode_costs(table, 20.0)
+    dearer = episode_costs(table, 20.0, collision_penalty=50.0)
+    assert same[0] == same[1] == pytest.approx(20.3)
+    assert dearer[0] == pytest.approx(50.3) and dearer[1] == same[1] and dearer[2] == same[2]
+
+
 def test_crmse_is_the_papers_equations_21_and_22(task):
     fitness = CrmseFitness(task, sensors="groups", navigator_kw=NAV)
     v_r, v_l = Navigator(PAPER_INITIAL, **NAV)(fitness.obs)
