@@ -145,9 +145,9 @@ class FusionBudget:
     costs ``collision_penalty`` (a time-out ``tuning.failure_penalty``)."""
 
     pop_size: int = 20
-    max_iter: int = 30
+    max_iter: int = 15
     seeds: List[int] = field(default_factory=lambda: [0, 10, 20])
-    training_per_level: int = 16
+    training_per_level: int = 32
     validation_per_level: int = 30
     max_time_s: float = 60.0
     collision_penalty: float = 40.0

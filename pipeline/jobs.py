@@ -266,6 +266,12 @@ def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.
     )
     for entry in result.per_seed:
         run.log_metrics({f"tune_seed{entry['seed']}_{k}": v for k, v in entry.items() if k != "seed"})
+    if result.start is not None:
+        run.log_metrics(
+            {f"tune_start_{k}": v for k, v in result.start.items()} | {"tune_kept_start": float(result.kept_start)}
+        )
+    if result.kept_start:
+        print("no tuned seed beat the untuned start on the validation pool: the start is the tuning's result")
     run.set_tags(
         {
             "tune_key": key,

@@ -6,7 +6,9 @@ population that holds the untuned controller (from random parcels alone WDO
 never beat it: docs/paper.md).  With several seeds the winner is the one with
 the lowest cost on a separate validation pool when there is one (the lowest
 training cost was not the best held out), else the lowest training cost;
-every seed's numbers are kept for the spread.
+every seed's numbers are kept for the spread.  On a validation pool the untuned
+start competes too: a tuning no seed of which beats it there returns the start
+(``kept_start``; a tuning that fits its training arenas can lose held out).
 """
 
 from __future__ import annotations
@@ -36,6 +38,8 @@ class TuneResult:
     history: list  # the winner's best training cost per iteration
     per_seed: list = field(default_factory=list)  # dicts: seed, train_cost, validation_cost, nfev
     evaluations: int = 0
+    start: dict | None = None  # the untuned start's validation_cost and validation_success, with a validation pool
+    kept_start: bool = False  # the start's validation cost was below every seed's: theta is the start
 
 
 def code_version() -> str:
@@ -268,10 +272,17 @@ def tune(
         shutil.rmtree(checkpoints, ignore_errors=True)
     pick = "validation_cost" if validation is not None else "train_cost"
     entry, x, history = min(runs, key=lambda run: run[0][pick])
+    start, kept_start = None, False
+    if validation is not None:
+        check = rollout_fitness(tuning, controller, sensors, validation, base_seed, threads)
+        start = {"validation_cost": float(check(x0)[0]), "validation_success": check.success(x0)}
+        kept_start = start["validation_cost"] < entry["validation_cost"]
     return TuneResult(
-        theta=x,
+        theta=np.asarray(x0, dtype=np.float64) if kept_start else x,
         seed=entry["seed"],
         history=history,
         per_seed=[r[0] for r in runs],
         evaluations=sum(r[0]["nfev"] for r in runs),
+        start=start,
+        kept_start=kept_start,
     )

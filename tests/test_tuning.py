@@ -138,6 +138,33 @@ def test_several_seeds_pick_the_lowest_validation_cost(task):
     result = tuning.tune(budget(seeds=[0, 1]), TUNERS[0], T1, "groups", task, tuning.validation_task(TRAINING, 0))
     costs = {e["seed"]: e["validation_cost"] for e in result.per_seed}
     assert result.seed == min(costs, key=costs.get)
+    assert result.kept_start == (result.start["validation_cost"] < min(costs.values()))
+
+
+def test_a_tuning_no_seed_of_which_beats_its_start_on_validation_returns_the_start(task, monkeypatch):
+    validation = tuning.validation_task(TRAINING, 0)
+    start = T1.search_space(budget())[0]
+    real = tuning.rollout_fitness
+
+    class StartIsBest:  # on the validation pool, the cost is the distance from the start
+        def __init__(self, *args):
+            self.real = real(*args)
+
+        def __call__(self, thetas):
+            return 1.0 + np.linalg.norm(np.atleast_2d(thetas) - start, axis=1)
+
+        def success(self, theta):
+            return self.real.success(theta)
+
+    def fitness(tuning_conf, controller, sensors, task_, seed, threads=None):
+        made = real(tuning_conf, controller, sensors, task_, seed, threads)
+        return StartIsBest(tuning_conf, controller, sensors, task_, seed, threads) if task_ is validation else made
+
+    monkeypatch.setattr(tuning, "rollout_fitness", fitness)
+    result = tuning.tune(budget(pop_size=8, max_iter=3, seeds=[0, 1]), TUNERS[0], T1, "groups", task, validation)
+    assert all(e["validation_cost"] > 1.0 for e in result.per_seed)  # both seeds moved off the start
+    assert result.kept_start and result.start["validation_cost"] == 1.0
+    assert np.array_equal(result.theta, start)
 
 
 @pytest.mark.parametrize("policy", [Faisal2013(), Cherroun2013()])
