@@ -295,6 +295,8 @@ def leaderboard(benchmark: pd.DataFrame, uri: str, tmp: Path) -> tuple[pd.DataFr
         trajectories[(r["suite_level"], r["controller_label"])] = pd.read_csv(path)
         n, won = len(table), table[table["reached"] == 1]
         lo, hi = wilson(len(won), n)
+        physics = r.get("physics_arenas", math.nan)
+        physics = 0 if pd.isna(physics) else int(physics)
         rows.append(
             {
                 "level": r["suite_level"],
@@ -312,6 +314,8 @@ def leaderboard(benchmark: pd.DataFrame, uri: str, tmp: Path) -> tuple[pd.DataFr
                 "smoothness_rad": won["smoothness"].median() if len(won) else math.nan,
                 "physics_success": r.get("physics_reached_rate", math.nan),
                 "physics_collision": r.get("physics_collided_rate", math.nan),
+                # the kinematic success on the same (first) arenas the physics check drove
+                "kinematic_on_physics_arenas": table["reached"][:physics].mean() if physics else math.nan,
             }
         )
     frame = pd.DataFrame(rows)
@@ -572,7 +576,8 @@ def build_report(conf) -> dict:
             parts.append(
                 f"## Leaderboard — the held-out benchmark\n\nSweep `{source.get('sweep_id')}` "
                 "(experiment=benchmark), kinematic; `physics_*` on the first 20 arenas under PyBullet "
-                "(khepera_real). success_ci95: 95 % Wilson interval. trapped: timed out while revisiting the "
+                "(khepera_real), `kinematic_on_physics_arenas` the kinematic success on those. success_ci95: 95 % "
+                "Wilson interval. trapped: timed out while revisiting the "
                 "same places; too_slow: timed out while progressing. path_over_optimal, time_s and smoothness_rad "
                 "(total turning): medians on successes.\n"
             )

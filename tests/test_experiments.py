@@ -97,6 +97,8 @@ def test_the_report_builds_every_table_from_the_runs(store):
     for _, level in board.groupby("level", sort=False):
         assert list(level["success"]) == sorted(level["success"], reverse=True)
     assert board["physics_success"].notna().all()
+    kinematic = board["kinematic_on_physics_arenas"]  # the same first arenas, kinematic: a fraction of them
+    assert kinematic.between(0.0, 1.0).all() and board["success"].notna().all()
     ablation = pd.read_csv(out / "ablation.csv")  # the fusion navigator, each part taken away, untuned
     assert set(ablation["controller"]) == {c for c in board["controller"] if c.startswith("Fusion")}
     assert len(ablation) == 5 and {"sparse success", "moving spl"} <= set(ablation.columns)
