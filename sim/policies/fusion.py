@@ -20,7 +20,8 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
 - **evades** a moving obstacle (:func:`sim.policies.motion.mover_echo`: an infrared echo inside space the
   last steps' readings saw empty) for ``evade_s`` after it last saw one: full speed toward the free heading
   nearest the goal's at least ``dodge_deg`` off the mover's direction (else the longest corridor away from
-  it), seeking and following set aside;
+  it), kept while it stays free and that far off, backing out along it when it lies behind, seeking and
+  following set aside;
 - **fuses**: a zero-order Sugeno system (:func:`fusion_system`) reads the nearest echo, how far off the
   goal the best free heading lies and the mode and gives
   each behaviour a weight and the speed (a share of the top speed).  Seeking and avoidance fuse as
