@@ -90,9 +90,11 @@ class RolloutFitness:
         costs = episode_costs(self.rollout(thetas), self.failure_penalty, self.collision_penalty)
         return costs.reshape(thetas.shape[0], self.task.size).mean(axis=1)
 
-    def success(self, theta: np.ndarray) -> float:
-        """Share of the pairs one parameter set reaches."""
-        return float(self.rollout(theta)["reached"].mean())
+    def validate(self, theta: np.ndarray) -> tuple[float, float]:
+        """(mean cost, share of the pairs reached) of one parameter set (D,), from one rollout."""
+        table = self.rollout(theta)
+        costs = episode_costs(table, self.failure_penalty, self.collision_penalty)
+        return float(costs.mean()), float(table["reached"].mean())
 
 
 class CrmseFitness:

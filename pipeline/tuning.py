@@ -250,6 +250,8 @@ def tune(
     progress = tqdm(
         total=iterations, desc=f"tuning ({optimiser.name})", unit="it", leave=False, disable=not sys.stderr.isatty()
     )
+    # every candidate is validated on the same rollout seed (the same sensor noise, if any): comparable costs
+    check = None if validation is None else rollout_fitness(tuning, controller, sensors, validation, base_seed, threads)
     runs = []
     for seed in (base_seed + s for s in tuning.seeds):
         fun = fitness_for(tuning, controller, sensors, task, seed, threads)
@@ -262,10 +264,8 @@ def tune(
             history += more
             nfev += n
         entry = {"seed": seed, "train_cost": cost, "nfev": nfev}
-        if validation is not None:
-            check = rollout_fitness(tuning, controller, sensors, validation, seed, threads)
-            entry["validation_cost"] = float(check(x)[0])
-            entry["validation_success"] = check.success(x)
+        if check is not None:
+            entry["validation_cost"], entry["validation_success"] = check.validate(x)
         runs.append((entry, x, history))
     progress.close()
     if checkpoints is not None:
@@ -273,9 +273,8 @@ def tune(
     pick = "validation_cost" if validation is not None else "train_cost"
     entry, x, history = min(runs, key=lambda run: run[0][pick])
     start, kept_start = None, False
-    if validation is not None:
-        check = rollout_fitness(tuning, controller, sensors, validation, base_seed, threads)
-        start = {"validation_cost": float(check(x0)[0]), "validation_success": check.success(x0)}
+    if check is not None:
+        start = dict(zip(("validation_cost", "validation_success"), check.validate(x0)))
         kept_start = start["validation_cost"] < entry["validation_cost"]
     return TuneResult(
         theta=np.asarray(x0, dtype=np.float64) if kept_start else x,

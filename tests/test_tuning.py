@@ -71,6 +71,7 @@ def test_the_rollout_fitness_rewards_reaching_and_penalises_failing(task):
     per_robot = episode_costs(table, 20.0)
     assert reached.any() and (~reached).any()  # this task has both
     assert (per_robot[reached] < 5).all() and (per_robot[~reached] >= 20).all()
+    assert fitness.validate(PAPER_INITIAL) == (costs[0], reached.mean())  # both from one rollout
 
 
 def test_a_collision_can_cost_more_than_a_time_out():
@@ -147,18 +148,13 @@ def test_a_tuning_no_seed_of_which_beats_its_start_on_validation_returns_the_sta
     real = tuning.rollout_fitness
 
     class StartIsBest:  # on the validation pool, the cost is the distance from the start
-        def __init__(self, *args):
-            self.real = real(*args)
-
-        def __call__(self, thetas):
-            return 1.0 + np.linalg.norm(np.atleast_2d(thetas) - start, axis=1)
-
-        def success(self, theta):
-            return self.real.success(theta)
+        def validate(self, theta):
+            return 1.0 + float(np.linalg.norm(theta - start)), 0.5
 
     def fitness(tuning_conf, controller, sensors, task_, seed, threads=None):
-        made = real(tuning_conf, controller, sensors, task_, seed, threads)
-        return StartIsBest(tuning_conf, controller, sensors, task_, seed, threads) if task_ is validation else made
+        if task_ is validation:
+            return StartIsBest()
+        return real(tuning_conf, controller, sensors, task_, seed, threads)
 
     monkeypatch.setattr(tuning, "rollout_fitness", fitness)
     result = tuning.tune(budget(pop_size=8, max_iter=3, seeds=[0, 1]), TUNERS[0], T1, "groups", task, validation)
