@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import fcntl
 import json
 import math
 import subprocess
 import tempfile
+from contextlib import ExitStack, contextmanager
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -107,6 +109,10 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     with tracking.reaching(uri):
         source = _source(conf, tuning_conf, task, uri, out) if tunable else Source()
+    held = ExitStack()  # a job that tunes holds its key's lock until its winner is logged
+    source = held.enter_context(_turn_to_tune(conf, source, uri, out))
+    if source.key is None:
+        held.close()
     if tunable:  # labelled with the tuner that made its parameters: Fuzzy-PSO, ...
         tuner = conf.optimiser.label if source.key else (source.tags or {}).get("tuner_label")
         controller = controller.labelled_for(tuner)
@@ -143,7 +149,7 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
             "optimiser": _described(conf.optimiser),
         }
     )
-    with tracking.JobRun(
+    with held, tracking.JobRun(
         uri, conf.tracking.experiment, run_name=name, tags=tags, folder=out, parent_run_id=parent
     ) as run:
         print(f"{_place(ctx)}run {run.run_id} ({name}), its files in {out}")
@@ -153,6 +159,7 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
         if source.key is not None:
             print(f"tuning {controller.label} (key {source.key}; none with this key in the store yet)")
             theta = _tune_here(conf, tuning_conf, task, source.key, run, out)
+            held.close()
         else:
             theta = source.theta
             run.set_tags(source.tags or {})
@@ -236,14 +243,44 @@ def _source(conf: Config, tuning_conf, task, uri: str, out: Path) -> Source:
     if conf.task != Task.tune and not c.tuned:
         return Source(c.preset(), {})
     key = tuning.tune_key(tuning_conf, conf.optimiser, c.tuning_settings(), conf.sensing_key(), conf.seed, task)
-    if conf.task != Task.tune:
-        found = tracking.newest_finished_run(uri, conf.tracking.experiment, f"tags.tune_key = '{key}'")
-        if found is not None:
-            theta = _load_theta(c, tracking.download(uri, found, THETA_FILE, out / "reused"))
-            print(f"reusing the tuning of run {found} (the same key {key}: same settings, arenas, code)")
-            tags = {"params_from": found, "tuned": "reused"}
-            return Source(theta, {**tags, "tuner": conf.optimiser.name, "tuner_label": conf.optimiser.label})
-    return Source(key=key)
+    return (None if conf.task == Task.tune else _reused(conf, key, uri, out)) or Source(key=key)
+
+
+def _reused(conf: Config, key: str, uri: str, out: Path) -> Source | None:
+    """The parameters of the newest run that tuned ``key`` (finished, or still running its episodes), or None."""
+    found = tracking.newest_run_with_tag(uri, conf.tracking.experiment, "tune_key", key)
+    if found is None:
+        return None
+    theta = _load_theta(conf.controller, tracking.download(uri, found, THETA_FILE, out / "reused"))
+    print(f"reusing the tuning of run {found} (the same key {key}: same settings, arenas, code)")
+    tags = {"params_from": found, "tuned": "reused"}
+    return Source(theta, {**tags, "tuner": conf.optimiser.name, "tuner_label": conf.optimiser.label})
+
+
+@contextmanager
+def _turn_to_tune(conf: Config, source: Source, uri: str, out: Path):
+    """One job of a machine tunes a key at a time: wait for ``source.key``'s lock (an OS file lock in the
+    checkpoints folder, freed when its process ends however it ends), then yield what to do now: reuse the
+    tuning another job made meanwhile, or tune (``source`` itself).  A source with no key passes through.
+
+    Once the lock is left normally a run carries the key, so whoever comes later finds it without the lock
+    and the file goes (a job that fails keeps it: the next to take it may have to tune)."""
+    if source.key is None:
+        yield source
+        return
+    path = Path(conf.checkpoints) / f"{source.key}.lock"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            print(f"waiting for another job tuning key {source.key} on this machine")
+            fcntl.flock(lock, fcntl.LOCK_EX)
+        if conf.task != Task.tune:
+            with tracking.reaching(uri):
+                source = _reused(conf, source.key, uri, out) or source
+        yield source
+        path.unlink(missing_ok=True)
 
 
 def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.ndarray:
@@ -272,6 +309,11 @@ def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.
         )
     if result.kept_start:
         print("no tuned seed beat the untuned start on the validation pool: the start is the tuning's result")
+    (out / THETA_FILE).write_text(conf.controller.theta_text(result.theta))
+    run.log_artifact(out / THETA_FILE)
+    pd.DataFrame(result.per_seed).to_csv(out / "tuning_seeds.csv", index=False)
+    run.log_artifact(out / "tuning_seeds.csv")
+    # the key last: other jobs reuse this run (still running its episodes) once it carries the key
     run.set_tags(
         {
             "tune_key": key,
@@ -281,10 +323,6 @@ def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.
             "fitness": str(conf.tuning.fitness),
         }
     )
-    (out / THETA_FILE).write_text(conf.controller.theta_text(result.theta))
-    run.log_artifact(out / THETA_FILE)
-    pd.DataFrame(result.per_seed).to_csv(out / "tuning_seeds.csv", index=False)
-    run.log_artifact(out / "tuning_seeds.csv")
     return result.theta
 
 

@@ -270,15 +270,15 @@ def check_store(uri: str) -> None:
         raise TrackingError(f"tracking server {uri} does not answer ({reason})") from None
 
 
-def newest_finished_run(uri: str, experiment: str, filter_string: str) -> str | None:
-    """The id of the newest FINISHED run of the experiment matching the filter, or None."""
+def newest_run_with_tag(uri: str, experiment: str, tag: str, value: str) -> str | None:
+    """The id of the newest run of the experiment tagged ``tag = value``, FINISHED or still RUNNING, or None."""
     c = client(uri)
     exp = c.get_experiment_by_name(experiment)
     if exp is None:
         return None
     runs = c.search_runs(
         [exp.experiment_id],
-        filter_string=f"{filter_string} and attributes.status = 'FINISHED'",
+        filter_string=f"tags.{tag} = '{value}' and attributes.status != 'FAILED' and attributes.status != 'KILLED'",
         order_by=["attributes.start_time DESC"],
         max_results=1,
     )

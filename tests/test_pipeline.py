@@ -310,6 +310,30 @@ def test_a_joblib_multirun_on_a_new_store_gives_a_parent_with_four_finished_chil
     }
 
 
+@pytest.mark.slow
+def test_jobs_of_a_sweep_that_need_one_tuning_tune_it_once(tmp_path):
+    """Started together, one job tunes while the other waits for it (a lock per key), then reuses its run."""
+    done = pipeline(
+        tmp_path,
+        "env=walls,obstacles",
+        "controller=fwdo",
+        "hydra/launcher=joblib",
+        "hydra.launcher.n_jobs=2",
+        "sim=kinematic",
+        *TINY,
+        "tuning.max_iter=6",
+        multirun=True,
+    )
+    assert done.returncode == 0, done.stderr
+    children = [r for r in runs(f"sqlite:///{tmp_path / 'mlflow.db'}") if r.data.tags.get("kind") != "sweep"]
+    by_how = {r.data.tags["tuned"]: r for r in children}
+    assert len(children) == 2 and set(by_how) == {"here", "reused"}, [r.data.tags["tuned"] for r in children]
+    tuned, reused = by_how["here"], by_how["reused"]
+    assert reused.data.tags["params_from"] == tuned.info.run_id
+    theta = {k: v for k, v in tuned.data.params.items() if k.startswith("theta.")}
+    assert theta and theta == {k: v for k, v in reused.data.params.items() if k.startswith("theta.")}
+
+
 @pytest.fixture
 def mlflow_server(tmp_path):
     with MlflowServer(f"sqlite:///{tmp_path / 'server.db'}", tmp_path / "server-artifacts") as server:
