@@ -469,7 +469,7 @@ def observation(state: np.ndarray, goals: np.ndarray, d: np.ndarray, ranges: np.
         "d_l": d[:, 1],
         "d_r": d[:, 2],
         "goal_bearing_rad": bearing,
-        "goal_distance_cm": np.hypot(dx, dy),
+        "goal_distance_cm": np.sqrt(dx * dx + dy * dy),  # as sim.closed_loop computes it, to the last bit
         "ranges": ranges,
         "x_cm": state[:, 0].copy(),
         "y_cm": state[:, 1].copy(),

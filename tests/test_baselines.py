@@ -93,18 +93,9 @@ def test_apf_detects_a_stall_and_escapes_on_alternate_sides():
         assert policy.memory[0, 3] <= 0
 
 
-# Known fault, open: on some machines (this project's 2-core AMD EPYC VM, at this code and the code before the
-# fusion navigator alike) TangentBug's two forms part within the first 5 s in cluttered arena 3 (both reach the
-# goal, 273 and 367 cm), while the other policies agree there; the two loops' readings must differ somewhere on
-# its path.  Elsewhere it passes.
-PARTS = pytest.mark.xfail(reason="the loops' readings differ on TangentBug's path in cluttered arena 3", strict=False)
-
-
 @pytest.mark.parametrize("make", [StraightPolicy, ApfPolicy, DwaPolicy, Bug2Policy, TangentBugPolicy])
 @pytest.mark.parametrize("level", ["sparse", "cluttered"])
-def test_the_compiled_form_drives_as_the_numpy_one(make, level, request):
-    if make is TangentBugPolicy and level == "cluttered":
-        request.applymarker(PARTS)
+def test_the_compiled_form_drives_as_the_numpy_one(make, level):
     arenas = generate_suite(level, 8, seed=4)
     fast = rollout(make(), arenas, np.arange(8))
     slow = rollout(Stepped(make()), arenas, np.arange(8))
