@@ -149,9 +149,12 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
             "optimiser": _described(conf.optimiser),
         }
     )
-    with held, tracking.JobRun(
-        uri, conf.tracking.experiment, run_name=name, tags=tags, folder=out, parent_run_id=parent
-    ) as run:
+    with (
+        held,
+        tracking.JobRun(
+            uri, conf.tracking.experiment, run_name=name, tags=tags, folder=out, parent_run_id=parent
+        ) as run,
+    ):
         print(f"{_place(ctx)}run {run.run_id} ({name}), its files in {out}")
         run.log_params(tracking.flatten(settings))
         (out / "config.yaml").write_text(yaml.safe_dump(settings, sort_keys=False))
