@@ -246,7 +246,7 @@ def _source(conf: Config, tuning_conf, task, uri: str, out: Path) -> Source:
     if conf.task != Task.tune and not c.tuned:
         return Source(c.preset(), {})
     key = tuning.tune_key(tuning_conf, conf.optimiser, c.tuning_settings(), conf.sensing_key(), conf.seed, task)
-    return (None if conf.task == Task.tune else _reused(conf, key, uri, out)) or Source(key=key)
+    return Source(key=key)  # reused or tuned: _turn_to_tune decides, holding the key's lock
 
 
 def _reused(conf: Config, key: str, uri: str, out: Path) -> Source | None:
@@ -264,10 +264,11 @@ def _reused(conf: Config, key: str, uri: str, out: Path) -> Source | None:
 def _turn_to_tune(conf: Config, source: Source, uri: str, out: Path):
     """One job of a machine tunes a key at a time: wait for ``source.key``'s lock (an OS file lock in the
     checkpoints folder, freed when its process ends however it ends), then yield what to do now: reuse the
-    tuning another job made meanwhile, or tune (``source`` itself).  A source with no key passes through.
+    tuning of a run with the key (made earlier or meanwhile), or tune (``source`` itself).  A source with no
+    key passes through.
 
-    Once the lock is left normally a run carries the key, so whoever comes later finds it without the lock
-    and the file goes (a job that fails keeps it: the next to take it may have to tune)."""
+    Once the lock is left normally a run carries the key and the file goes (a job that fails keeps it: the
+    next to take it may have to tune)."""
     if source.key is None:
         yield source
         return
