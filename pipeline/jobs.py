@@ -67,6 +67,8 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     TrackingError when the store cannot be reached (before) or fails (after the job, its folder complete)."""
     if conf.task == Task.sync:
         return _sync(conf)
+    if dropped := tuning.drop_stale_kernel_caches():
+        print(f"removed {dropped} numba cache files older than the source: the kernels compile again")
     arena = arena_pool.job_arena(conf.env)
     if conf.task == Task.report:
         from .report import build_report

@@ -53,6 +53,28 @@ def code_version() -> str:
     return digest.hexdigest()[:16]
 
 
+def drop_stale_kernel_caches(root: Path | None = None, packages=CODE_PACKAGES) -> int:
+    """Delete numba's cache files (``*.nbi``, ``*.nbc``) under ``packages`` when a source file there is newer
+    than one of them; returns how many went.
+
+    numba checks a cached kernel against its own file only: one compiled before an edit to a function it
+    calls in another file would run the old callee under the new :func:`code_version`, and a tuning would
+    store results of code its key does not name."""
+    root = Path(__file__).resolve().parents[1] if root is None else root
+    try:
+        caches = [path for package in packages for path in (root / package).rglob("*.nb[ic]")]
+        if not caches:
+            return 0
+        newest = max(path.stat().st_mtime for package in packages for path in (root / package).rglob("*.py"))
+        if min(path.stat().st_mtime for path in caches) >= newest:
+            return 0
+    except FileNotFoundError:  # another job is deleting them
+        return 0
+    for path in caches:
+        path.unlink(missing_ok=True)
+    return len(caches)
+
+
 def training_task(training: TrainingConf, seed: int, conf_dirs=(arena_pool.CONF_DIR,)) -> Task:
     """Named arenas plus generated ones of every level, each from ``starts_per_arena`` jittered starts."""
     t = training

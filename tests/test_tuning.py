@@ -118,6 +118,25 @@ def test_the_cache_key_changes_with_what_changes_the_result(task):
     )
 
 
+def test_kernel_caches_older_than_an_edit_go_and_fresh_ones_stay(tmp_path):
+    import os
+
+    cache_dir = tmp_path / "sim" / "__pycache__"
+    cache_dir.mkdir(parents=True)
+    caller, callee = tmp_path / "sim" / "caller.py", tmp_path / "sim" / "callee.py"
+    caches = [cache_dir / "caller.step-10.py311.nbi", cache_dir / "caller.step-10.py311.1.nbc"]
+    for path in (caller, callee, *caches):
+        path.write_text("x")
+    for path in (caller, callee):
+        os.utime(path, (1000.0, 1000.0))
+    for path in caches:
+        os.utime(path, (2000.0, 2000.0))
+    assert tuning.drop_stale_kernel_caches(tmp_path, ("sim",)) == 0 and all(p.exists() for p in caches)
+    os.utime(callee, (3000.0, 3000.0))  # an edit to a file the cached caller calls into
+    assert tuning.drop_stale_kernel_caches(tmp_path, ("sim",)) == 2 and not any(p.exists() for p in caches)
+    assert caller.exists() and callee.exists()
+
+
 @pytest.mark.parametrize("tuner", TUNERS, ids=[t.name for t in TUNERS])
 def test_every_tuner_spends_the_same_budget_from_the_untuned_controller(task, tuner):
     result = tuning.tune(budget(), tuner, T1, "groups", task, tuning.validation_task(TRAINING, 0))
