@@ -141,6 +141,22 @@ def closed_loop_steps_per_second(n_robots: int, *, compiled: bool, threads: int,
     return float(np.median(rates))
 
 
+def fusion_steps_per_second(level: str, threads: int) -> float:
+    """The fusion navigator (hand-set, one per robot) on 100 arenas of ``level``, compiled closed loop."""
+    from sim import generate_suite, rollout
+    from sim.policies import FusionPolicy
+
+    arenas = generate_suite(level, 100, seed=5)
+    arena_of = np.arange(len(arenas))
+    rollout(FusionPolicy(), arenas, arena_of, threads=threads)
+    rates = []
+    for _ in range(7):
+        start = time.perf_counter()
+        table = rollout(FusionPolicy(), arenas, arena_of, threads=threads)
+        rates.append((table["time_s"] / 0.1 + 1).sum() / (time.perf_counter() - start))
+    return float(np.median(rates))
+
+
 def real_time_factor(arena, seconds: float = 20.0, repeats: int = 5) -> float:
     from sim.physics import PhysicsWorld
 
@@ -178,6 +194,10 @@ def main():
         one = closed_loop_steps_per_second(n_robots, compiled=True, threads=1, sensing="cones")
         two = closed_loop_steps_per_second(n_robots, compiled=True, threads=2, sensing="cones")
         print(f"{n_robots:7d} {python:15,.0f} {fan:14,.0f} {one:16,.0f} {two:17,.0f}  x{one / python:3.0f}")
+    print("\nthe fusion navigator (hand-set, one per robot, 100 arenas of a level), robot-steps/s")
+    print(f"{'level':>9s} {'1 thread':>10s} {'2 threads':>10s}")
+    for level in ("dense", "moving"):
+        print(f"{level:>9s} {fusion_steps_per_second(level, 1):10,.0f} {fusion_steps_per_second(level, 2):10,.0f}")
     from sim import load_env
 
     walls = load_env(os.path.join(os.path.dirname(__file__), "..", "conf", "env", "walls.yaml"))

@@ -9,7 +9,7 @@ import pytest
 from sim import generate_suite, rollout
 from sim.policies import FusionPolicy
 from sim.policies.fusion import EVADE_LEFT, fusion_layout
-from sim.policies.motion import LAG, infrared_cones, mover_echo
+from sim.policies.motion import HEAD, LAG, infrared_cones, mover_echo, take_snapshot
 from sim.policies.ranging import khepera_ranging, steer, steer_either_way
 
 GOAL_RADIUS_CM = 5.0  # the generated arenas' goal
@@ -46,8 +46,8 @@ def test_an_echo_nearer_than_the_same_cone_read_a_moment_ago_is_a_mover_and_one_
     sensor = int(np.flatnonzero(watched)[3])  # an infrared sensor looking ahead
     before = np.array(g.max_range)
     before[sensor] = 20.0
-    snaps = np.zeros((LAG, 4 + before.size))
-    snaps[0, :4], snaps[0, 4:] = (50.0, 50.0, 0.3, 200.0), before
+    snaps = np.zeros((LAG, HEAD + before.size))
+    take_snapshot(snaps[0], before, 50.0, 50.0, 0.3, 200.0)
     now = before.copy()
     now[sensor] = 18.0  # the robot stood still: whatever echoes 2 cm nearer came in
     reading, angle = mover_echo(g, watched, half, now, 50.0, 50.0, 0.3, snaps, 1)

@@ -43,7 +43,7 @@ from numba import njit
 from fuzzy._system import infer_one
 from fuzzy.system import Variable, from_rules
 
-from .motion import LAG, infrared_cones, mover_echo, take_snapshot
+from .motion import HEAD, LAG, infrared_cones, mover_echo, take_snapshot
 from .ranging import (
     CompiledStepPolicy,
     Ranging,
@@ -194,7 +194,7 @@ def fusion_step(p, b, obs, m, out):
     # from the direction it was seen in last (held in the world frame)
     at = SCRATCH
     rules = p.antecedents.shape[0]
-    snaps = m[at + 16 + 5 * rules :].reshape((LAG, 4 + n_sensors))
+    snaps = m[at + 16 + 5 * rules :].reshape((LAG, HEAD + n_sensors))
     if p.memory:
         reading, angle = mover_echo(g, p.watched, p.half, ranges, x, y, heading, snaps, int(m[TICKS]))
         if reading < math.inf:
@@ -372,5 +372,5 @@ class FusionPolicy(CompiledStepPolicy):
         switches = dict(goal_input=goal_input, boundary_following=boundary_following, memory=memory)
         params = fusion_params(values, **switches)
         scratch = 16 + 5 * params.antecedents.shape[0]  # the fuzzy system's inputs, outputs, grades, strengths
-        snapshots = LAG * (4 + len(params.ranging.cos_h))
+        snapshots = LAG * (HEAD + len(params.ranging.cos_h))
         super().__init__(fusion_step, params, SCRATCH + scratch + snapshots)

@@ -10,8 +10,8 @@ reading's distance across the cone, where the reflector must lie) lies inside a 
 
 Only the infrared sensors take part: noise-free and short (30 cm), they see what is about to hit; an
 ultrasonic echo that drops out would read as empty space and make a static wall look as if it moved in.
-A snapshot is ``x, y, heading, goal distance`` then the ranges; the goal-aware reading (an echo beyond
-the goal reads as none) certifies nothing beyond the goal.
+A snapshot is ``x, y, cos heading, sin heading, goal distance`` then the ranges; the goal-aware reading
+(an echo beyond the goal reads as none) certifies nothing beyond the goal.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ LAG = 10  # snapshots kept: the readings of the last LAG steps are compared with
 ARC_POINTS = 5  # points across a cone's arc tested
 TOLERANCE_CM = 0.2  # how far inside certified space a point must lie
 GOAL_RADIUS_CM = 10.0  # the largest goal radius assumed where the goal-aware reading may have masked an echo
+HEAD = 5  # a snapshot's values before its ranges
 
 
 def infrared_cones():
@@ -37,21 +38,20 @@ def infrared_cones():
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _certified(g, watched, half, snap, px, py):
+def _certified(g, watched, cos_half, snap, px, py):
     """How far (cm) world point (px, py) lay inside space the snapshot ``snap`` saw empty (negative: not inside)."""
-    x, y, heading, goal_dist = snap[0], snap[1], snap[2], snap[3]
-    ranges = snap[4:]
+    x, y, ch, sh, goal_dist = snap[0], snap[1], snap[2], snap[3], snap[4]
+    ranges = snap[HEAD:]
     dx, dy = px - x, py - y
     centre = math.sqrt(dx * dx + dy * dy)
     best = g.radius - centre  # the robot's own body of then
-    ch, sh = math.cos(heading), math.sin(heading)
     for j in range(ranges.shape[0]):
         if not watched[j]:
             continue
         cj, sj = ch * g.cos_h[j] - sh * g.sin_h[j], sh * g.cos_h[j] + ch * g.sin_h[j]
         vx, vy = px - x - g.radius * cj, py - y - g.radius * sj
         d = math.sqrt(vx * vx + vy * vy)
-        if vx * cj + vy * sj < d * math.cos(half[j]):
+        if vx * cj + vy * sj < d * cos_half[j]:
             continue
         # empty up to the reading, and no farther than the goal (the goal-aware reading masks echoes beyond it)
         empty = min(ranges[j], goal_dist - g.radius - GOAL_RADIUS_CM)
@@ -63,11 +63,14 @@ def _certified(g, watched, half, snap, px, py):
 def mover_echo(g, watched, half, ranges, x, y, heading, snaps, ticks):
     """The nearest echo that moved in since one of the snapshots (module docstring).
 
-    ``snaps`` (LAG, 4 + S): step ``t`` wrote row ``t % LAG``; ``ticks`` the steps taken so far (rows not yet
+    ``snaps`` (LAG, HEAD + S): step ``t`` wrote row ``t % LAG``; ``ticks`` the steps taken so far (rows not yet
     written are skipped).  Returns (reading cm, direction rad in the robot frame); reading inf when none did.
     """
     best, angle = math.inf, 0.0
     ch, sh = math.cos(heading), math.sin(heading)
+    cos_half = np.empty(half.shape[0])  # once per step, not per test
+    for j in range(half.shape[0]):
+        cos_half[j] = math.cos(half[j])
     for i in range(ranges.shape[0]):
         r = ranges[i]
         if not watched[i] or r >= g.max_range[i] or r >= best:
@@ -80,7 +83,7 @@ def mover_echo(g, watched, half, ranges, x, y, heading, snaps, ticks):
                 offset = half[i] * (2.0 * k / (ARC_POINTS - 1) - 1.0)
                 co, so = math.cos(offset), math.sin(offset)
                 ux, uy = ci * co - si * so, si * co + ci * so
-                if _certified(g, watched, half, snaps[row], ox + r * ux, oy + r * uy) < TOLERANCE_CM:
+                if _certified(g, watched, cos_half, snaps[row], ox + r * ux, oy + r * uy) < TOLERANCE_CM:
                     inside = False
                     break
             if inside:
@@ -91,6 +94,6 @@ def mover_echo(g, watched, half, ranges, x, y, heading, snaps, ticks):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def take_snapshot(snap, ranges, x, y, heading, goal_dist):
-    """Write the pose, the goal distance and the ranges into ``snap`` (4 + S,)."""
-    snap[0], snap[1], snap[2], snap[3] = x, y, heading, goal_dist
-    snap[4:] = ranges
+    """Write the pose, the goal distance and the ranges into ``snap`` (HEAD + S,)."""
+    snap[0], snap[1], snap[2], snap[3], snap[4] = x, y, math.cos(heading), math.sin(heading), goal_dist
+    snap[HEAD:] = ranges
