@@ -156,7 +156,9 @@ def fusion_layout():
 
 class FusionParams(NamedTuple):
     """``ranging``: sensors and wheels; the fuzzy system's tables (:class:`fuzzy.system.SystemTables`'s arrays,
-    per-candidate ones with a leading P axis); ``crisp`` (P, len(CRISP)).  Robot b uses row b when P > 1."""
+    per-candidate ones with a leading P axis); ``crisp`` (P, len(CRISP)); ``watched``, ``cone_half`` (S,) the
+    mover test's sensors and their cones' half angles (rad, :mod:`sim.policies.motion`).  Robot b uses row b
+    when P > 1."""
 
     ranging: Ranging
     in_params: np.ndarray
@@ -170,7 +172,7 @@ class FusionParams(NamedTuple):
     fast_pow: bool
     crisp: np.ndarray
     watched: np.ndarray
-    half: np.ndarray
+    cone_half: np.ndarray
     goal_input: bool
     boundary_following: bool
     memory: bool
@@ -185,7 +187,7 @@ def fusion_step(p, b, obs, m, out):
     x, y, heading, bearing, goal_dist = obs[5], obs[6], obs[7], obs[3], obs[4]
     ranges = obs[8:]
     n_sensors = ranges.shape[0]
-    half = g.radius + c[MARGIN]
+    corridor = g.radius + c[MARGIN]  # half the width a heading must have free
     stall_steps = c[STALL_S] / DT_S
     if m[STARTED] == 0.0:
         m[STARTED], m[LAST_DIR], m[BEST_DIST] = 1.0, heading + bearing, goal_dist
@@ -196,7 +198,7 @@ def fusion_step(p, b, obs, m, out):
     rules = p.antecedents.shape[0]
     snaps = m[at + 16 + 5 * rules :].reshape((LAG, HEAD + n_sensors))
     if p.memory:
-        reading, angle = mover_echo(g, p.watched, p.half, ranges, x, y, heading, snaps, int(m[TICKS]))
+        reading, angle = mover_echo(g, p.watched, p.cone_half, ranges, x, y, heading, snaps, int(m[TICKS]))
         if reading < math.inf:
             if m[EVADE_LEFT] <= 0.0:
                 m[EVADE_TO] = math.nan  # a new evasion: its heading is chosen below
@@ -217,14 +219,14 @@ def fusion_step(p, b, obs, m, out):
     away, away_score = wrap(flee + math.pi), -math.inf
     # evading: the free heading nearest the goal's at least dodge_deg off the mover's direction
     dodge, dodge_off, dodge_to = math.radians(c[DODGE]), math.inf, away
-    to_goal = free_distance(g, ranges, bearing, half, cap)
+    to_goal = free_distance(g, ranges, bearing, corridor, cap)
     if to_goal >= cap:  # nothing in the way as far as the readings tell
         best, h = bearing, goal_dist
     else:
         best, h = bearing, math.inf
     for j in range(DIRECTIONS):
         theta = wrap(bearing + (j - DIRECTIONS // 2) * (2.0 * math.pi / DIRECTIONS))
-        free = to_goal if j == DIRECTIONS // 2 else free_distance(g, ranges, theta, half, cap)
+        free = to_goal if j == DIRECTIONS // 2 else free_distance(g, ranges, theta, corridor, cap)
         score = free + 20.0 * math.cos(theta - flee - math.pi)
         if score > away_score:
             away, away_score = theta, score
@@ -242,7 +244,7 @@ def fusion_step(p, b, obs, m, out):
     if evading:  # the heading this evasion chose, while it stays free and off the mover (no flip-flop)
         held = wrap(m[EVADE_TO] - heading)
         keep = not math.isnan(m[EVADE_TO]) and abs(wrap(held - flee)) >= dodge
-        if keep and free_distance(g, ranges, held, half, cap) >= min(cap, DODGE_CM):
+        if keep and free_distance(g, ranges, held, corridor, cap) >= min(cap, DODGE_CM):
             away = held
         elif dodge_off < math.inf:
             away = dodge_to
