@@ -123,7 +123,7 @@ def compiled_steps_per_second(n_robots: int, n_steps: int, sensing: str, threads
 def closed_loop_steps_per_second(n_robots: int, *, compiled: bool, threads: int, sensing: str):
     """``sim.rollout`` as tuning runs it: a population of fuzzy navigators, one per robot, on 20 dense arenas."""
     from fuzzy import LOWER, PAPER_INITIAL, UPPER, Navigator
-    from sim import generate_suite, rollout
+    from sim import generate_suite
 
     arenas = generate_suite("dense", 20, seed=5)
     rng = np.random.default_rng(1)
@@ -132,29 +132,29 @@ def closed_loop_steps_per_second(n_robots: int, *, compiled: bool, threads: int,
     policy = nav if compiled else (lambda obs: nav(obs))  # a plain callable has no compiled form
     arena_of = np.arange(n_robots) % len(arenas)
     model = sensor_model("groups", sensing=sensing)
-    rollout(policy, arenas, arena_of, sensors=model, threads=threads)
+    return _rollout_rate(policy, arenas, arena_of, 7 if compiled else 3, sensors=model, threads=threads)
+
+
+def _rollout_rate(policy, arenas, arena_of, repeats: int, **kwargs) -> float:
+    """Median robot-steps/s of ``sim.rollout`` over ``repeats`` runs, after one that compiles."""
+    from sim import rollout
+
+    rollout(policy, arenas, arena_of, **kwargs)
     rates = []
-    for _ in range(7 if compiled else 3):
+    for _ in range(repeats):
         start = time.perf_counter()
-        table = rollout(policy, arenas, arena_of, sensors=model, threads=threads)
+        table = rollout(policy, arenas, arena_of, **kwargs)
         rates.append((table["time_s"] / 0.1 + 1).sum() / (time.perf_counter() - start))
     return float(np.median(rates))
 
 
 def fusion_steps_per_second(level: str, threads: int) -> float:
     """The fusion navigator (hand-set, one per robot) on 100 arenas of ``level``, compiled closed loop."""
-    from sim import generate_suite, rollout
+    from sim import generate_suite
     from sim.policies import FusionPolicy
 
     arenas = generate_suite(level, 100, seed=5)
-    arena_of = np.arange(len(arenas))
-    rollout(FusionPolicy(), arenas, arena_of, threads=threads)
-    rates = []
-    for _ in range(7):
-        start = time.perf_counter()
-        table = rollout(FusionPolicy(), arenas, arena_of, threads=threads)
-        rates.append((table["time_s"] / 0.1 + 1).sum() / (time.perf_counter() - start))
-    return float(np.median(rates))
+    return _rollout_rate(FusionPolicy(), arenas, np.arange(len(arenas)), 7, threads=threads)
 
 
 def real_time_factor(arena, seconds: float = 20.0, repeats: int = 5) -> float:
