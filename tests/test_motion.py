@@ -42,17 +42,17 @@ def test_no_static_arena_shows_a_mover_while_the_robot_drives_and_turns(level):
 
 def test_an_echo_nearer_than_the_same_cone_read_a_moment_ago_is_a_mover_and_one_as_far_is_not():
     g = khepera_ranging()
-    watched, half = infrared_cones()
-    sensor = int(np.flatnonzero(watched)[3])  # an infrared sensor looking ahead
+    cones = infrared_cones()
+    sensor = int(np.flatnonzero(cones.watched)[3])  # an infrared sensor looking ahead
     before = np.array(g.max_range)
     before[sensor] = 20.0
     snaps = np.zeros((LAG, HEAD + before.size))
     take_snapshot(snaps[0], before, 50.0, 50.0, 0.3, 200.0)
     now = before.copy()
     now[sensor] = 18.0  # the robot stood still: whatever echoes 2 cm nearer came in
-    reading, angle = mover_echo(g, watched, half, now, 50.0, 50.0, 0.3, snaps, 1)
+    reading, angle = mover_echo(g, cones, now, 50.0, 50.0, 0.3, snaps, 1)
     assert reading == 18.0 and angle == pytest.approx(np.arctan2(g.sin_h[sensor], g.cos_h[sensor]))
-    reading, _ = mover_echo(g, watched, half, before, 50.0, 50.0, 0.3, snaps, 1)
+    reading, _ = mover_echo(g, cones, before, 50.0, 50.0, 0.3, snaps, 1)
     assert reading == np.inf
 
 

@@ -43,7 +43,7 @@ from numba import njit
 from fuzzy._system import infer_one
 from fuzzy.system import Variable, from_rules
 
-from .motion import HEAD, LAG, infrared_cones, mover_echo, take_snapshot
+from .motion import HEAD, LAG, Cones, infrared_cones, mover_echo, take_snapshot
 from .ranging import (
     CompiledStepPolicy,
     Ranging,
@@ -156,9 +156,8 @@ def fusion_layout():
 
 class FusionParams(NamedTuple):
     """``ranging``: sensors and wheels; the fuzzy system's tables (:class:`fuzzy.system.SystemTables`'s arrays,
-    per-candidate ones with a leading P axis); ``crisp`` (P, len(CRISP)); ``watched``, ``cone_half`` (S,) the
-    mover test's sensors and their cones' half angles (rad, :mod:`sim.policies.motion`).  Robot b uses row b
-    when P > 1."""
+    per-candidate ones with a leading P axis); ``crisp`` (P, len(CRISP)); ``cones`` the mover test's
+    sensors and cones (:class:`sim.policies.motion.Cones`).  Robot b uses row b when P > 1."""
 
     ranging: Ranging
     in_params: np.ndarray
@@ -171,8 +170,7 @@ class FusionParams(NamedTuple):
     mid: np.ndarray
     fast_pow: bool
     crisp: np.ndarray
-    watched: np.ndarray
-    cone_half: np.ndarray
+    cones: Cones
     goal_input: bool
     boundary_following: bool
     memory: bool
@@ -198,7 +196,7 @@ def fusion_step(p, b, obs, m, out):
     rules = p.antecedents.shape[0]
     snaps = m[at + 16 + 5 * rules :].reshape((LAG, HEAD + n_sensors))
     if p.memory:
-        reading, angle = mover_echo(g, p.watched, p.cone_half, ranges, x, y, heading, snaps, int(m[TICKS]))
+        reading, angle = mover_echo(g, p.cones, ranges, x, y, heading, snaps, int(m[TICKS]))
         if reading < math.inf:
             if m[EVADE_LEFT] <= 0.0:
                 m[EVADE_TO] = math.nan  # a new evasion: its heading is chosen below
@@ -358,7 +356,7 @@ def fusion_params(theta, *, goal_input=True, boundary_following=True, memory=Tru
         tables.mid,
         tables.fast_pow,
         np.ascontiguousarray(batch[:, system.n_params :]),
-        *infrared_cones(),
+        infrared_cones(),
         bool(goal_input),
         bool(boundary_following),
         bool(memory),

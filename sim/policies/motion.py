@@ -17,6 +17,7 @@ A snapshot is ``x, y, cos heading, sin heading, goal distance`` then the ranges;
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -31,10 +32,20 @@ GOAL_RADIUS_CM = 10.0  # the largest goal radius assumed where the goal-aware re
 HEAD = 5  # a snapshot's values before its ranges
 
 
-def infrared_cones():
-    """(watched, half): ``watched`` (S,) True for the infrared sensors, ``half`` (S,) each cone's half angle (rad)."""
+class Cones(NamedTuple):
+    """The sensors the test watches and their cones, each (S,): ``watched`` True for the infrared sensors,
+    ``half`` each cone's half angle (rad), ``cos_half`` its cosine."""
+
+    watched: np.ndarray
+    half: np.ndarray
+    cos_half: np.ndarray
+
+
+def infrared_cones() -> Cones:
+    """The Khepera III's cones (``groups`` sensors), the infrared ones watched."""
+    half = np.asarray(sensor_model("groups").half, dtype=np.float64)
     watched = np.array([s.kind == "infrared" for s in KHEPERA3.sensors])
-    return watched, np.asarray(sensor_model("groups").half, dtype=np.float64)
+    return Cones(watched, half, np.array([math.cos(h) for h in half]))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -60,7 +71,7 @@ def _certified(g, watched, cos_half, snap, px, py):
 
 
 @njit(cache=True, error_model="numpy")
-def mover_echo(g, watched, half, ranges, x, y, heading, snaps, ticks):
+def mover_echo(g, cones, ranges, x, y, heading, snaps, ticks):
     """The nearest echo that moved in since one of the snapshots (module docstring).
 
     ``snaps`` (LAG, HEAD + S): step ``t`` wrote row ``t % LAG``; ``ticks`` the steps taken so far (rows not yet
@@ -68,9 +79,7 @@ def mover_echo(g, watched, half, ranges, x, y, heading, snaps, ticks):
     """
     best, angle = math.inf, 0.0
     ch, sh = math.cos(heading), math.sin(heading)
-    cos_half = np.empty(half.shape[0])  # once per step, not per test
-    for j in range(half.shape[0]):
-        cos_half[j] = math.cos(half[j])
+    watched, half, cos_half = cones
     for i in range(ranges.shape[0]):
         r = ranges[i]
         if not watched[i] or r >= g.max_range[i] or r >= best:
