@@ -308,10 +308,11 @@ class FusionController(Tunable):
     set by hand) or ``tuned`` (by the ``optimiser`` group through the rollout fitness, with the budget and
     the pools of every benchmark level of ``tuning.fusion``)."""
 
-    # the ablation's switches: take the fuzzy system's goal input, boundary following or the memory away
+    # the ablation's switches: take the fuzzy system's goal input, boundary following, the memory or its map away
     goal_input: bool = True
     boundary_following: bool = True
     memory: bool = True
+    mapping: bool = True
 
     def __post_init__(self):
         super().__post_init__()
@@ -333,7 +334,12 @@ class FusionController(Tunable):
         return {"controller": "fusion", "parameters": list(fusion_layout()[0]), **self.switches()}
 
     def switches(self) -> dict:
-        return {"goal_input": self.goal_input, "boundary_following": self.boundary_following, "memory": self.memory}
+        return {
+            "goal_input": self.goal_input,
+            "boundary_following": self.boundary_following,
+            "memory": self.memory,
+            "mapping": self.mapping,
+        }
 
     def tuning_for(self, tuning):
         if str(tuning.fitness) != "rollout":

@@ -101,7 +101,7 @@ def test_the_report_builds_every_table_from_the_runs(store):
     assert kinematic.between(0.0, 1.0).all() and board["success"].notna().all()
     ablation = pd.read_csv(out / "ablation.csv")  # the fusion navigator, each part taken away, untuned
     assert set(ablation["controller"]) == {c for c in board["controller"] if c.startswith("Fusion")}
-    assert len(ablation) == 5 and {"sparse success", "moving spl"} <= set(ablation.columns)
+    assert len(ablation) == 6 and {"sparse success", "moving spl"} <= set(ablation.columns)
     by = board[board["level"] != "moving"].set_index(["level", "controller"])["success"]
     for level in ("sparse", "dense", "cluttered", "trap"):  # the map's ceiling over the blind floor
         assert by[(level, "expert (knows the map)")] >= by[(level, "Straight to the goal")]

@@ -84,13 +84,25 @@ def test_each_robot_of_a_population_drives_its_own_parameters():
     assert not np.array_equal(alone[0]["path_length_cm"], alone[1]["path_length_cm"])  # the rows differ
 
 
-def test_it_follows_the_boundary_out_of_the_cup_and_not_without_boundary_following():
-    ep = run_episode(FusionPolicy(), open_arena(CUP))
+def in_cup(trajectory):
+    return trajectory[(trajectory.x > 130) & (trajectory.x < 170) & (trajectory.y > 60) & (trajectory.y < 140)]
+
+
+def test_without_its_map_it_follows_the_boundary_out_of_the_cup_and_not_without_boundary_following():
+    ep = run_episode(FusionPolicy(mapping=False), open_arena(CUP))
     assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0
-    inside = ep.trajectory[(ep.trajectory.x > 130) & (ep.trajectory.x < 170)]
-    assert ((inside.y > 60) & (inside.y < 140)).any()  # it went into the cup, and came out of it
-    without = run_episode(FusionPolicy(boundary_following=False), open_arena(CUP)).metrics
+    assert len(in_cup(ep.trajectory)) > 0  # it went into the cup, and came out of it
+    without = run_episode(FusionPolicy(boundary_following=False, mapping=False), open_arena(CUP)).metrics
     assert without["reached"] == 0 and without["collided"] == 0
+
+
+def test_its_map_takes_it_round_the_cup_it_has_seen_instead_of_into_it():
+    mapless = run_episode(FusionPolicy(mapping=False), open_arena(CUP)).metrics
+    for switches in ({}, {"boundary_following": False}):  # the map alone gets it out too
+        ep = run_episode(FusionPolicy(**switches), open_arena(CUP))
+        assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0
+        assert len(in_cup(ep.trajectory)) == 0
+        assert ep.metrics["path_length_cm"] < 0.8 * mapless["path_length_cm"]
 
 
 def test_it_never_gives_up_on_a_walled_in_goal_and_keeps_off_the_walls():

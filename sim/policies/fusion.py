@@ -3,6 +3,10 @@ fuzzy system's weights, with a small memory per robot.  Every number of it is on
 
 Each step (of ``DT_S``) the robot reads its 14 ranges and:
 
+- **maps** them (:mod:`sim.policies.mapping`): while the goal is out of sight on the map it builds, the
+  farthest cell of its shortest known way that it can see in straight line stands in for the goal (its
+  bearing, and the way's length for the goal distance) in everything below; ``inflate_cm`` the margin it
+  keeps off mapped obstacles;
 - **scans** ``DIRECTIONS`` headings around the goal's bearing, each free as far as the robot's swept
   corridor (radius plus ``margin_cm``) is clear of echo points, at most ``look_cm``.  Goal seeking heads
   straight for the goal when its corridor is free, else for the free point O of least
@@ -43,12 +47,14 @@ from numba import njit
 from fuzzy._system import infer_one
 from fuzzy.system import Variable, from_rules
 
+from .mapping import MAP_SIZE, MapRays, map_rays, map_waypoint, start_map
 from .motion import HEAD, LAG, Cones, infrared_cones, mover_echo, take_snapshot
 from .ranging import (
     CompiledStepPolicy,
     Ranging,
     follow,
     free_distance,
+    goal_position,
     khepera_ranging,
     nearest_echo,
     nearest_on_side,
@@ -78,10 +84,25 @@ CRISP = (
     ("circle_cm", 35.0, 15.0, 60.0),
     ("evade_s", 1.0, 0.0, 1.5),
     ("dodge_deg", 90.0, 60.0, 180.0),
+    ("inflate_cm", 5.0, 2.5, 10.0),
 )
-(LOOK, MARGIN, TURN_COST, WORSE_S, STALL_S, MIN_FOLLOW_S, LEAVE, WANT, LOST, HOME, GAIN, CIRCLE, EVADE, DODGE) = range(
-    len(CRISP)
-)
+(
+    LOOK,
+    MARGIN,
+    TURN_COST,
+    WORSE_S,
+    STALL_S,
+    MIN_FOLLOW_S,
+    LEAVE,
+    WANT,
+    LOST,
+    HOME,
+    GAIN,
+    CIRCLE,
+    EVADE,
+    DODGE,
+    INFLATE,
+) = range(len(CRISP))
 
 # memory slots, then the fuzzy system's scratch, then the last LAG steps' snapshots (sim.policies.motion)
 (
@@ -171,9 +192,11 @@ class FusionParams(NamedTuple):
     fast_pow: bool
     crisp: np.ndarray
     cones: Cones
+    map_rays: MapRays
     goal_input: bool
     boundary_following: bool
     memory: bool
+    mapping: bool
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -187,21 +210,32 @@ def fusion_step(p, b, obs, m, out):
     n_sensors = ranges.shape[0]
     corridor = g.radius + c[MARGIN]  # half the width a heading must have free
     stall_steps = c[STALL_S] / DT_S
+    at = SCRATCH
+    rules = p.antecedents.shape[0]
+    snapshots_at = at + 16 + 5 * rules
+    snaps = m[snapshots_at : snapshots_at + LAG * (HEAD + n_sensors)].reshape((LAG, HEAD + n_sensors))
+    true_goal_dist = goal_dist
+    if p.mapping:  # the map's waypoint stands in for the goal while the goal is out of sight (sim.policies.mapping)
+        row = m[snapshots_at + LAG * (HEAD + n_sensors) :]
+        goal_x, goal_y = goal_position(obs)
+        if m[STARTED] == 0.0:
+            start_map(row, x, y, goal_x, goal_y)
+        way_x, way_y, rest = map_waypoint(row, g, p.map_rays, ranges, x, y, heading, goal_x, goal_y, c[INFLATE])
+        if not math.isnan(way_x):
+            bearing = wrap(math.atan2(way_y - y, way_x - x) - heading)
+            goal_dist = math.sqrt((way_x - x) ** 2 + (way_y - y) ** 2) + rest
     if m[STARTED] == 0.0:
         m[STARTED], m[LAST_DIR], m[BEST_DIST] = 1.0, heading + bearing, goal_dist
         m[FOLLOW_X], m[FOLLOW_Y] = x, y
     # a moving obstacle (an echo inside space the last LAG steps' readings saw empty): evade it for evade_s,
     # from the direction it was seen in last (held in the world frame)
-    at = SCRATCH
-    rules = p.antecedents.shape[0]
-    snaps = m[at + 16 + 5 * rules :].reshape((LAG, HEAD + n_sensors))
     if p.memory:
         reading, angle = mover_echo(g, p.cones, ranges, x, y, heading, snaps, int(m[TICKS]))
         if reading < math.inf:
             if m[EVADE_LEFT] <= 0.0:
                 m[EVADE_TO] = math.nan  # a new evasion: its heading is chosen below
             m[EVADE_LEFT], m[EVADE_FROM] = c[EVADE] / DT_S, heading + angle
-        take_snapshot(snaps[int(m[TICKS]) % LAG], ranges, x, y, heading, goal_dist)
+        take_snapshot(snaps[int(m[TICKS]) % LAG], ranges, x, y, heading, true_goal_dist)
         m[TICKS] += 1.0
     evading = m[EVADE_LEFT] > 0.0
     m[EVADE_LEFT] = max(m[EVADE_LEFT] - 1.0, 0.0)
@@ -334,18 +368,20 @@ def fusion_step(p, b, obs, m, out):
     out[0], out[1] = v_r, v_l
 
 
-def fusion_params(theta, *, goal_input=True, boundary_following=True, memory=True) -> FusionParams:
+def fusion_params(theta, *, goal_input=True, boundary_following=True, memory=True, mapping=True) -> FusionParams:
     """The compiled step's parameters for ``theta`` (D,) or (P, D) (:func:`fusion_layout`).  The switches
     take a part away (the ablation): the fuzzy system's goal input (``detour`` held at 0), boundary
-    following (never entered), the memory (no mode, no turning cost, no moving obstacles seen, no watches)."""
+    following (never entered), the memory (no mode, no turning cost, no moving obstacles seen, no watches, no
+    map), the map alone (the goal itself stands where the waypoint would)."""
     system, _ = fusion_system()
     batch = np.atleast_2d(np.asarray(theta, dtype=np.float64))
     names = fusion_layout()[0]
     if batch.shape[1] != len(names):
         raise ValueError(f"theta must have {len(names)} values (fusion_layout), got shape {np.shape(theta)}")
     tables = system.tables(batch[:, : system.n_params])
+    ranging, cones = khepera_ranging(), infrared_cones()
     return FusionParams(
-        khepera_ranging(),
+        ranging,
         tables.in_params,
         tables.n_terms,
         tables.lo,
@@ -356,10 +392,12 @@ def fusion_params(theta, *, goal_input=True, boundary_following=True, memory=Tru
         tables.mid,
         tables.fast_pow,
         np.ascontiguousarray(batch[:, system.n_params :]),
-        infrared_cones(),
+        cones,
+        map_rays(ranging, cones),
         bool(goal_input),
         bool(boundary_following),
         bool(memory),
+        bool(mapping and memory),
     )
 
 
@@ -367,10 +405,11 @@ class FusionPolicy(CompiledStepPolicy):
     """The fusion navigator (module docstring) with parameters ``theta`` (D,), or (B, D) one row per robot;
     default: the hand-set values of :func:`fusion_layout`.  The switches as :func:`fusion_params`."""
 
-    def __init__(self, theta=None, *, goal_input=True, boundary_following=True, memory=True):
+    def __init__(self, theta=None, *, goal_input=True, boundary_following=True, memory=True, mapping=True):
         values = fusion_layout()[1] if theta is None else theta
-        switches = dict(goal_input=goal_input, boundary_following=boundary_following, memory=memory)
+        switches = dict(goal_input=goal_input, boundary_following=boundary_following, memory=memory, mapping=mapping)
         params = fusion_params(values, **switches)
         scratch = 16 + 5 * params.antecedents.shape[0]  # the fuzzy system's inputs, outputs, grades, strengths
         snapshots = LAG * (HEAD + len(params.ranging.cos_h))
-        super().__init__(fusion_step, params, SCRATCH + scratch + snapshots)
+        grid = MAP_SIZE if params.mapping else 0
+        super().__init__(fusion_step, params, SCRATCH + scratch + snapshots + grid)

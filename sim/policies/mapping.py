@@ -1,0 +1,238 @@
+"""A map the robot builds as it drives: an occupancy grid of its readings, the wavefront distance to the goal
+over it (space not yet seen counts as free), and the waypoint that distance gives.
+
+Without a map a sensor-based navigator forgets every obstacle it has turned away from: in clutter it loops
+round the same cluster, and in a cup it follows the walls it has already seen.  With one, the robot heads
+for the farthest cell of its shortest known way to the goal that it can still see in straight line, and
+replans as the map fills in (the free-space assumption of planners in unknown terrain).
+
+The grid is ``CELLS`` x ``CELLS`` cells of ``CELL_CM``, centred between the start and the goal.  Each step
+every sensor's cone is cast as a few rays (:data:`RAYS_ULTRASONIC`, :data:`RAYS_INFRARED` across it) up to
+its reading or :data:`RANGE_CM`: a cell a ray passes takes :data:`PASS` from its evidence, the cell where
+it ends at an echo gains :data:`HIT_INFRARED` or :data:`HIT_ULTRASONIC` (an ultrasonic echo may lie anywhere
+across its wide cone, so it counts less), within ``EVIDENCE``.  A cell is occupied at :data:`OCCUPIED` or
+more; a cell within ``inflate_cm`` of an occupied one is closed to the wavefront.  The plan is redone every
+:data:`REPLAN_STEPS` steps.  Outside the grid the map records nothing and gives no waypoint.
+
+A map row (one per robot, in the navigator's memory) is ``x0, y0, steps`` (the grid's corner, cm; steps
+taken) then the evidence, the wavefront distance (cells) and the closed mask, ``CELLS**2`` each.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+CELL_CM = 5.0
+CELLS = 64  # a 320 cm square
+RANGE_CM = 100.0  # readings mapped up to this far
+RAYS_ULTRASONIC, RAYS_INFRARED = 5, 3
+HIT_ULTRASONIC, HIT_INFRARED, PASS = 1.0, 3.0, 1.0
+OCCUPIED = 2.0
+EVIDENCE = (-5.0, 10.0)
+REPLAN_STEPS = 5
+LOOKAHEAD_CELLS = 40  # how far down the wavefront a waypoint is looked for
+HEADER = 8  # x0, y0, steps, the plan out of date, the waypoint's x, y and rest, the cell the plan reached
+MAP_SIZE = HEADER + 4 * CELLS * CELLS
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _cell(row, x, y):
+    """The grid index of world point (x, y) cm, -1 outside the grid."""
+    i = int(math.floor((x - row[0]) / CELL_CM))
+    j = int(math.floor((y - row[1]) / CELL_CM))
+    if i < 0 or j < 0 or i >= CELLS or j >= CELLS:
+        return -1
+    return i * CELLS + j
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _centre(row, c):
+    """The world position (cm) of cell ``c``'s centre."""
+    return row[0] + (c // CELLS + 0.5) * CELL_CM, row[1] + (c % CELLS + 0.5) * CELL_CM
+
+
+@njit(cache=True, error_model="numpy")
+def start_map(row, x, y, goal_x, goal_y):
+    """Place an empty grid centred between the robot at (x, y) and the goal (cm)."""
+    row[:] = 0.0
+    row[0] = 0.5 * (x + goal_x) - 0.5 * CELLS * CELL_CM
+    row[1] = 0.5 * (y + goal_y) - 0.5 * CELLS * CELL_CM
+
+
+class MapRays(NamedTuple):
+    """The rays the map casts, each (R,): ``cos``, ``sin`` of its direction in the robot frame, ``sensor`` whose
+    reading it takes, ``hit`` the evidence its echo adds."""
+
+    cos: np.ndarray
+    sin: np.ndarray
+    sensor: np.ndarray
+    hit: np.ndarray
+
+
+def map_rays(g, cones) -> MapRays:
+    """:data:`RAYS_INFRARED` or :data:`RAYS_ULTRASONIC` rays across every cone of ``cones``
+    (:class:`sim.policies.motion.Cones`, its ``watched`` the infrared ones) of the sensors ``g``
+    (:class:`sim.policies.ranging.Ranging`)."""
+    angles, sensors, hits = [], [], []
+    for s, (infrared, half) in enumerate(zip(cones.watched, cones.half)):
+        n = RAYS_INFRARED if infrared else RAYS_ULTRASONIC
+        heading = math.atan2(g.sin_h[s], g.cos_h[s])
+        angles += list(heading + np.linspace(-half, half, n))
+        sensors += [s] * n
+        hits += [HIT_INFRARED if infrared else HIT_ULTRASONIC] * n
+    angles = np.array(angles)
+    return MapRays(np.cos(angles), np.sin(angles), np.array(sensors, dtype=np.int64), np.array(hits))
+
+
+@njit(cache=True, error_model="numpy")
+def record(row, g, rays, ranges, x, y, heading):
+    """Add the readings ``ranges`` (S,) cm taken at pose (x, y, heading) to the evidence along ``rays``
+    (:class:`MapRays`) of the sensors ``g`` (:class:`sim.policies.ranging.Ranging`); marks the plan out of
+    date when a cell turns occupied or free."""
+    evidence = row[HEADER : HEADER + CELLS * CELLS]
+    low, high = EVIDENCE
+    ch, sh = math.cos(heading), math.sin(heading)
+    for r in range(rays.cos.shape[0]):
+        s = rays.sensor[r]
+        reading = ranges[s]
+        ux, uy = ch * rays.cos[r] - sh * rays.sin[r], sh * rays.cos[r] + ch * rays.sin[r]
+        ox, oy = x + g.radius * ux, y + g.radius * uy
+        t, last, reach = 0.0, -1, min(reading, RANGE_CM) - CELL_CM
+        while t < reach:
+            c = _cell(row, ox + t * ux, oy + t * uy)
+            if c >= 0 and c != last:
+                if evidence[c] >= OCCUPIED > evidence[c] - PASS:
+                    row[3] = 1.0
+                evidence[c] = max(evidence[c] - PASS, low)
+                last = c
+            t += CELL_CM
+        if reading < g.max_range[s] and reading < RANGE_CM:
+            c = _cell(row, ox + reading * ux, oy + reading * uy)
+            if c >= 0:
+                was = evidence[c]
+                evidence[c] = min(was + rays.hit[r], high)
+                if was < OCCUPIED <= evidence[c]:
+                    row[3] = 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def _close(row, inflate_cm):
+    """Close (1) the cells within ``inflate_cm`` of an occupied one, open (0) the others."""
+    n2 = CELLS * CELLS
+    evidence, closed = row[HEADER : HEADER + n2], row[HEADER + 2 * n2 : HEADER + 3 * n2]
+    reach = int(math.ceil(inflate_cm / CELL_CM))
+    reach_sq = (inflate_cm / CELL_CM) ** 2
+    closed[:] = 0.0
+    for c in range(n2):
+        if evidence[c] < OCCUPIED:
+            continue
+        ci, cj = c // CELLS, c % CELLS
+        for di in range(-reach, reach + 1):
+            for dj in range(-reach, reach + 1):
+                ii, jj = ci + di, cj + dj
+                if di * di + dj * dj <= reach_sq and 0 <= ii < CELLS and 0 <= jj < CELLS:
+                    closed[ii * CELLS + jj] = 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def plan(row, x, y, goal_x, goal_y, inflate_cm):
+    """The shortest way (8-connected, in cells) over the open cells from the goal's cell to the robot's at (x, y),
+    or to the nearest open cell within two of it when the robot stands inside a closed margin: A* searched from
+    the goal, so that each cell's parent is its next cell toward the goal and its distance the way from there
+    (cells); the cells it settled are marked 2 in the closed mask, the cell it reached is kept in the header.
+    Nothing when the robot or the goal lies off the grid."""
+    n2 = CELLS * CELLS
+    distance = row[HEADER + n2 : HEADER + 2 * n2]
+    closed = row[HEADER + 2 * n2 : HEADER + 3 * n2]
+    parent = row[HEADER + 3 * n2 :]
+    distance[:] = math.inf
+    parent[:] = -1.0
+    row[7] = -1.0
+    start, goal = _cell(row, x, y), _cell(row, goal_x, goal_y)
+    if start < 0 or goal < 0:
+        return
+    _close(row, inflate_cm)
+    si, sj = start // CELLS, start % CELLS
+    near = 0 if closed[start] == 0.0 else 2  # how many cells off the robot's the way may end
+    diagonal = math.sqrt(2.0)
+    distance[goal] = 0.0
+    heap = [(0.0, 0.0, goal)]
+    while len(heap) > 0:
+        _, d, c = heapq.heappop(heap)
+        if d > distance[c] or closed[c] == 2.0:
+            continue
+        closed[c] = 2.0
+        ci, cj = c // CELLS, c % CELLS
+        if abs(ci - si) <= near and abs(cj - sj) <= near:
+            row[7] = c
+            return
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                ii, jj = ci + di, cj + dj
+                if (di == 0 and dj == 0) or ii < 0 or jj < 0 or ii >= CELLS or jj >= CELLS:
+                    continue
+                nc = ii * CELLS + jj
+                nd = d + (diagonal if di != 0 and dj != 0 else 1.0)
+                if closed[nc] != 1.0 and nd < distance[nc]:
+                    distance[nc], parent[nc] = nd, c
+                    a, b = abs(ii - si), abs(jj - sj)
+                    heapq.heappush(heap, (nd + max(a, b) + (diagonal - 1.0) * min(a, b), nd, nc))
+
+
+@njit(cache=True, error_model="numpy")
+def in_sight(row, x0, y0, x1, y1):
+    """Whether the segment from (x0, y0) to (x1, y1) (cm) crosses no closed cell (cells outside the grid are open)."""
+    closed = row[HEADER + 2 * CELLS * CELLS : HEADER + 3 * CELLS * CELLS]
+    length = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
+    steps = int(length / (0.5 * CELL_CM)) + 1
+    for k in range(steps + 1):
+        t = k / steps
+        c = _cell(row, x0 + t * (x1 - x0), y0 + t * (y1 - y0))
+        if c >= 0 and closed[c] == 1.0:
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def waypoint(row, x, y, goal_x, goal_y):
+    """Where to head from (x, y) cm: ``(wx, wy, rest)``, the farthest cell of the planned way still in sight
+    (at most :data:`LOOKAHEAD_CELLS` along) and the way from it to the goal (cm); NaN when the goal is in sight,
+    the robot is off the grid or the map knows no way from its cell."""
+    n2 = CELLS * CELLS
+    distance, parent = row[HEADER + n2 : HEADER + 2 * n2], row[HEADER + 3 * n2 :]
+    c = _cell(row, x, y)
+    if c >= 0 and row[HEADER + 2 * n2 + c] != 2.0:  # the robot's cell not on the search's tree: where it ended
+        c = int(row[7])
+    if c < 0 or in_sight(row, x, y, goal_x, goal_y):
+        return math.nan, math.nan, math.nan
+    wx, wy = _centre(row, c)
+    target = c
+    for _ in range(LOOKAHEAD_CELLS):
+        if parent[c] < 0.0:
+            break
+        c = int(parent[c])
+        cx, cy = _centre(row, c)
+        if not in_sight(row, x, y, cx, cy):
+            break
+        wx, wy, target = cx, cy, c
+    return wx, wy, distance[target] * CELL_CM
+
+
+@njit(cache=True, error_model="numpy")
+def map_waypoint(row, g, rays, ranges, x, y, heading, goal_x, goal_y, inflate_cm):
+    """One step of the map: record the readings, replan when the closed cells changed and choose the waypoint
+    every :data:`REPLAN_STEPS` steps (kept in between).  Returns it as :func:`waypoint` does."""
+    record(row, g, rays, ranges, x, y, heading)
+    if row[2] % REPLAN_STEPS == 0.0:
+        here = _cell(row, x, y)
+        if row[3] > 0.0 or (here >= 0 and row[HEADER + 2 * CELLS * CELLS + here] != 2.0):
+            plan(row, x, y, goal_x, goal_y, inflate_cm)
+            row[3] = 0.0
+    row[4], row[5], row[6] = waypoint(row, x, y, goal_x, goal_y)
+    row[2] += 1.0
+    return row[4], row[5], row[6]

@@ -1,0 +1,96 @@
+"""The navigator's map: what its readings mark, the way it plans round what it has seen, and where it gives no
+waypoint."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sim.policies.mapping import (
+    CELL_CM,
+    CELLS,
+    HEADER,
+    MAP_SIZE,
+    OCCUPIED,
+    map_rays,
+    map_waypoint,
+    record,
+    start_map,
+)
+from sim.policies.motion import infrared_cones
+from sim.policies.ranging import khepera_ranging
+
+N2 = CELLS * CELLS
+
+
+def evidence_at(row, x, y):
+    i, j = int((x - row[0]) // CELL_CM), int((y - row[1]) // CELL_CM)
+    return row[HEADER + i * CELLS + j]
+
+
+def nothing_seen(g):
+    return np.array(g.max_range, dtype=np.float64)
+
+
+def test_a_reading_frees_the_cells_before_its_echo_and_marks_the_echo_occupied():
+    g, cones = khepera_ranging(), infrared_cones()
+    rays = map_rays(g, cones)
+    row = np.zeros(MAP_SIZE)
+    start_map(row, 100.0, 100.0, 200.0, 100.0)
+    looks_ahead = [cones.watched[s] and abs(math.atan2(g.sin_h[s], g.cos_h[s])) < 0.3 for s in range(14)]
+    ahead = int(np.flatnonzero(looks_ahead)[0])
+    ranges = nothing_seen(g)
+    ranges[ahead] = 20.0  # an infrared echo 20 cm from the rim, toward +13 deg
+    angle = math.atan2(g.sin_h[ahead], g.cos_h[ahead])
+    for _ in range(3):
+        record(row, g, rays, ranges, 100.0, 100.0, 0.0)
+    at = g.radius + 20.0
+    assert evidence_at(row, 100.0 + at * math.cos(angle), 100.0 + at * math.sin(angle)) >= OCCUPIED
+    between = g.radius + 8.0
+    assert evidence_at(row, 100.0 + between * math.cos(angle), 100.0 + between * math.sin(angle)) < 0.0
+    assert evidence_at(row, 40.0, 100.0) == 0.0  # 60 cm behind, where no sensor reaches: unknown
+
+
+def test_the_waypoint_leads_round_a_mapped_wall_and_is_none_when_the_goal_is_in_sight():
+    g, cones = khepera_ranging(), infrared_cones()
+    rays = map_rays(g, cones)
+    row = np.zeros(MAP_SIZE)
+    start_map(row, 50.0, 100.0, 200.0, 100.0)
+    nothing = nothing_seen(g)
+    way = map_waypoint(row, g, rays, nothing, 50.0, 100.0, 0.0, 200.0, 100.0, 5.0)
+    assert all(math.isnan(v) for v in way)  # an empty map: head for the goal itself
+    evidence = row[HEADER : HEADER + N2].reshape(CELLS, CELLS)
+    i = int((120.0 - row[0]) // CELL_CM)
+    low, high = int((40.0 - row[1]) // CELL_CM), int((160.0 - row[1]) // CELL_CM)
+    evidence[i, low:high] = 10.0  # a wall across the way at x = 120 cm, from y = 40 to 160
+    row[3] = 1.0  # the map changed: replan
+    row[2] = 0.0
+    wx, wy, rest = map_waypoint(row, g, rays, nothing, 50.0, 100.0, 0.0, 200.0, 100.0, 5.0)
+    assert wx < 125.0 and (wy < 40.0 or wy > 160.0)  # toward one of the wall's ends, on this side
+    detour = math.hypot(wx - 50.0, wy - 100.0) + rest
+    round_the_end = math.hypot(70.0, 62.5) * 2  # via a point just past an end
+    assert 150.0 < detour < round_the_end + 4 * CELL_CM
+
+
+def test_off_the_grid_it_gives_no_waypoint():
+    g, cones = khepera_ranging(), infrared_cones()
+    rays = map_rays(g, cones)
+    row = np.zeros(MAP_SIZE)
+    start_map(row, 0.0, 0.0, 10.0, 0.0)
+    far = CELLS * CELL_CM
+    way = map_waypoint(row, g, rays, nothing_seen(g), far, far, 0.0, 10.0, 0.0, 5.0)
+    assert all(math.isnan(v) for v in way)
+
+
+@pytest.mark.parametrize("heading", [0.0, 1.0, -2.5])
+def test_every_ray_starts_on_the_rim_along_its_sensor(heading):
+    g, cones = khepera_ranging(), infrared_cones()
+    rays = map_rays(g, cones)
+    assert len(rays.cos) == sum(3 if w else 5 for w in cones.watched)
+    for s in range(len(cones.watched)):
+        mine = np.arctan2(rays.sin[rays.sensor == s], rays.cos[rays.sensor == s])
+        centre = math.atan2(g.sin_h[s], g.cos_h[s])
+        offsets = np.angle(np.exp(1j * (mine - centre)))
+        assert offsets.min() == pytest.approx(-cones.half[s]) and offsets.max() == pytest.approx(cones.half[s])
