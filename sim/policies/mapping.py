@@ -1,5 +1,5 @@
-"""A map the robot builds as it drives: an occupancy grid of its readings, the wavefront distance to the goal
-over it (space not yet seen counts as free), and the waypoint that distance gives.
+"""A map the robot builds as it drives: an occupancy grid of its readings, the shortest way to the goal over
+it (space not yet seen counts as free), and the waypoint that way gives.
 
 Without a map a sensor-based navigator forgets every obstacle it has turned away from: in clutter it loops
 round the same cluster, and in a cup it follows the walls it has already seen.  With one, the robot heads
@@ -11,11 +11,16 @@ every sensor's cone is cast as a few rays (:data:`RAYS_ULTRASONIC`, :data:`RAYS_
 its reading or :data:`RANGE_CM`: a cell a ray passes takes :data:`PASS` from its evidence, the cell where
 it ends at an echo gains :data:`HIT_INFRARED` or :data:`HIT_ULTRASONIC` (an ultrasonic echo may lie anywhere
 across its wide cone, so it counts less), within ``EVIDENCE``.  A cell is occupied at :data:`OCCUPIED` or
-more; a cell within ``inflate_cm`` of an occupied one is closed to the wavefront.  The plan is redone every
-:data:`REPLAN_STEPS` steps.  Outside the grid the map records nothing and gives no waypoint.
+more; a cell within ``inflate_cm`` of an occupied one is closed.  Every :data:`REPLAN_STEPS` steps, when a
+cell has turned occupied or free since the last plan (or the robot has left the last search's tree), A*
+searches from the goal's cell to the robot's; the waypoint is chosen each step.  Outside the grid the map
+records nothing and gives no waypoint.
 
-A map row (one per robot, in the navigator's memory) is ``x0, y0, steps`` (the grid's corner, cm; steps
-taken) then the evidence, the wavefront distance (cells) and the closed mask, ``CELLS**2`` each.
+A map row (one per robot, in the navigator's memory, :data:`MAP_SIZE` values) is a header of
+:data:`HEADER` values (the grid's corner x0, y0 in cm; the steps taken; the plan out of date; the cell
+the last search reached) then four grids of ``CELLS**2``: the evidence,
+the distance to the goal along the way (cells), the mask (0 open, 1 closed, 2 settled by the search) and
+each cell's parent (its next cell toward the goal, -1 none).
 """
 
 from __future__ import annotations
@@ -35,8 +40,8 @@ HIT_ULTRASONIC, HIT_INFRARED, PASS = 1.0, 3.0, 1.0
 OCCUPIED = 2.0
 EVIDENCE = (-5.0, 10.0)
 REPLAN_STEPS = 5
-LOOKAHEAD_CELLS = 40  # how far down the wavefront a waypoint is looked for
-HEADER = 8  # x0, y0, steps, the plan out of date, the waypoint's x, y and rest, the cell the plan reached
+LOOKAHEAD_CELLS = 40  # how far along the way a waypoint is looked for
+HEADER = 5
 MAP_SIZE = HEADER + 4 * CELLS * CELLS
 
 
@@ -152,7 +157,7 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm):
     parent = row[HEADER + 3 * n2 :]
     distance[:] = math.inf
     parent[:] = -1.0
-    row[7] = -1.0
+    row[4] = -1.0
     start, goal = _cell(row, x, y), _cell(row, goal_x, goal_y)
     if start < 0 or goal < 0:
         return
@@ -169,7 +174,7 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm):
         closed[c] = 2.0
         ci, cj = c // CELLS, c % CELLS
         if abs(ci - si) <= near and abs(cj - sj) <= near:
-            row[7] = c
+            row[4] = c
             return
         for di in range(-1, 2):
             for dj in range(-1, 2):
@@ -207,7 +212,7 @@ def waypoint(row, x, y, goal_x, goal_y):
     distance, parent = row[HEADER + n2 : HEADER + 2 * n2], row[HEADER + 3 * n2 :]
     c = _cell(row, x, y)
     if c >= 0 and row[HEADER + 2 * n2 + c] != 2.0:  # the robot's cell not on the search's tree: where it ended
-        c = int(row[7])
+        c = int(row[4])
     if c < 0 or in_sight(row, x, y, goal_x, goal_y):
         return math.nan, math.nan, math.nan
     wx, wy = _centre(row, c)
@@ -225,14 +230,13 @@ def waypoint(row, x, y, goal_x, goal_y):
 
 @njit(cache=True, error_model="numpy")
 def map_waypoint(row, g, rays, ranges, x, y, heading, goal_x, goal_y, inflate_cm):
-    """One step of the map: record the readings, replan when the closed cells changed and choose the waypoint
-    every :data:`REPLAN_STEPS` steps (kept in between).  Returns it as :func:`waypoint` does."""
+    """One step of the map (module docstring): record the readings (``rays``: :class:`MapRays`), replan when
+    due, and return the waypoint as :func:`waypoint` does."""
     record(row, g, rays, ranges, x, y, heading)
     if row[2] % REPLAN_STEPS == 0.0:
         here = _cell(row, x, y)
         if row[3] > 0.0 or (here >= 0 and row[HEADER + 2 * CELLS * CELLS + here] != 2.0):
             plan(row, x, y, goal_x, goal_y, inflate_cm)
             row[3] = 0.0
-    row[4], row[5], row[6] = waypoint(row, x, y, goal_x, goal_y)
     row[2] += 1.0
-    return row[4], row[5], row[6]
+    return waypoint(row, x, y, goal_x, goal_y)
