@@ -16,6 +16,7 @@ from sim.policies.mapping import (
     OCCUPIED,
     map_rays,
     map_waypoint,
+    plan,
     record,
     start_map,
 )
@@ -59,7 +60,7 @@ def test_the_waypoint_leads_round_a_mapped_wall_and_is_none_when_the_goal_is_in_
     row = np.zeros(MAP_SIZE)
     start_map(row, 50.0, 100.0, 200.0, 100.0)
     nothing = nothing_seen(g)
-    way = map_waypoint(row, g, rays, nothing, 50.0, 100.0, 0.0, 200.0, 100.0, 5.0)
+    way = map_waypoint(row, g, rays, nothing, 50.0, 100.0, 0.0, 200.0, 100.0, 5.0, 50.0)
     assert all(math.isnan(v) for v in way)  # an empty map: head for the goal itself
     evidence = row[HEADER : HEADER + N2].reshape(CELLS, CELLS)
     i = int((120.0 - row[0]) // CELL_CM)
@@ -67,7 +68,7 @@ def test_the_waypoint_leads_round_a_mapped_wall_and_is_none_when_the_goal_is_in_
     evidence[i, low:high] = 10.0  # a wall across the way at x = 120 cm, from y = 40 to 160
     row[3] = 1.0  # the map changed: replan
     row[2] = 0.0
-    wx, wy, rest = map_waypoint(row, g, rays, nothing, 50.0, 100.0, 0.0, 200.0, 100.0, 5.0)
+    wx, wy, rest = map_waypoint(row, g, rays, nothing, 50.0, 100.0, 0.0, 200.0, 100.0, 5.0, 50.0)
     assert wx < 125.0 and (wy < 40.0 or wy > 160.0)  # toward one of the wall's ends, on this side
     detour = math.hypot(wx - 50.0, wy - 100.0) + rest
     round_the_end = math.hypot(70.0, 62.5) * 2  # via a point just past an end
@@ -80,7 +81,7 @@ def test_off_the_grid_it_gives_no_waypoint():
     row = np.zeros(MAP_SIZE)
     start_map(row, 0.0, 0.0, 10.0, 0.0)
     far = CELLS * CELL_CM
-    way = map_waypoint(row, g, rays, nothing_seen(g), far, far, 0.0, 10.0, 0.0, 5.0)
+    way = map_waypoint(row, g, rays, nothing_seen(g), far, far, 0.0, 10.0, 0.0, 5.0, 50.0)
     assert all(math.isnan(v) for v in way)
 
 
@@ -94,3 +95,37 @@ def test_every_ray_starts_on_the_rim_along_its_sensor(heading):
         centre = math.atan2(g.sin_h[s], g.cos_h[s])
         offsets = np.angle(np.exp(1j * (mine - centre)))
         assert offsets.min() == pytest.approx(-cones.half[s]) and offsets.max() == pytest.approx(cones.half[s])
+
+
+def one_echo_ahead(g, cones, infrared, reading):
+    """The ranges of nothing seen but one echo ``reading`` cm ahead, seen by an infrared or ultrasonic sensor."""
+    looks_ahead = [cones.watched[s] == infrared and abs(math.atan2(g.sin_h[s], g.cos_h[s])) < 0.3 for s in range(14)]
+    ranges = nothing_seen(g)
+    ranges[int(np.flatnonzero(looks_ahead)[0])] = reading
+    return ranges
+
+
+def closed_at(row, x, y):
+    i, j = int((x - row[0]) // CELL_CM), int((y - row[1]) // CELL_CM)
+    return row[HEADER + 2 * N2 + i * CELLS + j] == 1.0
+
+
+@pytest.mark.parametrize("infrared", [False, True])
+def test_what_only_ultrasonic_echoes_saw_is_forgotten_and_what_an_infrared_one_saw_is_kept(infrared):
+    g, cones = khepera_ranging(), infrared_cones()
+    rays = map_rays(g, cones)
+    row = np.zeros(MAP_SIZE)
+    start_map(row, 50.0, 100.0, 200.0, 100.0)
+    ranges = one_echo_ahead(g, cones, infrared, 25.0)
+    for _ in range(3):
+        record(row, g, rays, ranges, 50.0, 100.0, 0.0)
+        row[2] += 1.0  # the steps taken
+    echo_x = 50.0 + g.radius + 25.0
+    forget_steps = 20.0
+    row[2] = 2.0 + forget_steps  # the last hit (at step 2) still counts
+    plan(row, 20.0, 100.0, 200.0, 100.0, 5.0, forget_steps)
+    assert closed_at(row, echo_x, 100.0)
+    assert row[5] == (math.inf if infrared else 2.0 + forget_steps + 1.0)  # when a plan will have to forget
+    row[2] += 1.0  # one step later
+    plan(row, 20.0, 100.0, 200.0, 100.0, 5.0, forget_steps)
+    assert closed_at(row, echo_x, 100.0) == infrared

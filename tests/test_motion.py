@@ -8,7 +8,16 @@ import pytest
 
 from sim import generate_suite, rollout
 from sim.policies import FusionPolicy
-from sim.policies.fusion import EVADE_LEFT, fusion_layout
+from sim.policies.fusion import (
+    EVADE_LEFT,
+    MOVERS,
+    SCRATCH,
+    SEEN,
+    fusion_layout,
+    mover_direction,
+    off_movers,
+    remember_mover,
+)
 from sim.policies.motion import HEAD, LAG, infrared_cones, mover_echo, take_snapshot
 from sim.policies.ranging import khepera_ranging, steer, steer_either_way
 
@@ -54,6 +63,24 @@ def test_an_echo_nearer_than_the_same_cone_read_a_moment_ago_is_a_mover_and_one_
     assert reading == 18.0 and angle == pytest.approx(np.arctan2(g.sin_h[sensor], g.cos_h[sensor]))
     reading, _ = mover_echo(g, cones, before, 50.0, 50.0, 0.3, snaps, 1)
     assert reading == np.inf
+
+
+def test_movers_are_remembered_apart_and_evasion_keeps_off_every_one():
+    m = np.zeros(SCRATCH)
+    remember_mover(m, 120.0, 100.0, 1.0)
+    remember_mover(m, 124.0, 101.0, 1.0)  # the same one, moved on
+    remember_mover(m, 200.0, 100.0, 1.0)  # another
+    seen = m[SEEN : SEEN + 3 * MOVERS].reshape(MOVERS, 3)
+    assert sorted(map(tuple, seen[seen[:, 2] > 0, :2])) == [(124.0, 101.0), (200.0, 100.0)]
+    assert m[EVADE_LEFT] == 10.0  # 1 s of 0.1 s steps
+    # from (150, 100), heading +y: one mover 26 cm to its left (-x), one 50 cm to its right (+x)
+    heading = np.pi / 2
+    assert mover_direction(m, 150.0, 100.0, heading) == pytest.approx(np.pi / 2, abs=0.15)  # the nearer one leads
+    dodge = np.radians(60.0)
+    assert off_movers(m, 150.0, 100.0, heading, 0.0, dodge, True)  # straight on, 90 deg off both
+    assert not off_movers(m, 150.0, 100.0, heading, -1.2, dodge, True)  # toward the one at +x
+    assert not off_movers(m, 150.0, 100.0, heading, 1.2, dodge, True)  # toward the one at -x
+    assert not off_movers(m, 150.0, 100.0, heading, 0.0, dodge, False)  # not evading: no dodge heading
 
 
 def test_evading_what_it_sees_avoids_most_collisions_with_movers():

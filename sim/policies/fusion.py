@@ -6,7 +6,8 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
 - **maps** them (:mod:`sim.policies.mapping`): while the goal is out of sight on the map it builds, the
   farthest cell of its shortest known way that it can see in straight line stands in for the goal (its
   bearing, and the way's length for the goal distance) in everything below; ``inflate_cm`` the margin it
-  keeps off mapped obstacles;
+  keeps off mapped obstacles, ``forget_s`` how long what only the ultrasonic sensors saw stays mapped (a
+  mover's track would stand as a wall);
 - **scans** ``DIRECTIONS`` headings around the goal's bearing, each free as far as the robot's swept
   corridor (radius plus ``margin_cm``) is clear of echo points, at most ``look_cm``.  Goal seeking heads
   straight for the goal when its corridor is free, else for the free point O of least
@@ -21,11 +22,12 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
   condition), or reaches the goal.  It follows the other way when it comes back where following began
   (within ``home_cm``), when it turns a full circle within ``circle_cm`` (round a wall's end its cones
   miss) and when following has brought the goal no nearer for ten times ``stall_s``.  It never gives up;
-- **evades** a moving obstacle (:func:`sim.policies.motion.mover_echo`: an infrared echo inside space the
-  last steps' readings saw empty) for ``evade_s`` after it last saw one: full speed toward the free heading
-  nearest the goal's at least ``dodge_deg`` off the mover's direction (else the longest corridor away from
-  it), kept while it stays free and that far off, backing out along it when it lies behind, seeking and
-  following set aside;
+- **evades** moving obstacles (:func:`sim.policies.motion.mover_echo`: an infrared echo inside space the
+  last steps' readings saw empty), each remembered where it was seen last (up to :data:`MOVERS`; a sighting
+  within :data:`SAME_MOVER_CM` of one is that one moved on) for ``evade_s`` after: full speed toward the
+  free heading nearest the goal's at least ``dodge_deg`` off every remembered mover's direction (else the
+  longest corridor away from them), kept while it stays free and that far off, backing out along it when
+  it lies behind, seeking and following set aside.  Remembering one mover only, it fled one into another;
 - **fuses**: a zero-order Sugeno system (:func:`fusion_system`) reads the nearest echo, how far off the
   goal the best free heading lies and the mode and gives
   each behaviour a weight and the speed (a share of the top speed).  Seeking and avoidance fuse as
@@ -66,6 +68,8 @@ from .ranging import (
 
 DIRECTIONS = 36
 DODGE_CM = 20.0  # how free (cm, or as far as the goal) a heading evasion takes must be
+MOVERS = 3  # moving obstacles remembered at once
+SAME_MOVER_CM = 15.0  # a mover seen within this of a remembered one is that one, moved on
 DT_S = 0.1  # the closed loop's step (s): the thresholds in seconds count steps of it
 
 #: The crisp parameters: name, hand-set value, lower and upper bound.
@@ -85,6 +89,7 @@ CRISP = (
     ("evade_s", 1.0, 0.0, 1.5),
     ("dodge_deg", 90.0, 60.0, 180.0),
     ("inflate_cm", 5.0, 2.5, 10.0),
+    ("forget_s", 10.0, 1.0, 30.0),
 )
 (
     LOOK,
@@ -102,6 +107,7 @@ CRISP = (
     EVADE,
     DODGE,
     INFLATE,
+    FORGET,
 ) = range(len(CRISP))
 
 # memory slots, then the fuzzy system's scratch, then the last LAG steps' snapshots (sim.policies.motion)
@@ -121,11 +127,11 @@ CRISP = (
     BEST_H,
     WORSE,
     EVADE_LEFT,
-    EVADE_FROM,
     EVADE_TO,
     WATCH,
-) = range(18)
-SCRATCH = WATCH + 5  # the circling watch: x, y where it began, -, the turn since, the last heading
+) = range(17)
+SEEN = WATCH + 5  # the circling watch: x, y where it began, -, the turn since, the last heading
+SCRATCH = SEEN + 3 * MOVERS  # the movers remembered: x, y where each was seen last, its steps of evasion left
 SEEKING, FOLLOWING = 0.0, 1.0
 
 
@@ -199,6 +205,50 @@ class FusionParams(NamedTuple):
     mapping: bool
 
 
+@njit(cache=True, inline="always")
+def remember_mover(m, px, py, evade_s):
+    """A mover seen at world point (px, py) (cm): the remembered one within SAME_MOVER_CM, else a free slot
+    or the one with least evasion left, now there with ``evade_s`` of evasion."""
+    slot, least = 0, math.inf
+    for k in range(MOVERS):
+        at = SEEN + 3 * k
+        if m[at + 2] > 0.0 and math.sqrt((m[at] - px) ** 2 + (m[at + 1] - py) ** 2) < SAME_MOVER_CM:
+            slot, least = k, -1.0
+            break
+        if m[at + 2] < least:
+            slot, least = k, m[at + 2]
+    at = SEEN + 3 * slot
+    m[at], m[at + 1], m[at + 2] = px, py, evade_s / DT_S
+    m[EVADE_LEFT] = max(m[EVADE_LEFT], evade_s / DT_S)
+
+
+@njit(cache=True, inline="always")
+def mover_direction(m, x, y, heading):
+    """Direction (rad, robot frame) of the remembered movers from (x, y): the mean of their unit vectors,
+    each weighted by 1 / its distance (the nearest counts most)."""
+    sx, sy = 0.0, 0.0
+    for k in range(MOVERS):
+        at = SEEN + 3 * k
+        if m[at + 2] > 0.0:
+            dx, dy = m[at] - x, m[at + 1] - y
+            d2 = max(dx * dx + dy * dy, 1.0)
+            sx, sy = sx + dx / d2, sy + dy / d2
+    return wrap(math.atan2(sy, sx) - heading)
+
+
+@njit(cache=True, inline="always")
+def off_movers(m, x, y, heading, theta, dodge, evading):
+    """Whether heading ``theta`` (rad, robot frame) lies at least ``dodge`` (rad) off every remembered mover's
+    direction (always False when not evading)."""
+    if not evading:
+        return False
+    for k in range(MOVERS):
+        at = SEEN + 3 * k
+        if m[at + 2] > 0.0 and abs(wrap(theta - (math.atan2(m[at + 1] - y, m[at] - x) - heading))) < dodge:
+            return False
+    return True
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def fusion_step(p, b, obs, m, out):
     """Compiled form (``sim.closed_loop``, reading the ranges); ``m`` the memory row (slots above)."""
@@ -215,39 +265,44 @@ def fusion_step(p, b, obs, m, out):
     snapshots_at = at + 16 + 5 * rules
     snaps = m[snapshots_at : snapshots_at + LAG * (HEAD + n_sensors)].reshape((LAG, HEAD + n_sensors))
     true_goal_dist = goal_dist
+    # a moving obstacle (an echo inside space the last LAG steps' readings saw empty): evade it for evade_s
+    # after it was seen last, away from where it was seen (each of up to MOVERS remembered on its own)
+    if p.memory:
+        reading, angle = mover_echo(g, p.cones, ranges, x, y, heading, snaps, int(m[TICKS]))
+        if reading < math.inf:
+            if m[EVADE_LEFT] <= 0.0:
+                m[EVADE_TO] = math.nan  # a new evasion: its heading is chosen below
+            out_cm = g.radius + reading  # the echo from the robot's centre
+            remember_mover(m, x + out_cm * math.cos(heading + angle), y + out_cm * math.sin(heading + angle), c[EVADE])
+        take_snapshot(snaps[int(m[TICKS]) % LAG], ranges, x, y, heading, true_goal_dist)
+        m[TICKS] += 1.0
     if p.mapping:  # the map's waypoint stands in for the goal while the goal is out of sight (sim.policies.mapping)
         row = m[snapshots_at + LAG * (HEAD + n_sensors) :]
         goal_x, goal_y = goal_position(obs)
         if m[STARTED] == 0.0:
             start_map(row, x, y, goal_x, goal_y)
-        way_x, way_y, rest = map_waypoint(row, g, p.map_rays, ranges, x, y, heading, goal_x, goal_y, c[INFLATE])
+        way_x, way_y, rest = map_waypoint(
+            row, g, p.map_rays, ranges, x, y, heading, goal_x, goal_y, c[INFLATE], c[FORGET] / DT_S
+        )
         if not math.isnan(way_x):
             bearing = wrap(math.atan2(way_y - y, way_x - x) - heading)
             goal_dist = math.sqrt((way_x - x) ** 2 + (way_y - y) ** 2) + rest
     if m[STARTED] == 0.0:
         m[STARTED], m[LAST_DIR], m[BEST_DIST] = 1.0, heading + bearing, goal_dist
         m[FOLLOW_X], m[FOLLOW_Y] = x, y
-    # a moving obstacle (an echo inside space the last LAG steps' readings saw empty): evade it for evade_s,
-    # from the direction it was seen in last (held in the world frame)
-    if p.memory:
-        reading, angle = mover_echo(g, p.cones, ranges, x, y, heading, snaps, int(m[TICKS]))
-        if reading < math.inf:
-            if m[EVADE_LEFT] <= 0.0:
-                m[EVADE_TO] = math.nan  # a new evasion: its heading is chosen below
-            m[EVADE_LEFT], m[EVADE_FROM] = c[EVADE] / DT_S, heading + angle
-        take_snapshot(snaps[int(m[TICKS]) % LAG], ranges, x, y, heading, true_goal_dist)
-        m[TICKS] += 1.0
     evading = m[EVADE_LEFT] > 0.0
-    m[EVADE_LEFT] = max(m[EVADE_LEFT] - 1.0, 0.0)
     near, near_angle = nearest_echo(g, ranges)
+    flee = mover_direction(m, x, y, heading) if evading else near_angle
+    for k in range(MOVERS):
+        m[SEEN + 3 * k + 2] = max(m[SEEN + 3 * k + 2] - 1.0, 0.0)
+    m[EVADE_LEFT] = max(m[EVADE_LEFT] - 1.0, 0.0)
     # the scan: goal seeking heads for the free point O of least |xO| + |O goal| (plus a cost on turning away
     # from its last choice); avoidance for the longest corridor away from the nearest echo
     cap = min(c[LOOK], goal_dist)
     last = wrap(m[LAST_DIR] - heading)
     turn_cost = c[TURN_COST] if p.memory else 0.0
     gx, gy = goal_dist * math.cos(bearing), goal_dist * math.sin(bearing)
-    # away from the moving obstacle when evading, else from the nearest echo
-    flee = wrap(m[EVADE_FROM] - heading) if evading else near_angle
+    # away from the moving obstacles when evading, else from the nearest echo
     away, away_score = wrap(flee + math.pi), -math.inf
     # evading: the free heading nearest the goal's at least dodge_deg off the mover's direction
     dodge, dodge_off, dodge_to = math.radians(c[DODGE]), math.inf, away
@@ -263,7 +318,7 @@ def fusion_step(p, b, obs, m, out):
         if score > away_score:
             away, away_score = theta, score
         off_goal = abs(wrap(theta - bearing))
-        if abs(wrap(theta - flee)) >= dodge and free >= min(cap, DODGE_CM) and off_goal < dodge_off:
+        if off_movers(m, x, y, heading, theta, dodge, evading) and free >= min(cap, DODGE_CM) and off_goal < dodge_off:
             dodge_to, dodge_off = theta, off_goal
         if to_goal >= cap or free < 2.0 * c[MARGIN]:
             continue
@@ -275,7 +330,7 @@ def fusion_step(p, b, obs, m, out):
         best, h = away, 2.0 * goal_dist
     if evading:  # the heading this evasion chose, while it stays free and off the mover (no flip-flop)
         held = wrap(m[EVADE_TO] - heading)
-        keep = not math.isnan(m[EVADE_TO]) and abs(wrap(held - flee)) >= dodge
+        keep = not math.isnan(m[EVADE_TO]) and off_movers(m, x, y, heading, held, dodge, True)
         if keep and free_distance(g, ranges, held, corridor, cap) >= min(cap, DODGE_CM):
             away = held
         elif dodge_off < math.inf:

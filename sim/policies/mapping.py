@@ -16,11 +16,18 @@ cell has turned occupied or free since the last plan (or the robot has left the 
 searches from the goal's cell to the robot's; the waypoint is chosen each step.  Outside the grid the map
 records nothing and gives no waypoint.
 
+Moving obstacles: an ultrasonic cone sees a mover from afar and marks an arc of cells at each of its
+positions, so a mover's track would stand in the map as a wall.  A cell only ultrasonic echoes have hit
+therefore counts for ``forget_steps`` after its last hit and is then forgotten (seen again, it counts
+again); a cell an infrared echo has hit counts until passing rays clear it.  Walls near the way are seen
+by the infrared sensors when the robot comes near, so a cup it has followed stays mapped.
+
 A map row (one per robot, in the navigator's memory, :data:`MAP_SIZE` values) is a header of
 :data:`HEADER` values (the grid's corner x0, y0 in cm; the steps taken; the plan out of date; the cell
-the last search reached) then four grids of ``CELLS**2``: the evidence,
-the distance to the goal along the way (cells), the mask (0 open, 1 closed, 2 settled by the search) and
-each cell's parent (its next cell toward the goal, -1 none).
+the last search reached; the step at which the plan will count a cell forgotten) then five grids of
+``CELLS**2``: the evidence, the distance to the goal along the way (cells), the mask (0 open, 1 closed, 2
+settled by the search), each cell's parent (its next cell toward the goal, -1 none) and the step of each
+cell's last ultrasonic hit (-1: an infrared one).
 """
 
 from __future__ import annotations
@@ -41,8 +48,8 @@ OCCUPIED = 2.0
 EVIDENCE = (-5.0, 10.0)
 REPLAN_STEPS = 5
 LOOKAHEAD_CELLS = 40  # how far along the way a waypoint is looked for
-HEADER = 5
-MAP_SIZE = HEADER + 4 * CELLS * CELLS
+HEADER = 6
+MAP_SIZE = HEADER + 5 * CELLS * CELLS
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -71,27 +78,31 @@ def start_map(row, x, y, goal_x, goal_y):
 
 class MapRays(NamedTuple):
     """The rays the map casts, each (R,): ``cos``, ``sin`` of its direction in the robot frame, ``sensor`` whose
-    reading it takes, ``hit`` the evidence its echo adds."""
+    reading it takes, ``hit`` the evidence its echo adds, ``infrared`` whether its sensor is an infrared one."""
 
     cos: np.ndarray
     sin: np.ndarray
     sensor: np.ndarray
     hit: np.ndarray
+    infrared: np.ndarray
 
 
 def map_rays(g, cones) -> MapRays:
     """:data:`RAYS_INFRARED` or :data:`RAYS_ULTRASONIC` rays across every cone of ``cones``
     (:class:`sim.policies.motion.Cones`, its ``watched`` the infrared ones) of the sensors ``g``
     (:class:`sim.policies.ranging.Ranging`)."""
-    angles, sensors, hits = [], [], []
+    angles, sensors, hits, infrared_rays = [], [], [], []
     for s, (infrared, half) in enumerate(zip(cones.watched, cones.half)):
         n = RAYS_INFRARED if infrared else RAYS_ULTRASONIC
         heading = math.atan2(g.sin_h[s], g.cos_h[s])
         angles += list(heading + np.linspace(-half, half, n))
         sensors += [s] * n
         hits += [HIT_INFRARED if infrared else HIT_ULTRASONIC] * n
+        infrared_rays += [bool(infrared)] * n
     angles = np.array(angles)
-    return MapRays(np.cos(angles), np.sin(angles), np.array(sensors, dtype=np.int64), np.array(hits))
+    return MapRays(
+        np.cos(angles), np.sin(angles), np.array(sensors, dtype=np.int64), np.array(hits), np.array(infrared_rays)
+    )
 
 
 @njit(cache=True, error_model="numpy")
@@ -100,6 +111,7 @@ def record(row, g, rays, ranges, x, y, heading):
     (:class:`MapRays`) of the sensors ``g`` (:class:`sim.policies.ranging.Ranging`); marks the plan out of
     date when a cell turns occupied or free."""
     evidence = row[HEADER : HEADER + CELLS * CELLS]
+    stamp = row[HEADER + 4 * CELLS * CELLS :]
     low, high = EVIDENCE
     ch, sh = math.cos(heading), math.sin(heading)
     for r in range(rays.cos.shape[0]):
@@ -112,7 +124,7 @@ def record(row, g, rays, ranges, x, y, heading):
             c = _cell(row, ox + t * ux, oy + t * uy)
             if c >= 0 and c != last:
                 if evidence[c] >= OCCUPIED > evidence[c] - PASS:
-                    row[3] = 1.0
+                    row[3], stamp[c] = 1.0, 0.0
                 evidence[c] = max(evidence[c] - PASS, low)
                 last = c
             t += CELL_CM
@@ -121,21 +133,30 @@ def record(row, g, rays, ranges, x, y, heading):
             if c >= 0:
                 was = evidence[c]
                 evidence[c] = min(was + rays.hit[r], high)
+                if rays.infrared[r]:
+                    stamp[c] = -1.0
+                elif stamp[c] >= 0.0:
+                    stamp[c] = row[2]
                 if was < OCCUPIED <= evidence[c]:
                     row[3] = 1.0
 
 
 @njit(cache=True, error_model="numpy")
-def _close(row, inflate_cm):
-    """Close (1) the cells within ``inflate_cm`` of an occupied one, open (0) the others."""
+def _close(row, inflate_cm, forget_steps):
+    """Close (1) the cells within ``inflate_cm`` of an occupied one, open (0) the others; the header keeps
+    the step at which the first ultrasonic-only cell counted here will be forgotten."""
     n2 = CELLS * CELLS
     evidence, closed = row[HEADER : HEADER + n2], row[HEADER + 2 * n2 : HEADER + 3 * n2]
+    stamp = row[HEADER + 4 * n2 :]
     reach = int(math.ceil(inflate_cm / CELL_CM))
     reach_sq = (inflate_cm / CELL_CM) ** 2
     closed[:] = 0.0
+    row[5] = math.inf
     for c in range(n2):
-        if evidence[c] < OCCUPIED:
+        if evidence[c] < OCCUPIED or (stamp[c] >= 0.0 and row[2] - stamp[c] > forget_steps):
             continue
+        if stamp[c] >= 0.0:
+            row[5] = min(row[5], stamp[c] + forget_steps + 1.0)
         ci, cj = c // CELLS, c % CELLS
         for di in range(-reach, reach + 1):
             for dj in range(-reach, reach + 1):
@@ -145,7 +166,7 @@ def _close(row, inflate_cm):
 
 
 @njit(cache=True, error_model="numpy")
-def plan(row, x, y, goal_x, goal_y, inflate_cm):
+def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
     """The shortest way (8-connected, in cells) over the open cells from the goal's cell to the robot's at (x, y),
     or to the nearest open cell within two of it when the robot stands inside a closed margin: A* searched from
     the goal, so that each cell's parent is its next cell toward the goal and its distance the way from there
@@ -154,14 +175,14 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm):
     n2 = CELLS * CELLS
     distance = row[HEADER + n2 : HEADER + 2 * n2]
     closed = row[HEADER + 2 * n2 : HEADER + 3 * n2]
-    parent = row[HEADER + 3 * n2 :]
+    parent = row[HEADER + 3 * n2 : HEADER + 4 * n2]
     distance[:] = math.inf
     parent[:] = -1.0
     row[4] = -1.0
     start, goal = _cell(row, x, y), _cell(row, goal_x, goal_y)
     if start < 0 or goal < 0:
         return
-    _close(row, inflate_cm)
+    _close(row, inflate_cm, forget_steps)
     si, sj = start // CELLS, start % CELLS
     near = 0 if closed[start] == 0.0 else 2  # how many cells off the robot's the way may end
     diagonal = math.sqrt(2.0)
@@ -209,7 +230,7 @@ def waypoint(row, x, y, goal_x, goal_y):
     (at most :data:`LOOKAHEAD_CELLS` along) and the way from it to the goal (cm); NaN when the goal is in sight,
     the robot is off the grid or the map knows no way from its cell."""
     n2 = CELLS * CELLS
-    distance, parent = row[HEADER + n2 : HEADER + 2 * n2], row[HEADER + 3 * n2 :]
+    distance, parent = row[HEADER + n2 : HEADER + 2 * n2], row[HEADER + 3 * n2 : HEADER + 4 * n2]
     c = _cell(row, x, y)
     if c >= 0 and row[HEADER + 2 * n2 + c] != 2.0:  # the robot's cell not on the search's tree: where it ended
         c = int(row[4])
@@ -229,14 +250,16 @@ def waypoint(row, x, y, goal_x, goal_y):
 
 
 @njit(cache=True, error_model="numpy")
-def map_waypoint(row, g, rays, ranges, x, y, heading, goal_x, goal_y, inflate_cm):
+def map_waypoint(row, g, rays, ranges, x, y, heading, goal_x, goal_y, inflate_cm, forget_steps):
     """One step of the map (module docstring): record the readings (``rays``: :class:`MapRays`), replan when
-    due, and return the waypoint as :func:`waypoint` does."""
+    due, and return the waypoint as :func:`waypoint` does.  ``forget_steps``: how long an occupied cell only
+    ultrasonic echoes have hit counts after its last hit."""
     record(row, g, rays, ranges, x, y, heading)
     if row[2] % REPLAN_STEPS == 0.0:
         here = _cell(row, x, y)
-        if row[3] > 0.0 or (here >= 0 and row[HEADER + 2 * CELLS * CELLS + here] != 2.0):
-            plan(row, x, y, goal_x, goal_y, inflate_cm)
+        stale = row[3] > 0.0 or row[2] >= row[5]
+        if stale or (here >= 0 and row[HEADER + 2 * CELLS * CELLS + here] != 2.0):
+            plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps)
             row[3] = 0.0
     row[2] += 1.0
     return waypoint(row, x, y, goal_x, goal_y)
