@@ -14,6 +14,7 @@ from sim.policies.mapping import (
     HEADER,
     MAP_SIZE,
     OCCUPIED,
+    _cell,
     map_rays,
     map_waypoint,
     plan,
@@ -27,8 +28,7 @@ N2 = CELLS * CELLS
 
 
 def evidence_at(row, x, y):
-    i, j = int((x - row[0]) // CELL_CM), int((y - row[1]) // CELL_CM)
-    return row[HEADER + i * CELLS + j]
+    return row[HEADER + _cell(row, x, y)]
 
 
 def nothing_seen(g):
@@ -106,8 +106,7 @@ def one_echo_ahead(g, cones, infrared, reading):
 
 
 def closed_at(row, x, y):
-    i, j = int((x - row[0]) // CELL_CM), int((y - row[1]) // CELL_CM)
-    return row[HEADER + 2 * N2 + i * CELLS + j] == 1.0
+    return row[HEADER + 2 * N2 + _cell(row, x, y)] == 1.0
 
 
 @pytest.mark.parametrize("infrared", [False, True])

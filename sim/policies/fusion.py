@@ -206,6 +206,15 @@ class FusionParams(NamedTuple):
 
 
 @njit(cache=True, inline="always")
+def memory_layout(rules, n_sensors):
+    """Where a memory row's last parts begin: the snapshots (after the slots and the fuzzy system's scratch
+    for ``rules`` rules: its inputs, outputs, grades and rule strengths) and the map (after :data:`LAG`
+    snapshots of ``n_sensors`` ranges)."""
+    snapshots = SCRATCH + 16 + 5 * rules
+    return snapshots, snapshots + LAG * (HEAD + n_sensors)
+
+
+@njit(cache=True, inline="always")
 def remember_mover(m, px, py, evade_s):
     """A mover seen at world point (px, py) (cm): the remembered one within SAME_MOVER_CM, else a free slot
     or the one with least evasion left, now there with ``evade_s`` of evasion."""
@@ -262,8 +271,8 @@ def fusion_step(p, b, obs, m, out):
     stall_steps = c[STALL_S] / DT_S
     at = SCRATCH
     rules = p.antecedents.shape[0]
-    snapshots_at = at + 16 + 5 * rules
-    snaps = m[snapshots_at : snapshots_at + LAG * (HEAD + n_sensors)].reshape((LAG, HEAD + n_sensors))
+    snapshots_at, map_at = memory_layout(rules, n_sensors)
+    snaps = m[snapshots_at:map_at].reshape((LAG, HEAD + n_sensors))
     true_goal_dist = goal_dist
     # a moving obstacle (an echo inside space the last LAG steps' readings saw empty): evade it for evade_s
     # after it was seen last, away from where it was seen (each of up to MOVERS remembered on its own)
@@ -277,7 +286,7 @@ def fusion_step(p, b, obs, m, out):
         take_snapshot(snaps[int(m[TICKS]) % LAG], ranges, x, y, heading, true_goal_dist)
         m[TICKS] += 1.0
     if p.mapping:  # the map's waypoint stands in for the goal while the goal is out of sight (sim.policies.mapping)
-        row = m[snapshots_at + LAG * (HEAD + n_sensors) :]
+        row = m[map_at:]
         goal_x, goal_y = goal_position(obs)
         if m[STARTED] == 0.0:
             start_map(row, x, y, goal_x, goal_y)
@@ -464,7 +473,5 @@ class FusionPolicy(CompiledStepPolicy):
         values = fusion_layout()[1] if theta is None else theta
         switches = dict(goal_input=goal_input, boundary_following=boundary_following, memory=memory, mapping=mapping)
         params = fusion_params(values, **switches)
-        scratch = 16 + 5 * params.antecedents.shape[0]  # the fuzzy system's inputs, outputs, grades, strengths
-        snapshots = LAG * (HEAD + len(params.ranging.cos_h))
-        grid = MAP_SIZE if params.mapping else 0
-        super().__init__(fusion_step, params, SCRATCH + scratch + snapshots + grid)
+        _, map_at = memory_layout(params.antecedents.shape[0], len(params.ranging.cos_h))
+        super().__init__(fusion_step, params, map_at + (MAP_SIZE if params.mapping else 0))

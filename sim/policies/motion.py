@@ -86,18 +86,19 @@ def mover_echo(g, cones, ranges, x, y, heading, snaps, ticks):
             continue
         ci, si = ch * g.cos_h[i] - sh * g.sin_h[i], sh * g.cos_h[i] + ch * g.sin_h[i]
         ox, oy = x + g.radius * ci, y + g.radius * si
-        for row in range(min(ticks, snaps.shape[0])):
-            inside = True
-            for k in range(ARC_POINTS):
-                offset = half[i] * (2.0 * k / (ARC_POINTS - 1) - 1.0)
-                co, so = math.cos(offset), math.sin(offset)
-                ux, uy = ci * co - si * so, si * co + ci * so
-                if _certified(g, watched, cos_half, snaps[row], ox + r * ux, oy + r * uy) < TOLERANCE_CM:
-                    inside = False
-                    break
-            if inside:
-                best, angle = r, math.atan2(g.sin_h[i], g.cos_h[i])
+        # bit ``row`` set: the arc points tested so far all lie in space that snapshot saw empty
+        inside = (1 << min(ticks, snaps.shape[0])) - 1
+        for k in range(ARC_POINTS):
+            offset = half[i] * (2.0 * k / (ARC_POINTS - 1) - 1.0)
+            co, so = math.cos(offset), math.sin(offset)
+            px, py = ox + r * (ci * co - si * so), oy + r * (si * co + ci * so)
+            for row in range(min(ticks, snaps.shape[0])):
+                if inside >> row & 1 and _certified(g, watched, cos_half, snaps[row], px, py) < TOLERANCE_CM:
+                    inside &= ~(1 << row)
+            if inside == 0:
                 break
+        if inside != 0:
+            best, angle = r, math.atan2(g.sin_h[i], g.cos_h[i])
     return best, angle
 
 
