@@ -110,7 +110,7 @@ CRISP = (
     FORGET,
 ) = range(len(CRISP))
 
-# memory slots, then the fuzzy system's scratch, then the last LAG steps' snapshots (sim.policies.motion)
+# memory slots, then the fuzzy system's scratch, the last LAG steps' snapshots (sim.policies.motion), the map
 (
     MODE,
     SIDE,
@@ -130,7 +130,7 @@ CRISP = (
     EVADE_TO,
     WATCH,
 ) = range(17)
-SEEN = WATCH + 5  # the circling watch: x, y where it began, -, the turn since, the last heading
+SEEN = WATCH + 5  # after the circling watch (x, y where it began, -, the turn since, the last heading)
 SCRATCH = SEEN + 3 * MOVERS  # the movers remembered: x, y where each was seen last, its steps of evasion left
 SEEKING, FOLLOWING = 0.0, 1.0
 
@@ -313,7 +313,7 @@ def fusion_step(p, b, obs, m, out):
     gx, gy = goal_dist * math.cos(bearing), goal_dist * math.sin(bearing)
     # away from the moving obstacles when evading, else from the nearest echo
     away, away_score = wrap(flee + math.pi), -math.inf
-    # evading: the free heading nearest the goal's at least dodge_deg off the mover's direction
+    # evading: the free heading nearest the goal's at least dodge_deg off every remembered mover's direction
     dodge, dodge_off, dodge_to = math.radians(c[DODGE]), math.inf, away
     to_goal = free_distance(g, ranges, bearing, corridor, cap)
     if to_goal >= cap:  # nothing in the way as far as the readings tell
@@ -337,7 +337,7 @@ def fusion_step(p, b, obs, m, out):
             best, h = theta, cost
     if h == math.inf:
         best, h = away, 2.0 * goal_dist
-    if evading:  # the heading this evasion chose, while it stays free and off the mover (no flip-flop)
+    if evading:  # the heading this evasion chose, while it stays free and off the movers (no flip-flop)
         held = wrap(m[EVADE_TO] - heading)
         keep = not math.isnan(m[EVADE_TO]) and off_movers(m, x, y, heading, held, dodge, True)
         if keep and free_distance(g, ranges, held, corridor, cap) >= min(cap, DODGE_CM):
