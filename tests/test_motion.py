@@ -6,13 +6,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim import generate_suite, rollout
+from sim import generate_suite, rollout, run_episode
 from sim.policies import FusionPolicy
 from sim.policies.fusion import (
     EVADE_LEFT,
+    FOLLOWING,
+    IDLE,
+    MODE,
     MOVERS,
     SCRATCH,
     SEEN,
+    WORSE,
     fusion_layout,
     mover_direction,
     off_movers,
@@ -92,6 +96,26 @@ def test_evading_what_it_sees_avoids_most_collisions_with_movers():
     not_evading = rollout(FusionPolicy(blind), arenas, np.arange(len(arenas)), sensors="groups")
     assert evading.collided.sum() <= 0.5 * not_evading.collided.sum()
     assert evading.reached.mean() > not_evading.reached.mean()
+
+
+def test_a_robot_pushed_back_by_a_mover_does_not_take_it_for_a_local_minimum():
+    rows = []
+
+    class Recorded(EvasionCount):
+        def __call__(self, obs):
+            out = self.policy(obs)
+            rows.append(self.policy.memory[0].copy())
+            return out
+
+    for arena in generate_suite("moving", 6, seed=7):
+        rows.clear()
+        run_episode(Recorded(FusionPolicy()), arena, sensors="groups")
+        memory = np.array(rows)
+        evading = memory[:, EVADE_LEFT] > 0.0  # the step evaded (the row is written after its count down)
+        assert evading.any()
+        assert (memory[evading, IDLE] == 0.0).all() and (memory[evading, WORSE] == 0.0).all()
+        entered = (memory[1:, MODE] == FOLLOWING) & (memory[:-1, MODE] != FOLLOWING)
+        assert not (entered & evading[1:]).any()  # boundary following never begins while evading
 
 
 @pytest.mark.parametrize("phi_deg", [180.0, 150.0, -120.0, 100.0])

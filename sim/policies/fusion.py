@@ -357,6 +357,8 @@ def fusion_step(p, b, obs, m, out):
         m[BEST_DIST], m[IDLE] = goal_dist, 0.0
     else:
         m[IDLE] += 1.0
+    if evading:  # pushed back by a mover, not held by a concave obstacle: the local-minimum watch starts afresh
+        m[WORSE], m[IDLE], m[BEST_DIST], m[BEST_H] = 0.0, 0.0, goal_dist, h
     stuck = m[WORSE] > c[WORSE_S] / DT_S or m[IDLE] > stall_steps
     if m[MODE] == SEEKING and stuck and near < c[LOOK] and p.boundary_following and p.memory:
         left, right = wrap(near_angle - 0.5 * math.pi), wrap(near_angle + 0.5 * math.pi)
