@@ -12,6 +12,7 @@ from sim.policies.mapping import (
     CELL_CM,
     CELLS,
     HEADER,
+    HIT_ULTRASONIC,
     MAP_SIZE,
     OCCUPIED,
     _cell,
@@ -52,6 +53,26 @@ def test_a_reading_frees_the_cells_before_its_echo_and_marks_the_echo_occupied()
     between = g.radius + 8.0
     assert evidence_at(row, 100.0 + between * math.cos(angle), 100.0 + between * math.sin(angle)) < 0.0
     assert evidence_at(row, 40.0, 100.0) == 0.0  # 60 cm behind, where no sensor reaches: unknown
+
+
+def test_an_ultrasonic_echo_counts_whole_on_its_cone_axis_and_a_quarter_at_its_edges():
+    g, cones = khepera_ranging(), infrared_cones()
+    rays = map_rays(g, cones)
+    row = np.zeros(MAP_SIZE)
+    start_map(row, 100.0, 100.0, 250.0, 100.0)
+    front = [not cones.watched[s] and abs(math.atan2(g.sin_h[s], g.cos_h[s])) < 0.1 for s in range(14)]
+    ahead = int(np.flatnonzero(front)[0])
+    ranges = nothing_seen(g)
+    ranges[ahead] = 60.0  # the front ultrasonic sensor's echo, 60 cm from the rim
+    for _ in range(2):
+        record(row, g, rays, ranges, 100.0, 100.0, 0.0)
+    at, half = g.radius + 60.0, cones.half[ahead]
+    assert evidence_at(row, 100.0 + at, 100.0) == pytest.approx(2.0 * HIT_ULTRASONIC)
+    assert 2.0 * HIT_ULTRASONIC >= OCCUPIED  # two echoes along the axis mark a cell occupied
+    for edge in (-half, half):  # one echo across the cone closes no gap beside the reflector
+        assert evidence_at(row, 100.0 + at * math.cos(edge), 100.0 + at * math.sin(edge)) == pytest.approx(
+            0.5 * HIT_ULTRASONIC
+        )
 
 
 def test_the_waypoint_leads_round_a_mapped_wall_and_is_none_when_the_goal_is_in_sight():

@@ -9,8 +9,9 @@ replans as the map fills in (the free-space assumption of planners in unknown te
 The grid is ``CELLS`` x ``CELLS`` cells of ``CELL_CM``, centred between the start and the goal.  Each step
 every sensor's cone is cast as a few rays (:data:`RAYS_ULTRASONIC`, :data:`RAYS_INFRARED` across it) up to
 its reading or :data:`RANGE_CM`: a cell a ray passes takes :data:`PASS` from its evidence, the cell where
-it ends at an echo gains :data:`HIT_INFRARED` or :data:`HIT_ULTRASONIC` (an ultrasonic echo may lie anywhere
-across its wide cone, so it counts less), within ``EVIDENCE``.  A cell is occupied at :data:`OCCUPIED` or
+it ends at an echo gains :data:`HIT_INFRARED`, or :data:`HIT_ULTRASONIC` times the ray's share in
+:data:`ULTRASONIC_ACROSS` (an ultrasonic echo may lie anywhere across its wide cone: counted whole across it,
+one echo of a post closed the gaps beside it), within ``EVIDENCE``.  A cell is occupied at :data:`OCCUPIED` or
 more; a cell within ``inflate_cm`` of an occupied one is closed.  Every :data:`REPLAN_STEPS` steps, when a
 cell has turned occupied or free since the last plan (or the robot has left the last search's tree), A*
 searches from the goal's cell to the robot's; the waypoint is chosen each step.  Outside the grid the map
@@ -42,8 +43,9 @@ from numba import njit
 CELL_CM = 5.0
 CELLS = 64  # a 320 cm square
 RANGE_CM = 100.0  # readings mapped up to this far
-RAYS_ULTRASONIC, RAYS_INFRARED = 5, 3
 HIT_ULTRASONIC, HIT_INFRARED, PASS = 1.0, 3.0, 1.0
+ULTRASONIC_ACROSS = (0.25, 0.5, 1.0, 0.5, 0.25)  # each ultrasonic ray's share of the hit, edge to axis to edge
+RAYS_ULTRASONIC, RAYS_INFRARED = len(ULTRASONIC_ACROSS), 3
 OCCUPIED = 2.0
 EVIDENCE = (-5.0, 10.0)
 REPLAN_STEPS = 5
@@ -97,7 +99,7 @@ def map_rays(g, cones) -> MapRays:
         heading = math.atan2(g.sin_h[s], g.cos_h[s])
         angles += list(heading + np.linspace(-half, half, n))
         sensors += [s] * n
-        hits += [HIT_INFRARED if infrared else HIT_ULTRASONIC] * n
+        hits += [HIT_INFRARED] * n if infrared else [HIT_ULTRASONIC * share for share in ULTRASONIC_ACROSS]
         infrared_rays += [bool(infrared)] * n
     angles = np.array(angles)
     return MapRays(
