@@ -16,8 +16,9 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
   away from the nearest echo.
   Boundary following is ``sim.policies.ranging.follow`` on the followed side at ``want_cm``;
 - **switches mode** (the memory): it starts following a boundary in a local minimum (the heuristic
-  distance has grown for ``worse_s``, or the goal has come no nearer for ``stall_s``), on the side that
-  turns toward the goal; it leaves when, after ``min_follow_s``, the free corridor toward the goal ends
+  distance has grown for ``worse_s``, or the goal has come no nearer for ``stall_s``; both counted afresh
+  after an evasion: a robot pushed back by a mover is not held by the arena), on the side that turns toward
+  the goal; it leaves when, after ``min_follow_s``, the free corridor toward the goal ends
   nearer to it than the least goal distance seen while following, by ``leave_margin_cm`` (TangentBug's
   condition), or reaches the goal.  It follows the other way when it comes back where following began
   (within ``home_cm``), when it turns a full circle within ``circle_cm`` (round a wall's end its cones
