@@ -9,6 +9,7 @@ import pytest
 from sim import generate_suite, parse_arena, rollout, run_episode
 from sim.policies import FusionPolicy
 from sim.policies.fusion import CRISP, MODE, fusion_layout, fusion_system
+from sim.robot import KHEPERA3
 
 
 def wall(a, b):
@@ -85,7 +86,10 @@ def test_each_robot_of_a_population_drives_its_own_parameters():
 
 
 def in_cup(trajectory):
-    return trajectory[(trajectory.x > 130) & (trajectory.x < 170) & (trajectory.y > 60) & (trajectory.y < 140)]
+    """The steps on which the robot's whole body was past the cup's mouth (x = 130 cm): rounding the cup's
+    corner close by, its centre may cross the mouth's line by a few cm without driving in."""
+    inside = 130.0 + 0.5 * KHEPERA3.diameter_cm
+    return trajectory[(trajectory.x > inside) & (trajectory.x < 170) & (trajectory.y > 60) & (trajectory.y < 140)]
 
 
 def test_without_its_map_it_follows_the_boundary_out_of_the_cup_and_not_without_boundary_following():
