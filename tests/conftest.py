@@ -24,6 +24,21 @@ def random_thetas(rng, n):
     return LOWER + rng.random((n, 30)) * (UPPER - LOWER)
 
 
+class Recorded:
+    """A navigator's NumPy form stepped from Python, recording each step's memory row (robot 0's)."""
+
+    def __init__(self, policy):
+        self.policy, self.wheel_limits_cm_s, self.rows = policy, policy.wheel_limits_cm_s, []
+
+    def reset(self, n_robots):
+        self.policy.reset(n_robots)
+
+    def __call__(self, obs):
+        out = self.policy(obs)
+        self.rows.append(self.policy.memory[0].copy())
+        return out
+
+
 @pytest.fixture(autouse=True)
 def _quiet_skfuzzy():
     with warnings.catch_warnings():

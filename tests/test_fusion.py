@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import Recorded
 
 from sim import generate_suite, parse_arena, rollout, run_episode
 from sim.policies import FusionPolicy
@@ -37,21 +38,6 @@ PEN = [
     wall((265, 125), (215, 125)),
     wall((215, 125), (215, 75)),
 ]
-
-
-class Recorded:
-    """The NumPy form stepped from Python, recording each step's memory row."""
-
-    def __init__(self, policy):
-        self.policy, self.wheel_limits_cm_s, self.rows = policy, policy.wheel_limits_cm_s, []
-
-    def reset(self, n_robots):
-        self.policy.reset(n_robots)
-
-    def __call__(self, obs):
-        out = self.policy(obs)
-        self.rows.append(self.policy.memory[0].copy())
-        return out
 
 
 def test_the_layout_names_every_parameter_once_with_the_hand_set_values_inside_the_bounds():

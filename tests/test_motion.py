@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import Recorded
 
 from sim import generate_suite, rollout, run_episode
 from sim.policies import FusionPolicy
 from sim.policies.fusion import (
-    EVADE_LEFT,
     FOLLOWING,
     IDLE,
     MODE,
@@ -17,6 +17,7 @@ from sim.policies.fusion import (
     SCRATCH,
     SEEN,
     WORSE,
+    evasion_left,
     fusion_layout,
     mover_direction,
     off_movers,
@@ -41,7 +42,7 @@ class EvasionCount:
     def __call__(self, obs):
         out = self.policy(obs)
         driving = np.asarray(obs["goal_distance_cm"]) > GOAL_RADIUS_CM
-        self.evading += int((self.policy.memory[driving, EVADE_LEFT] > 0.0).sum())
+        self.evading += sum(evasion_left(row) > 0.0 for row in self.policy.memory[driving])
         return out
 
 
@@ -76,7 +77,7 @@ def test_movers_are_remembered_apart_and_evasion_keeps_off_every_one():
     remember_mover(m, 200.0, 100.0, 1.0)  # another
     seen = m[SEEN : SEEN + 3 * MOVERS].reshape(MOVERS, 3)
     assert sorted(map(tuple, seen[seen[:, 2] > 0, :2])) == [(124.0, 101.0), (200.0, 100.0)]
-    assert m[EVADE_LEFT] == 10.0  # 1 s of 0.1 s steps
+    assert evasion_left(m) == 10.0  # 1 s of 0.1 s steps
     # from (150, 100), heading +y: one mover 26 cm to its left (-x), one 50 cm to its right (+x)
     heading = np.pi / 2
     assert mover_direction(m, 150.0, 100.0, heading) == pytest.approx(np.pi / 2, abs=0.15)  # the nearer one leads
@@ -99,19 +100,12 @@ def test_evading_what_it_sees_avoids_most_collisions_with_movers():
 
 
 def test_a_robot_pushed_back_by_a_mover_does_not_take_it_for_a_local_minimum():
-    rows = []
-
-    class Recorded(EvasionCount):
-        def __call__(self, obs):
-            out = self.policy(obs)
-            rows.append(self.policy.memory[0].copy())
-            return out
-
     for arena in generate_suite("moving", 6, seed=7):
-        rows.clear()
-        run_episode(Recorded(FusionPolicy()), arena, sensors="groups")
-        memory = np.array(rows)
-        evading = memory[:, EVADE_LEFT] > 0.0  # the step evaded (the row is written after its count down)
+        recorded = Recorded(FusionPolicy())
+        run_episode(recorded, arena, sensors="groups")
+        memory = np.array(recorded.rows)
+        # the step evaded (the row is written after its count down)
+        evading = np.array([evasion_left(row) > 0.0 for row in memory])
         assert evading.any()
         assert (memory[evading, IDLE] == 0.0).all() and (memory[evading, WORSE] == 0.0).all()
         entered = (memory[1:, MODE] == FOLLOWING) & (memory[:-1, MODE] != FOLLOWING)

@@ -127,10 +127,9 @@ CRISP = (
     STARTED,
     BEST_H,
     WORSE,
-    EVADE_LEFT,
     EVADE_TO,
     WATCH,
-) = range(17)
+) = range(16)
 SEEN = WATCH + 5  # after the circling watch (x, y where it began, -, the turn since, the last heading)
 SCRATCH = SEEN + 3 * MOVERS  # the movers remembered: x, y where each was seen last, its steps of evasion left
 SEEKING, FOLLOWING = 0.0, 1.0
@@ -229,7 +228,15 @@ def remember_mover(m, px, py, evade_s):
             slot, least = k, m[at + 2]
     at = SEEN + 3 * slot
     m[at], m[at + 1], m[at + 2] = px, py, evade_s / DT_S
-    m[EVADE_LEFT] = max(m[EVADE_LEFT], evade_s / DT_S)
+
+
+@njit(cache=True, inline="always")
+def evasion_left(m):
+    """Steps of evasion left: the most any remembered mover has (0: not evading)."""
+    left = 0.0
+    for k in range(MOVERS):
+        left = max(left, m[SEEN + 3 * k + 2])
+    return left
 
 
 @njit(cache=True, inline="always")
@@ -280,7 +287,7 @@ def fusion_step(p, b, obs, m, out):
     if p.memory:
         reading, angle = mover_echo(g, p.cones, ranges, x, y, heading, snaps, int(m[TICKS]))
         if reading < math.inf:
-            if m[EVADE_LEFT] <= 0.0:
+            if evasion_left(m) <= 0.0:
                 m[EVADE_TO] = math.nan  # a new evasion: its heading is chosen below
             out_cm = g.radius + reading  # the echo from the robot's centre
             remember_mover(m, x + out_cm * math.cos(heading + angle), y + out_cm * math.sin(heading + angle), c[EVADE])
@@ -300,12 +307,11 @@ def fusion_step(p, b, obs, m, out):
     if m[STARTED] == 0.0:
         m[STARTED], m[LAST_DIR], m[BEST_DIST] = 1.0, heading + bearing, goal_dist
         m[FOLLOW_X], m[FOLLOW_Y] = x, y
-    evading = m[EVADE_LEFT] > 0.0
+    evading = evasion_left(m) > 0.0
     near, near_angle = nearest_echo(g, ranges)
     flee = mover_direction(m, x, y, heading) if evading else near_angle
     for k in range(MOVERS):
         m[SEEN + 3 * k + 2] = max(m[SEEN + 3 * k + 2] - 1.0, 0.0)
-    m[EVADE_LEFT] = max(m[EVADE_LEFT] - 1.0, 0.0)
     # the scan: goal seeking heads for the free point O of least |xO| + |O goal| (plus a cost on turning away
     # from its last choice); avoidance for the longest corridor away from the nearest echo
     cap = min(c[LOOK], goal_dist)
@@ -349,17 +355,18 @@ def fusion_step(p, b, obs, m, out):
     detour = abs(wrap(best - bearing))
     # local minima: the heuristic distance growing, or the goal no nearer for long
     m[STEPS] += 1.0
-    if m[STEPS] > 1.0 and h > m[BEST_H] + 1.0:
-        m[WORSE] += 1.0
-    else:
-        m[WORSE] = 0.0
-        m[BEST_H] = h if m[STEPS] <= 1.0 else min(m[BEST_H], h)
-    if goal_dist < m[BEST_DIST] - 1.0:
-        m[BEST_DIST], m[IDLE] = goal_dist, 0.0
-    else:
-        m[IDLE] += 1.0
     if evading:  # pushed back by a mover, not held by a concave obstacle: the local-minimum watch starts afresh
         m[WORSE], m[IDLE], m[BEST_DIST], m[BEST_H] = 0.0, 0.0, goal_dist, h
+    else:
+        if m[STEPS] > 1.0 and h > m[BEST_H] + 1.0:
+            m[WORSE] += 1.0
+        else:
+            m[WORSE] = 0.0
+            m[BEST_H] = h if m[STEPS] <= 1.0 else min(m[BEST_H], h)
+        if goal_dist < m[BEST_DIST] - 1.0:
+            m[BEST_DIST], m[IDLE] = goal_dist, 0.0
+        else:
+            m[IDLE] += 1.0
     stuck = m[WORSE] > c[WORSE_S] / DT_S or m[IDLE] > stall_steps
     if m[MODE] == SEEKING and stuck and near < c[LOOK] and p.boundary_following and p.memory:
         left, right = wrap(near_angle - 0.5 * math.pi), wrap(near_angle + 0.5 * math.pi)
