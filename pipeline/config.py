@@ -141,14 +141,15 @@ class BoundsConf:
 class FusionBudget:
     """How the fusion navigator is tuned (it has more parameters than the T1-SFLS): its budget and its pools,
     ``training_per_level`` arenas of every benchmark level (plus ``training.arenas``) and
-    ``validation_per_level`` of every level for the winner of ``seeds``, ``max_time_s`` each; a collision
-    costs ``collision_penalty`` (a time-out ``tuning.failure_penalty``)."""
+    ``validation_per_level`` of every level for the winner of ``seeds`` (no worse than the start on any level:
+    ``tuning.every_level``), ``max_time_s`` each; a collision costs ``collision_penalty`` (a time-out
+    ``tuning.failure_penalty``)."""
 
     pop_size: int = 20
     max_iter: int = 15
     seeds: List[int] = field(default_factory=lambda: [0, 10, 20])
     training_per_level: int = 32
-    validation_per_level: int = 30
+    validation_per_level: int = 100
     max_time_s: float = 60.0
     collision_penalty: float = 40.0
 
@@ -179,6 +180,7 @@ class TuningConf:
     failure_penalty: float = 20.0
     collision_penalty: Optional[float] = None  # a collision's cost (rollout); default the failure penalty
     dagger_rounds: int = 0  # crmse only: label the states the candidates visit, this many times
+    every_level: bool = False  # a seed must be no worse than the untuned start on every level of the validation pool
     checkpoint_every: int = 5  # iterations between a tuning's checkpoints (the same command resumes from one)
     bounds: BoundsConf = field(default_factory=BoundsConf)
     training: TrainingConf = field(default_factory=TrainingConf)

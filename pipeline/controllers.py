@@ -357,6 +357,7 @@ class FusionController(Tunable):
             max_iter=f.max_iter,
             seeds=list(f.seeds),
             collision_penalty=f.collision_penalty,
+            every_level=True,
             training=training,
         )
 

@@ -33,6 +33,7 @@ class Task:
     arenas: list
     arena_of: np.ndarray  # (R,)
     starts: np.ndarray  # (R, 3) x, y, heading_rad
+    levels: tuple = ()  # each arena's level name, when the task is drawn from benchmark levels
 
     @property
     def size(self) -> int:
@@ -90,11 +91,18 @@ class RolloutFitness:
         costs = episode_costs(self.rollout(thetas), self.failure_penalty, self.collision_penalty)
         return costs.reshape(thetas.shape[0], self.task.size).mean(axis=1)
 
-    def validate(self, theta: np.ndarray) -> tuple[float, float]:
-        """(mean cost, share of the pairs reached) of one parameter set (D,), from one rollout."""
+    def validate(self, theta: np.ndarray) -> dict:
+        """One parameter set (D,) from one rollout: ``validation_cost`` (the mean cost), ``validation_success``
+        (the share of the pairs reached) and, when the task names its arenas' levels, ``validation_cost_<level>``
+        (the mean cost on that level's pairs)."""
         table = self.rollout(theta)
         costs = episode_costs(table, self.failure_penalty, self.collision_penalty)
-        return float(costs.mean()), float(table["reached"].mean())
+        scores = {"validation_cost": float(costs.mean()), "validation_success": float(table["reached"].mean())}
+        if self.task.levels:
+            level_of = np.asarray(self.task.levels)[self.task.arena_of]
+            for level in dict.fromkeys(self.task.levels):
+                scores[f"validation_cost_{level}"] = float(costs[level_of == level].mean())
+        return scores
 
 
 class CrmseFitness:

@@ -8,7 +8,11 @@ the lowest cost on a separate validation pool when there is one (the lowest
 training cost was not the best held out), else the lowest training cost;
 every seed's numbers are kept for the spread.  On a validation pool the untuned
 start competes too: a tuning no seed of which beats it there returns the start
-(``kept_start``; a tuning that fits its training arenas can lose held out).
+(``kept_start``; a tuning that fits its training arenas can lose held out).  With
+``tuning.every_level`` a seed must also be no worse than the start on any level's
+part of the pool: the mean cost weighs a level's collisions far above another's
+longer paths, and a winner by the mean alone traded paths on the static levels
+for fewer collisions among moving obstacles.
 """
 
 from __future__ import annotations
@@ -36,10 +40,10 @@ class TuneResult:
     theta: np.ndarray  # (30,) the winner
     seed: int
     history: list  # the winner's best training cost per iteration
-    per_seed: list = field(default_factory=list)  # dicts: seed, train_cost, validation_cost, nfev
+    per_seed: list = field(default_factory=list)  # dicts: seed, train_cost, nfev, validation scores
     evaluations: int = 0
-    start: dict | None = None  # the untuned start's validation_cost and validation_success, with a validation pool
-    kept_start: bool = False  # the start's validation cost was below every seed's: theta is the start
+    start: dict | None = None  # the untuned start's validation scores (RolloutFitness.validate), with a validation pool
+    kept_start: bool = False  # no seed beat the start on the validation pool: theta is the start
 
 
 def code_version() -> str:
@@ -96,12 +100,14 @@ def arena_task(arena, training: TrainingConf, seed: int) -> Task:
 
 
 def validation_task(training: TrainingConf, seed: int) -> Task | None:
+    """Generated arenas of every level, each from its own start; None when there are none."""
     t = training
-    arenas = []
+    arenas, levels = [], []
     for level, offset in arena_pool.LEVEL_SEED_OFFSETS.items():
         count = getattr(t, f"validation_{level}")
         arenas += arena_pool.generated(level, count, arena_pool.VALIDATION_SEED + offset + seed, t.max_time_s)
-    return _task(arenas, 1, 0.0, 0.0, seed) if arenas else None
+        levels += [level] * count
+    return replace(_task(arenas, 1, 0.0, 0.0, seed), levels=tuple(levels)) if arenas else None
 
 
 def _task(arenas, starts_per_arena, jitter_cm, jitter_deg, seed) -> Task:
@@ -287,17 +293,21 @@ def tune(
             nfev += n
         entry = {"seed": seed, "train_cost": cost, "nfev": nfev}
         if check is not None:
-            entry["validation_cost"], entry["validation_success"] = check.validate(x)
+            entry |= check.validate(x)
         runs.append((entry, x, history))
     progress.close()
     if checkpoints is not None:
         shutil.rmtree(checkpoints, ignore_errors=True)
     pick = "validation_cost" if validation is not None else "train_cost"
-    entry, x, history = min(runs, key=lambda run: run[0][pick])
-    start, kept_start = None, False
+    start, kept_start, eligible = None, False, runs
     if check is not None:
-        start = dict(zip(("validation_cost", "validation_success"), check.validate(x0)))
-        kept_start = start["validation_cost"] < entry["validation_cost"]
+        start = check.validate(x0)
+        if tuning.every_level:  # a seed worse than the start on any level's validation pairs cannot win
+            per_level = [k for k in start if k.startswith("validation_cost_")]
+            eligible = [run for run in runs if all(run[0][k] <= start[k] for k in per_level)]
+    entry, x, history = min(eligible or runs, key=lambda run: run[0][pick])
+    if check is not None:
+        kept_start = not eligible or start["validation_cost"] < entry["validation_cost"]
     return TuneResult(
         theta=np.asarray(x0, dtype=np.float64) if kept_start else x,
         seed=entry["seed"],

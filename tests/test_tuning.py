@@ -71,7 +71,21 @@ def test_the_rollout_fitness_rewards_reaching_and_penalises_failing(task):
     per_robot = episode_costs(table, 20.0)
     assert reached.any() and (~reached).any()  # this task has both
     assert (per_robot[reached] < 5).all() and (per_robot[~reached] >= 20).all()
-    assert fitness.validate(PAPER_INITIAL) == (costs[0], reached.mean())  # both from one rollout
+    scores = fitness.validate(PAPER_INITIAL)  # both from one rollout
+    assert scores == {"validation_cost": costs[0], "validation_success": reached.mean()}
+
+
+def test_validation_scores_every_level_of_its_pool_apart():
+    pool = tuning.validation_task(replace(TRAINING, validation_sparse=2, validation_dense=1, validation_trap=1), 0)
+    assert pool.levels == ("sparse", "sparse", "dense", "trap")
+    fitness = RolloutFitness(pool, sensors="groups", failure_penalty=20.0, population=T1.population)
+    costs = episode_costs(fitness.rollout(PAPER_INITIAL), 20.0)
+    scores = fitness.validate(PAPER_INITIAL)
+    assert set(scores) == {"validation_cost", "validation_success"} | {
+        f"validation_cost_{level}" for level in ("sparse", "dense", "trap")
+    }
+    assert scores["validation_cost_sparse"] == costs[:2].mean() and scores["validation_cost_trap"] == costs[3]
+    assert scores["validation_cost"] == costs.mean()
 
 
 def test_a_collision_can_cost_more_than_a_time_out():
@@ -168,7 +182,7 @@ def test_a_tuning_no_seed_of_which_beats_its_start_on_validation_returns_the_sta
 
     class StartIsBest:  # on the validation pool, the cost is the distance from the start
         def validate(self, theta):
-            return 1.0 + float(np.linalg.norm(theta - start)), 0.5
+            return {"validation_cost": 1.0 + float(np.linalg.norm(theta - start)), "validation_success": 0.5}
 
     def fitness(tuning_conf, controller, sensors, task_, seed, threads=None):
         if task_ is validation:
@@ -180,6 +194,31 @@ def test_a_tuning_no_seed_of_which_beats_its_start_on_validation_returns_the_sta
     assert all(e["validation_cost"] > 1.0 for e in result.per_seed)  # both seeds moved off the start
     assert result.kept_start and result.start["validation_cost"] == 1.0
     assert np.array_equal(result.theta, start)
+
+
+@pytest.mark.parametrize("every_level", [False, True])
+def test_with_every_level_a_seed_worse_than_the_start_on_one_level_cannot_win(task, monkeypatch, every_level):
+    validation = tuning.validation_task(TRAINING, 0)
+    start = T1.search_space(budget())[0]
+    real = tuning.rollout_fitness
+
+    class BetterOverallWorseOnDense:  # every tuned candidate: a lower mean cost, a higher one on dense
+        def validate(self, theta):
+            if np.array_equal(theta, start):
+                return {"validation_cost": 2.0, "validation_cost_sparse": 3.0, "validation_cost_dense": 1.0}
+            return {"validation_cost": 1.5, "validation_cost_sparse": 1.5, "validation_cost_dense": 1.5}
+
+    def fitness(tuning_conf, controller, sensors, task_, seed, threads=None):
+        if task_ is validation:
+            return BetterOverallWorseOnDense()
+        return real(tuning_conf, controller, sensors, task_, seed, threads)
+
+    monkeypatch.setattr(tuning, "rollout_fitness", fitness)
+    conf = budget(pop_size=8, max_iter=3, seeds=[0, 1], every_level=every_level)
+    result = tuning.tune(conf, TUNERS[0], T1, "groups", task, validation)
+    assert all(e["validation_cost"] == 1.5 for e in result.per_seed)  # both seeds moved off the start
+    assert result.kept_start == every_level
+    assert np.array_equal(result.theta, start) == every_level
 
 
 @pytest.mark.parametrize("policy", [Faisal2013(), Cherroun2013()])
