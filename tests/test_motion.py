@@ -17,12 +17,14 @@ from sim.policies.fusion import (
     SCRATCH,
     SEEN,
     WORSE,
+    blocked_behind,
     evasion_left,
     fusion_layout,
     mover_direction,
     off_movers,
     remember_mover,
 )
+from sim.policies.mapping import CELL_CM, CELLS, HEADER, MAP_SIZE, OCCUPIED, start_map
 from sim.policies.motion import HEAD, LAG, infrared_cones, mover_echo, take_snapshot
 from sim.policies.ranging import khepera_ranging, steer, steer_either_way
 
@@ -110,6 +112,54 @@ def test_a_robot_pushed_back_by_a_mover_does_not_take_it_for_a_local_minimum():
         assert (memory[evading, IDLE] == 0.0).all() and (memory[evading, WORSE] == 0.0).all()
         entered = (memory[1:, MODE] == FOLLOWING) & (memory[:-1, MODE] != FOLLOWING)
         assert not (entered & evading[1:]).any()  # boundary following never begins while evading
+
+
+def test_an_evading_robot_backs_only_when_nothing_lies_right_behind_it():
+    g = khepera_ranging()
+    names, values, _, _ = fusion_layout()
+    margin = values[names.index("margin_cm")]
+    behind = g.cos_h < 0.0  # the sensors looking backward
+    steps, backing = [], 0
+
+    class Commands:
+        def __init__(self, policy):
+            self.policy, self.wheel_limits_cm_s = policy, policy.wheel_limits_cm_s
+
+        def reset(self, n_robots):
+            self.policy.reset(n_robots)
+
+        def __call__(self, obs):
+            out = self.policy(obs)
+            steps.append((np.asarray(obs["ranges"])[0].copy(), 0.5 * (out[0][0] + out[1][0])))
+            return out
+
+    for arena in generate_suite("moving", 40, seed=7):
+        run_episode(Commands(FusionPolicy()), arena, sensors="groups")
+    for ranges, forward in steps:
+        if forward < 0.0:
+            backing += 1
+            assert (ranges[behind] >= margin).all()
+    assert backing > 50  # evasions backed out often enough to tell
+
+
+def test_the_map_blocks_backing_into_what_it_holds_right_behind_the_robot():
+    g = khepera_ranging()
+    ranges = np.array(g.max_range)
+    m = np.zeros(SCRATCH + 2000 + MAP_SIZE)
+    map_at = m.size - MAP_SIZE
+    row = m[map_at:]
+    start_map(row, 100.0, 100.0, 200.0, 100.0)
+    assert not blocked_behind(g, ranges, np.pi, 3.0, m, map_at, True, 100.0, 100.0, 0.0)
+    behind = ranges.copy()
+    behind[np.argmin(g.cos_h)] = 2.0  # an echo 2 cm behind
+    assert blocked_behind(g, behind, np.pi, 3.0, m, map_at, True, 100.0, 100.0, 0.0)
+    assert not blocked_behind(g, behind, np.pi, 1.5, m, map_at, True, 100.0, 100.0, 0.0)
+    x0, y0 = row[0], row[1]
+    cell = int((100.0 - 12.0 - x0) // CELL_CM) * CELLS + int((100.0 - y0) // CELL_CM)  # 12 cm behind the centre
+    row[HEADER + cell] = OCCUPIED
+    assert blocked_behind(g, ranges, np.pi, 3.0, m, map_at, True, 100.0, 100.0, 0.0)
+    assert not blocked_behind(g, ranges, np.pi, 3.0, m, map_at, False, 100.0, 100.0, 0.0)  # no map: not known
+    assert not blocked_behind(g, ranges, np.pi / 2 + 0.2, 3.0, m, map_at, True, 100.0, 100.0, np.pi / 2)  # not that way
 
 
 @pytest.mark.parametrize("phi_deg", [180.0, 150.0, -120.0, 100.0])

@@ -28,7 +28,9 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
   within :data:`SAME_MOVER_CM` of one is that one moved on) for ``evade_s`` after: full speed toward the
   free heading nearest the goal's at least ``dodge_deg`` off every remembered mover's direction (else the
   longest corridor away from them), kept while it stays free and that far off, backing out along it when
-  it lies behind, seeking and following set aside.  Remembering one mover only, it fled one into another;
+  it lies behind (turning round to it instead when an echo within ``margin_cm`` or a mapped obstacle lies
+  right behind: :func:`blocked_behind`), seeking and following set aside.  Remembering one mover only, it
+  fled one into another;
 - **fuses**: a zero-order Sugeno system (:func:`fusion_system`) reads the nearest echo, how far off the
   goal the best free heading lies and the mode and gives
   each behaviour a weight and the speed (a share of the top speed).  Seeking and avoidance fuse as
@@ -50,7 +52,7 @@ from numba import njit
 from fuzzy._system import infer_one
 from fuzzy.system import Variable, from_rules
 
-from .mapping import MAP_SIZE, MapRays, map_rays, map_waypoint, start_map
+from .mapping import MAP_SIZE, MapRays, map_rays, map_waypoint, occupied_along, start_map
 from .motion import HEAD, LAG, Cones, infrared_cones, mover_echo, take_snapshot
 from .ranging import (
     CompiledStepPolicy,
@@ -69,6 +71,7 @@ from .ranging import (
 
 DIRECTIONS = 36
 DODGE_CM = 20.0  # how free (cm, or as far as the goal) a heading evasion takes must be
+BACK_CLEAR_CM = 8.5  # how far behind its back (cm) the map must hold nothing for the robot to back out
 MOVERS = 3  # moving obstacles remembered at once
 SAME_MOVER_CM = 15.0  # a mover seen within this of a remembered one is that one, moved on
 DT_S = 0.1  # the closed loop's step (s): the thresholds in seconds count steps of it
@@ -266,6 +269,21 @@ def off_movers(m, x, y, heading, theta, dodge, evading):
     return True
 
 
+@njit(cache=True, inline="always")
+def blocked_behind(g, ranges, phi, near_cm, m, map_at, mapping, x, y, heading):
+    """Whether backing toward ``phi`` (rad, robot frame, a way out behind) would run into something: an echo
+    within ``near_cm`` of a sensor looking backward (a backing robot that turns sweeps its whole back), or
+    (``mapping``: the map row at ``map_at`` of ``m``) an occupied cell up to :data:`BACK_CLEAR_CM` behind
+    its back along ``phi``.  The back has three infrared cones with wide gaps between them; what the robot
+    mapped on its way in fills some."""
+    for i in range(ranges.shape[0]):
+        if ranges[i] < near_cm and g.cos_h[i] < 0.0:
+            return True
+    if not mapping:
+        return False
+    return occupied_along(m[map_at:], x, y, heading + phi, g.radius + 1.0, g.radius + BACK_CLEAR_CM)
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def fusion_step(p, b, obs, m, out):
     """Compiled form (``sim.closed_loop``, reading the ranges); ``m`` the memory row (slots above)."""
@@ -430,8 +448,12 @@ def fusion_step(p, b, obs, m, out):
     cx = w_seek * math.cos(best) + w_avoid * math.cos(away)
     cy = w_seek * math.sin(best) + w_avoid * math.sin(away)
     phi = math.atan2(cy, cx) if cx * cx + cy * cy > 1e-12 else best
-    # evading, a way out behind is backed out along (turning round first cost the time the mover needed)
-    v_r, v_l = steer_either_way(phi, speed, rg) if evading else steer(phi, speed, rg)
+    # evading, a way out behind is backed out along (turning round first cost the time the mover needed),
+    # unless something lies right behind: then the robot turns round toward it
+    back = evading and abs(phi) > 0.5 * math.pi
+    if back and blocked_behind(g, ranges, phi, c[MARGIN], m, map_at, p.mapping, x, y, heading):
+        back = False
+    v_r, v_l = steer_either_way(phi, speed, rg) if back else steer(phi, speed, rg)
     if m[MODE] == FOLLOWING and w_follow > 0.0:
         reading, angle = nearest_on_side(g, ranges, m[SIDE], c[WANT])
         follow_r, follow_l = follow(reading, angle, m[SIDE], c[WANT], c[LOST], rg)

@@ -213,6 +213,20 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
 
 
 @njit(cache=True, error_model="numpy")
+def occupied_along(row, x, y, direction, start_cm, end_cm):
+    """Whether a cell the evidence holds occupied lies on the segment from ``start_cm`` to ``end_cm`` out
+    of (x, y) along world ``direction`` (rad), sampled every half cell; cells outside the grid are free."""
+    ux, uy = math.cos(direction), math.sin(direction)
+    t = start_cm
+    while t <= end_cm:
+        c = _cell(row, x + t * ux, y + t * uy)
+        if c >= 0 and row[HEADER + c] >= OCCUPIED:
+            return True
+        t += 0.5 * CELL_CM
+    return False
+
+
+@njit(cache=True, error_model="numpy")
 def in_sight(row, x0, y0, x1, y1):
     """Whether the segment from (x0, y0) to (x1, y1) (cm) crosses no closed cell (cells outside the grid are open)."""
     closed = row[HEADER + 2 * CELLS * CELLS : HEADER + 3 * CELLS * CELLS]
