@@ -152,6 +152,7 @@ class FusionBudget:
     validation_per_level: int = 100
     max_time_s: float = 60.0
     collision_penalty: float = 40.0
+    worst_level: bool = False  # tune the worst level's cost over the start's (tuning.worst_level)
 
     def __post_init__(self):
         at_least("tuning.fusion.pop_size", self.pop_size, 2)
@@ -181,6 +182,7 @@ class TuningConf:
     collision_penalty: Optional[float] = None  # a collision's cost (rollout); default the failure penalty
     dagger_rounds: int = 0  # crmse only: label the states the candidates visit, this many times
     every_level: bool = False  # a seed must be no worse than the untuned start on every level of the validation pool
+    worst_level: bool = False  # rollout: a candidate costs its worst training level's mean cost over the start's
     checkpoint_every: int = 5  # iterations between a tuning's checkpoints (the same command resumes from one)
     bounds: BoundsConf = field(default_factory=BoundsConf)
     training: TrainingConf = field(default_factory=TrainingConf)
@@ -196,6 +198,10 @@ class TuningConf:
         positive("tuning.failure_penalty", self.failure_penalty)
         if self.collision_penalty is not None:
             positive("tuning.collision_penalty", self.collision_penalty)
+        if self.worst_level and self.fitness != Fitness.rollout:
+            raise ConfigError(
+                "tuning.worst_level compares rollout costs level by level: it needs tuning.fitness=rollout"
+            )
 
     @property
     def evaluations_per_seed(self) -> int:

@@ -358,6 +358,7 @@ class FusionController(Tunable):
             seeds=list(f.seeds),
             collision_penalty=f.collision_penalty,
             every_level=True,
+            worst_level=f.worst_level,
             training=training,
         )
 

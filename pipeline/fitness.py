@@ -54,7 +54,9 @@ def episode_costs(table, failure_penalty: float, collision_penalty: float | None
 
 class RolloutFitness:
     """``population(thetas)``: a policy driving one robot per row of ``thetas`` (B, D) with that row's
-    parameters (``Navigator``, ``sim.policies.FusionPolicy``)."""
+    parameters (``Navigator``, ``sim.policies.FusionPolicy``).  A candidate costs its mean cost over the
+    task's pairs; with a ``reference`` (D,) and a task that names its arenas' levels, the largest over the
+    levels of its mean cost there over the reference's (below 1: better than the reference on every level)."""
 
     def __init__(
         self,
@@ -66,10 +68,13 @@ class RolloutFitness:
         collision_penalty: float | None = None,
         seed: int = 0,
         threads=None,
+        reference: np.ndarray | None = None,
     ):
         self.task, self.sensors, self.failure_penalty = task, sensors, failure_penalty
         self.collision_penalty = collision_penalty
         self.population, self.seed, self.threads = population, seed, threads
+        # with a reference (D,), a candidate costs its worst level's mean cost over the reference's there
+        self.reference_levels = None if reference is None else self._level_costs(self._costs(reference))[0]
 
     def rollout(self, thetas: np.ndarray):
         """The rollout table of P candidates x R pairs (robot index = p * R + r)."""
@@ -86,10 +91,22 @@ class RolloutFitness:
             threads=self.threads,
         )
 
-    def __call__(self, thetas: np.ndarray) -> np.ndarray:
+    def _costs(self, thetas: np.ndarray) -> np.ndarray:
+        """(P, R) per-pair costs."""
         thetas = np.atleast_2d(thetas)
         costs = episode_costs(self.rollout(thetas), self.failure_penalty, self.collision_penalty)
-        return costs.reshape(thetas.shape[0], self.task.size).mean(axis=1)
+        return costs.reshape(thetas.shape[0], self.task.size)
+
+    def _level_costs(self, costs: np.ndarray) -> np.ndarray:
+        """(P, L) mean cost on each level's pairs, the levels in the order they first appear in the task."""
+        level_of = np.asarray(self.task.levels)[self.task.arena_of]
+        return np.stack([costs[:, level_of == level].mean(axis=1) for level in dict.fromkeys(self.task.levels)], 1)
+
+    def __call__(self, thetas: np.ndarray) -> np.ndarray:
+        costs = self._costs(thetas)
+        if self.reference_levels is None:
+            return costs.mean(axis=1)
+        return (self._level_costs(costs) / self.reference_levels).max(axis=1)
 
     def validate(self, theta: np.ndarray) -> dict:
         """One parameter set (D,) from one rollout: ``validation_cost`` (the mean cost), ``validation_success``

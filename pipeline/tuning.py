@@ -80,16 +80,19 @@ def drop_stale_kernel_caches(root: Path | None = None, packages=CODE_PACKAGES) -
 
 
 def training_task(training: TrainingConf, seed: int, conf_dirs=(arena_pool.CONF_DIR,)) -> Task:
-    """Named arenas plus generated ones of every level, each from ``starts_per_arena`` jittered starts."""
+    """Named arenas (level ``named``) plus generated ones of every level, each from ``starts_per_arena``
+    jittered starts."""
     t = training
     arenas = [arena_pool.named_arena(n, conf_dirs) for n in t.arenas]
     arenas = [replace(a, max_time_s=min(a.max_time_s, t.max_time_s)) for a in arenas]
+    levels = ["named"] * len(arenas)
     for level, offset in arena_pool.LEVEL_SEED_OFFSETS.items():
         count = getattr(t, level)
         arenas += arena_pool.generated(level, count, arena_pool.TRAINING_SEED + offset + seed, t.max_time_s)
+        levels += [level] * count
     if not arenas:
         raise ConfigError("tuning.training has no arenas: name some or generate some")
-    return _task(arenas, t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed)
+    return replace(_task(arenas, t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed), levels=tuple(levels))
 
 
 def arena_task(arena, training: TrainingConf, seed: int) -> Task:
@@ -224,7 +227,7 @@ def run_tuner(
     return np.asarray(result.X, dtype=np.float64).reshape(-1), float(np.min(result.F)), history, problem.spent
 
 
-def rollout_fitness(tuning: TuningConf, controller, sensors, task: Task, seed: int, threads=None):
+def rollout_fitness(tuning: TuningConf, controller, sensors, task: Task, seed: int, threads=None, reference=None):
     return RolloutFitness(
         task,
         sensors=sensors,
@@ -233,12 +236,15 @@ def rollout_fitness(tuning: TuningConf, controller, sensors, task: Task, seed: i
         population=controller.population,
         seed=seed,
         threads=threads,
+        reference=reference,
     )
 
 
-def fitness_for(tuning: TuningConf, controller, sensors, task: Task, seed: int, threads=None):
+def fitness_for(tuning: TuningConf, controller, sensors, task: Task, seed: int, threads=None, start=None):
+    """The training fitness; with ``tuning.worst_level``, relative to ``start`` (D,) level by level."""
     if tuning.fitness == Fitness.rollout:
-        return rollout_fitness(tuning, controller, sensors, task, seed, threads)
+        reference = start if tuning.worst_level else None
+        return rollout_fitness(tuning, controller, sensors, task, seed, threads, reference)
     if not hasattr(controller, "navigator_settings"):
         raise ConfigError(
             f"tuning.fitness=crmse fits the T1-SFLS's wheel speeds; controller {controller.name!r} "
@@ -282,7 +288,7 @@ def tune(
     check = None if validation is None else rollout_fitness(tuning, controller, sensors, validation, base_seed, threads)
     runs = []
     for seed in (base_seed + s for s in tuning.seeds):
-        fun = fitness_for(tuning, controller, sensors, task, seed, threads)
+        fun = fitness_for(tuning, controller, sensors, task, seed, threads, x0)
         x, history, nfev = x0, [], 0
         for stage in range(rounds + 1):
             if stage:

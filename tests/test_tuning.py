@@ -14,6 +14,7 @@ from fuzzy.references import Cherroun2013, Faisal2013
 from pipeline import optimisers, tuning
 from pipeline.config import TrainingConf, TuningConf
 from pipeline.controllers import FuzzyController
+from pipeline.errors import ConfigError
 from pipeline.fitness import CrmseFitness, RolloutFitness, episode_costs
 from sim import load_env, run_episode
 
@@ -72,7 +73,23 @@ def test_the_rollout_fitness_rewards_reaching_and_penalises_failing(task):
     assert reached.any() and (~reached).any()  # this task has both
     assert (per_robot[reached] < 5).all() and (per_robot[~reached] >= 20).all()
     scores = fitness.validate(PAPER_INITIAL)  # both from one rollout
-    assert scores == {"validation_cost": costs[0], "validation_success": reached.mean()}
+    assert scores["validation_cost"] == costs[0] and scores["validation_success"] == reached.mean()
+
+
+def test_the_worst_level_fitness_is_a_candidates_worst_level_cost_over_the_references():
+    task = tuning.training_task(replace(TRAINING, sparse=2), seed=0)
+    assert task.levels == ("named", "sparse", "sparse")
+    kw = dict(sensors="groups", failure_penalty=20.0, population=T1.population)
+    plain = RolloutFitness(task, **kw)
+    relative = RolloutFitness(task, reference=PAPER_INITIAL, **kw)
+    thetas = np.stack([PAPER_INITIAL, PAPER_TUNED])
+    per_pair = episode_costs(plain.rollout(thetas), 20.0).reshape(2, task.size)
+    named, sparse = per_pair[:, :2].mean(axis=1), per_pair[:, 2:].mean(axis=1)  # walls from 2 starts first
+    expected = np.maximum(named / named[0], sparse / sparse[0])
+    assert np.allclose(relative(thetas), expected, rtol=1e-12) and relative(PAPER_INITIAL)[0] == 1.0
+    assert (plain(thetas) != relative(thetas)).all()
+    with pytest.raises(ConfigError, match="tuning.worst_level"):
+        TuningConf(fitness="crmse", worst_level=True)
 
 
 def test_validation_scores_every_level_of_its_pool_apart():
@@ -184,10 +201,10 @@ def test_a_tuning_no_seed_of_which_beats_its_start_on_validation_returns_the_sta
         def validate(self, theta):
             return {"validation_cost": 1.0 + float(np.linalg.norm(theta - start)), "validation_success": 0.5}
 
-    def fitness(tuning_conf, controller, sensors, task_, seed, threads=None):
+    def fitness(tuning_conf, controller, sensors, task_, seed, threads=None, reference=None):
         if task_ is validation:
             return StartIsBest()
-        return real(tuning_conf, controller, sensors, task_, seed, threads)
+        return real(tuning_conf, controller, sensors, task_, seed, threads, reference)
 
     monkeypatch.setattr(tuning, "rollout_fitness", fitness)
     result = tuning.tune(budget(pop_size=8, max_iter=3, seeds=[0, 1]), TUNERS[0], T1, "groups", task, validation)
@@ -208,10 +225,10 @@ def test_with_every_level_a_seed_worse_than_the_start_on_one_level_cannot_win(ta
                 return {"validation_cost": 2.0, "validation_cost_sparse": 3.0, "validation_cost_dense": 1.0}
             return {"validation_cost": 1.5, "validation_cost_sparse": 1.5, "validation_cost_dense": 1.5}
 
-    def fitness(tuning_conf, controller, sensors, task_, seed, threads=None):
+    def fitness(tuning_conf, controller, sensors, task_, seed, threads=None, reference=None):
         if task_ is validation:
             return BetterOverallWorseOnDense()
-        return real(tuning_conf, controller, sensors, task_, seed, threads)
+        return real(tuning_conf, controller, sensors, task_, seed, threads, reference)
 
     monkeypatch.setattr(tuning, "rollout_fitness", fitness)
     conf = budget(pop_size=8, max_iter=3, seeds=[0, 1], every_level=every_level)
@@ -290,7 +307,7 @@ def sphere_fitness(kill_at=None):
     """A cheap cost for the tuners' own machinery; raises :class:`Killed` on call ``kill_at``."""
     calls = [0]
 
-    def fitness_for(tuning_conf, controller, sensors, task, seed, threads=None):
+    def fitness_for(tuning_conf, controller, sensors, task, seed, threads=None, start=None):
         def cost(x):
             calls[0] += 1
             if calls[0] == kill_at:
