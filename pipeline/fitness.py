@@ -116,9 +116,10 @@ class RolloutFitness:
         costs = episode_costs(table, self.failure_penalty, self.collision_penalty)
         scores = {"validation_cost": float(costs.mean()), "validation_success": float(table["reached"].mean())}
         if self.task.levels:
-            level_of = np.asarray(self.task.levels)[self.task.arena_of]
-            for level in dict.fromkeys(self.task.levels):
-                scores[f"validation_cost_{level}"] = float(costs[level_of == level].mean())
+            per_level = self._level_costs(costs[np.newaxis])[0]
+            scores |= {
+                f"validation_cost_{level}": float(c) for level, c in zip(dict.fromkeys(self.task.levels), per_level)
+            }
         return scores
 
 
