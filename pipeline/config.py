@@ -152,7 +152,7 @@ class FusionBudget:
     validation_per_level: int = 100
     max_time_s: float = 60.0
     collision_penalty: float = 40.0
-    worst_level: bool = False  # tune the worst level's cost over the start's (tuning.worst_level)
+    worst_level: bool = True  # tune the worst level's cost over the start's (tuning.worst_level)
 
     def __post_init__(self):
         at_least("tuning.fusion.pop_size", self.pop_size, 2)
