@@ -93,15 +93,54 @@ def test_apf_detects_a_stall_and_escapes_on_alternate_sides():
         assert policy.memory[0, 3] <= 0
 
 
-@pytest.mark.parametrize("make", [StraightPolicy, ApfPolicy, DwaPolicy, Bug2Policy, TangentBugPolicy])
-@pytest.mark.parametrize("level", ["sparse", "cluttered"])
-def test_the_compiled_form_drives_as_the_numpy_one(make, level):
-    arenas = generate_suite(level, 8, seed=4)
-    fast = rollout(make(), arenas, np.arange(8))
-    slow = rollout(Stepped(make()), arenas, np.arange(8))
-    assert list(fast["outcome"]) == list(slow["outcome"])
-    # scalar and NumPy trigonometry differ in the last bit, and a path amplifies it: within 0.01 mm
-    np.testing.assert_allclose(fast["path_length_cm"], slow["path_length_cm"], rtol=0, atol=1e-3)
+COMPARED = [StraightPolicy, ApfPolicy, DwaPolicy, Bug2Policy, TangentBugPolicy]
+LEVELS = ["sparse", "cluttered"]
+STEPPED_FROM_PYTHON = """
+import json, sys
+import numpy as np
+sys.path.insert(0, "tests")
+from test_baselines import COMPARED, LEVELS, Stepped
+from sim import generate_suite, rollout
+out = {}
+for make in COMPARED:
+    for level in LEVELS:
+        table = rollout(Stepped(make()), generate_suite(level, 8, seed=4), np.arange(8))
+        out[make.__name__ + level] = [list(table["outcome"]), table["path_length_cm"].tolist()]
+json.dump(out, sys.stdout)
+"""
+
+
+@pytest.fixture(scope="module")
+def stepped_from_python():
+    """Every compared policy stepped from Python over the NumPy world, in a process whose NumPy runs without
+    its SIMD code paths beyond the baseline: with AVX-512, NumPy's vectorised maths rounds differently from
+    the C library the compiled loop calls, in the last bit, and a policy's branch can amplify that into
+    another path (one TangentBug path of the 80 did).  {policy name + level: (outcomes, path lengths cm)}."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    extra = [feature for feature in __cpu_dispatch__ if __cpu_features__.get(feature)]
+    env = dict(os.environ, NPY_DISABLE_CPU_FEATURES=" ".join(extra))
+    root = Path(__file__).resolve().parents[1]
+    done = subprocess.run(
+        [sys.executable, "-c", STEPPED_FROM_PYTHON], cwd=root, env=env, capture_output=True, text=True, check=True
+    )
+    return json.loads(done.stdout)
+
+
+@pytest.mark.parametrize("make", COMPARED)
+@pytest.mark.parametrize("level", LEVELS)
+def test_the_compiled_form_drives_as_the_numpy_one(make, level, stepped_from_python):
+    fast = rollout(make(), generate_suite(level, 8, seed=4), np.arange(8))
+    outcomes, lengths = stepped_from_python[make.__name__ + level]
+    assert list(fast["outcome"]) == outcomes
+    # a path amplifies any last-bit difference left between the two worlds: within 0.01 mm
+    np.testing.assert_allclose(fast["path_length_cm"], lengths, rtol=0, atol=1e-3)
 
 
 @pytest.mark.slow
