@@ -39,6 +39,11 @@ class Task:
     def size(self) -> int:
         return int(self.arena_of.shape[0])
 
+    @property
+    def level_names(self) -> tuple:
+        """The levels ``levels`` names, each once, in the order they first appear."""
+        return tuple(dict.fromkeys(self.levels))
+
 
 def episode_costs(table, failure_penalty: float, collision_penalty: float | None = None) -> np.ndarray:
     """Per-robot cost from a rollout table (see the module docstring)."""
@@ -100,7 +105,7 @@ class RolloutFitness:
     def _level_costs(self, costs: np.ndarray) -> np.ndarray:
         """(P, L) mean cost on each level's pairs, the levels in the order they first appear in the task."""
         level_of = np.asarray(self.task.levels)[self.task.arena_of]
-        return np.stack([costs[:, level_of == level].mean(axis=1) for level in dict.fromkeys(self.task.levels)], 1)
+        return np.stack([costs[:, level_of == level].mean(axis=1) for level in self.task.level_names], 1)
 
     def __call__(self, thetas: np.ndarray) -> np.ndarray:
         costs = self._costs(thetas)
@@ -117,9 +122,7 @@ class RolloutFitness:
         scores = {"validation_cost": float(costs.mean()), "validation_success": float(table["reached"].mean())}
         if self.task.levels:
             per_level = self._level_costs(costs[np.newaxis])[0]
-            scores |= {
-                f"validation_cost_{level}": float(c) for level, c in zip(dict.fromkeys(self.task.levels), per_level)
-            }
+            scores |= {f"validation_cost_{level}": float(c) for level, c in zip(self.task.level_names, per_level)}
         return scores
 
 
