@@ -24,19 +24,37 @@ def random_thetas(rng, n):
     return LOWER + rng.random((n, 30)) * (UPPER - LOWER)
 
 
-class Recorded:
-    """A navigator's NumPy form stepped from Python, recording each step's memory row (robot 0's)."""
+class Stepped:
+    """A policy without its compiled form (its wheel range and reset kept): ``rollout`` and ``run_episode``
+    step it from Python.  A subclass sees each step's observation and commands in :meth:`seen`."""
 
     def __init__(self, policy):
-        self.policy, self.wheel_limits_cm_s, self.rows = policy, policy.wheel_limits_cm_s, []
+        self.policy = policy
+        if hasattr(policy, "wheel_limits_cm_s"):
+            self.wheel_limits_cm_s = policy.wheel_limits_cm_s
 
     def reset(self, n_robots):
-        self.policy.reset(n_robots)
+        if hasattr(self.policy, "reset"):
+            self.policy.reset(n_robots)
 
     def __call__(self, obs):
         out = self.policy(obs)
-        self.rows.append(self.policy.memory[0].copy())
+        self.seen(obs, out)
         return out
+
+    def seen(self, obs, out):
+        """After each step: nothing here."""
+
+
+class Recorded(Stepped):
+    """A navigator's NumPy form stepped from Python, recording each step's memory row (robot 0's)."""
+
+    def __init__(self, policy):
+        super().__init__(policy)
+        self.rows = []
+
+    def seen(self, obs, out):
+        self.rows.append(self.policy.memory[0].copy())
 
 
 @pytest.fixture(autouse=True)

@@ -10,20 +10,6 @@ from sim.policies import ApfPolicy, Bug2Policy, DwaPolicy, StraightPolicy, Tange
 from sim.policies.dwa import V_L, V_R
 
 
-class Stepped:
-    """The same policy without its compiled form (its wheel range and reset kept): rollout steps it from Python."""
-
-    def __init__(self, policy):
-        self.policy, self.wheel_limits_cm_s = policy, policy.wheel_limits_cm_s
-
-    def reset(self, n_robots):
-        if hasattr(self.policy, "reset"):
-            self.policy.reset(n_robots)
-
-    def __call__(self, obs):
-        return self.policy(obs)
-
-
 def open_arena(heading_deg=180.0, obstacles=()):
     return parse_arena(
         {
@@ -99,7 +85,8 @@ STEPPED_FROM_PYTHON = """
 import json, sys
 import numpy as np
 sys.path.insert(0, "tests")
-from test_baselines import COMPARED, LEVELS, Stepped
+from conftest import Stepped
+from test_baselines import COMPARED, LEVELS
 from sim import generate_suite, rollout
 out = {}
 for make in COMPARED:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import Stepped
 from numba import config, njit
 
 from fuzzy import LOWER, PAPER_INITIAL, UPPER, Navigator
@@ -11,16 +12,6 @@ from sim import generate_suite, rollout, sensor_model
 
 OUTCOME = ["reached", "collided", "timeout", "time_s"]
 TOTALS = ["path_length_cm", "min_clearance_cm", "smoothness", "goal_distance_cm"]
-
-
-class Stepped:
-    """The same policy without its compiled form: rollout steps it from Python."""
-
-    def __init__(self, policy):
-        self.policy = policy
-
-    def __call__(self, obs):
-        return self.policy(obs)
 
 
 @pytest.fixture(scope="module")
