@@ -135,6 +135,19 @@ def free_distance(g, ranges, theta, half_width, cap):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def free_among(points, n, theta, half_width, cap):
+    """:func:`free_distance` among the first ``n`` echo points of ``points`` (N, 2), robot frame (cm)."""
+    ux, uy = math.cos(theta), math.sin(theta)
+    free = cap
+    for k in range(n):
+        px, py = points[k, 0], points[k, 1]
+        along, across = px * ux + py * uy, abs(px * uy - py * ux)
+        if along > 0.0 and across < half_width:
+            free = min(free, max(along - math.sqrt(half_width * half_width - across * across), 0.0))
+    return free
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def seen_free(g, ranges, theta, half_angle):
     """How far (cm from the surface) the sensors looking within ``half_angle`` (rad) of direction ``theta`` see
     free: the least of their readings (no echo reads the sensor's range), 0 when none looks that way."""
