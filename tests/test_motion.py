@@ -80,19 +80,19 @@ def test_the_scan_keeps_the_infrared_echoes_of_a_moment_ago_near_the_robot(rng):
         assert free_among(points, n, theta, g.radius + 3.0, 60.0) == free_distance(
             g, ranges, theta, g.radius + 3.0, 60.0
         )
-    # a wall's end one infrared cone read 6 cm off three steps ago; the robot has turned since and sees nothing
+    # a wall's end one infrared cone read 4 cm off three steps ago; the robot has turned since and sees nothing
     sensor = int(np.flatnonzero(cones.watched)[3])
     seen, empty = np.array(g.max_range), np.array(g.max_range)
-    seen[sensor] = 6.0
+    seen[sensor] = 4.0
     snaps = np.zeros((LAG, HEAD + seen.size))
     x, y, turned = 50.0, 40.0, 0.7
     take_snapshot(snaps[0], seen, x, y, 0.0, 200.0)
     for t in (1, 2, 3):
         take_snapshot(snaps[t], empty, x, y, turned, 200.0)
     n = echo_points(g, cones, empty, snaps, 4, x, y, turned, True, points)
-    out, direction = g.radius + 6.0, np.arctan2(g.sin_h[sensor], g.cos_h[sensor])
+    out, direction = g.radius + 4.0, np.arctan2(g.sin_h[sensor], g.cos_h[sensor])
     assert n == 1 and points[0] == pytest.approx([out * np.cos(direction - turned), out * np.sin(direction - turned)])
-    assert free_among(points, n, direction - turned, g.radius + 3.0, 60.0) < 6.0
+    assert free_among(points, n, direction - turned, g.radius + 3.0, 60.0) < 4.0
     assert free_distance(g, empty, direction - turned, g.radius + 3.0, 60.0) == 60.0
     assert echo_points(g, cones, empty, snaps, 4, x, y, turned, False, points) == 0  # not kept: none
     seen[sensor] = ECHO_CM  # too far off the robot's centre to keep
@@ -100,7 +100,7 @@ def test_the_scan_keeps_the_infrared_echoes_of_a_moment_ago_near_the_robot(rng):
     assert echo_points(g, cones, empty, snaps, 4, x, y, turned, True, points) == 0
     ultrasonic = int(np.flatnonzero(~cones.watched)[0])
     seen = np.array(g.max_range)
-    seen[ultrasonic] = 6.0  # the wide ultrasonic cones tell no place to keep
+    seen[ultrasonic] = 4.0  # the wide ultrasonic cones tell no place to keep
     take_snapshot(snaps[0], seen, x, y, 0.0, 200.0)
     assert echo_points(g, cones, empty, snaps, 4, x, y, turned, True, points) == 0
 

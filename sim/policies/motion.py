@@ -31,7 +31,7 @@ TOLERANCE_CM = 0.2  # how far inside certified space a point must lie
 GOAL_RADIUS_CM = 10.0  # the largest goal radius assumed where the goal-aware reading may have masked an echo
 HEAD = 5  # a snapshot's values before its ranges
 ECHO_LAGS = (3, 6, 9)  # the snapshots (steps ago) whose infrared echoes the scan keeps
-ECHO_CM = 15.0  # kept within this of the robot's centre
+ECHO_CM = 12.0  # kept within this of the robot's centre
 
 
 class Cones(NamedTuple):
