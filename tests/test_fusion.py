@@ -92,8 +92,7 @@ def test_its_map_takes_it_round_the_cup_it_has_seen_instead_of_into_it():
         ep = run_episode(FusionPolicy(**switches), open_arena(CUP))
         assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0
         assert len(in_cup(ep.trajectory)) == 0
-        # the way into the cup (40 cm deep) and back out, saved: at least 50 cm
-        assert ep.metrics["path_length_cm"] < mapless["path_length_cm"] - 50.0
+        assert ep.metrics["path_length_cm"] < 0.8 * mapless["path_length_cm"]
 
 
 def test_it_never_gives_up_on_a_walled_in_goal_and_keeps_off_the_walls():

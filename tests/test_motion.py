@@ -25,8 +25,8 @@ from sim.policies.fusion import (
     remember_mover,
 )
 from sim.policies.mapping import CELL_CM, CELLS, HEADER, MAP_SIZE, OCCUPIED, start_map
-from sim.policies.motion import ECHO_CM, ECHO_LAGS, HEAD, LAG, echo_points, infrared_cones, mover_echo, take_snapshot
-from sim.policies.ranging import free_among, free_distance, khepera_ranging, steer, steer_either_way
+from sim.policies.motion import HEAD, LAG, infrared_cones, mover_echo, take_snapshot
+from sim.policies.ranging import khepera_ranging, steer, steer_either_way
 
 GOAL_RADIUS_CM = 5.0  # the generated arenas' goal
 
@@ -66,43 +66,6 @@ def test_an_echo_nearer_than_the_same_cone_read_a_moment_ago_is_a_mover_and_one_
     assert reading == 18.0 and angle == pytest.approx(np.arctan2(g.sin_h[sensor], g.cos_h[sensor]))
     reading, _ = mover_echo(g, cones, before, 50.0, 50.0, 0.3, snaps, 1)
     assert reading == np.inf
-
-
-def test_the_scan_keeps_the_infrared_echoes_of_a_moment_ago_near_the_robot(rng):
-    g = khepera_ranging()
-    cones = infrared_cones()
-    points = np.zeros((g.cos_h.size * (1 + len(ECHO_LAGS)), 2))
-    # the echoes of now alone are the points free_distance tests: the same corridors, to the bit
-    ranges = np.where(rng.random(g.cos_h.size) < 0.6, rng.uniform(1.0, 40.0, g.cos_h.size), g.max_range)
-    n = echo_points(g, cones, ranges, np.zeros((LAG, HEAD + ranges.size)), 0, 0.0, 0.0, 0.0, True, points)
-    assert n == (ranges < g.max_range).sum()
-    for theta in np.linspace(-np.pi, np.pi, 37):
-        assert free_among(points, n, theta, g.radius + 3.0, 60.0) == free_distance(
-            g, ranges, theta, g.radius + 3.0, 60.0
-        )
-    # a wall's end one infrared cone read 4 cm off three steps ago; the robot has turned since and sees nothing
-    sensor = int(np.flatnonzero(cones.watched)[3])
-    seen, empty = np.array(g.max_range), np.array(g.max_range)
-    seen[sensor] = 4.0
-    snaps = np.zeros((LAG, HEAD + seen.size))
-    x, y, turned = 50.0, 40.0, 0.7
-    take_snapshot(snaps[0], seen, x, y, 0.0, 200.0)
-    for t in (1, 2, 3):
-        take_snapshot(snaps[t], empty, x, y, turned, 200.0)
-    n = echo_points(g, cones, empty, snaps, 4, x, y, turned, True, points)
-    out, direction = g.radius + 4.0, np.arctan2(g.sin_h[sensor], g.cos_h[sensor])
-    assert n == 1 and points[0] == pytest.approx([out * np.cos(direction - turned), out * np.sin(direction - turned)])
-    assert free_among(points, n, direction - turned, g.radius + 3.0, 60.0) < 4.0
-    assert free_distance(g, empty, direction - turned, g.radius + 3.0, 60.0) == 60.0
-    assert echo_points(g, cones, empty, snaps, 4, x, y, turned, False, points) == 0  # not kept: none
-    seen[sensor] = ECHO_CM  # too far off the robot's centre to keep
-    take_snapshot(snaps[0], seen, x, y, 0.0, 200.0)
-    assert echo_points(g, cones, empty, snaps, 4, x, y, turned, True, points) == 0
-    ultrasonic = int(np.flatnonzero(~cones.watched)[0])
-    seen = np.array(g.max_range)
-    seen[ultrasonic] = 4.0  # the wide ultrasonic cones tell no place to keep
-    take_snapshot(snaps[0], seen, x, y, 0.0, 200.0)
-    assert echo_points(g, cones, empty, snaps, 4, x, y, turned, True, points) == 0
 
 
 def test_movers_are_remembered_apart_and_evasion_keeps_off_every_one():

@@ -9,10 +9,7 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
   keeps off mapped obstacles, ``forget_s`` how long what only the ultrasonic sensors saw stays mapped (a
   mover's track would stand as a wall);
 - **scans** ``DIRECTIONS`` headings around the goal's bearing, each free as far as the robot's swept
-  corridor (radius plus ``margin_cm``) is clear of echo points, at most ``look_cm``: this step's echoes
-  and, unless evading, the infrared echoes of a few steps ago still near the robot
-  (:func:`sim.policies.motion.echo_points`: turning fast past a wall's end, the robot sees it in one narrow
-  cone, then in none).  Goal seeking heads
+  corridor (radius plus ``margin_cm``) is clear of echo points, at most ``look_cm``.  Goal seeking heads
   straight for the goal when its corridor is free, else for the free point O of least
   |xO| + |O goal| (TangentBug's heuristic) plus ``turn_cost_cm`` per rad away from the direction it chose
   last step (without it the robot flip-flops between two gaps).  Avoidance heads for the longest corridor
@@ -56,12 +53,12 @@ from fuzzy._system import infer_one
 from fuzzy.system import Variable, from_rules
 
 from .mapping import MAP_SIZE, MapRays, map_rays, map_waypoint, occupied_along, start_map
-from .motion import ECHO_LAGS, HEAD, LAG, Cones, echo_points, infrared_cones, mover_echo, take_snapshot
+from .motion import HEAD, LAG, Cones, infrared_cones, mover_echo, take_snapshot
 from .ranging import (
     CompiledStepPolicy,
     Ranging,
     follow,
-    free_among,
+    free_distance,
     goal_position,
     khepera_ranging,
     nearest_echo,
@@ -213,13 +210,11 @@ class FusionParams(NamedTuple):
 
 @njit(cache=True, inline="always")
 def memory_layout(rules, n_sensors):
-    """Where a memory row's last parts begin: the scan's echo points (after the slots and the fuzzy system's
-    scratch for ``rules`` rules: its inputs, outputs, grades and rule strengths), the snapshots (after room
-    for the echoes of ``n_sensors`` sensors now and :data:`ECHO_LAGS` steps ago) and the map (after
-    :data:`LAG` snapshots of ``n_sensors`` ranges)."""
-    points = SCRATCH + 16 + 5 * rules
-    snapshots = points + 2 * n_sensors * (1 + len(ECHO_LAGS))
-    return points, snapshots, snapshots + LAG * (HEAD + n_sensors)
+    """Where a memory row's last parts begin: the snapshots (after the slots and the fuzzy system's scratch
+    for ``rules`` rules: its inputs, outputs, grades and rule strengths) and the map (after :data:`LAG`
+    snapshots of ``n_sensors`` ranges)."""
+    snapshots = SCRATCH + 16 + 5 * rules
+    return snapshots, snapshots + LAG * (HEAD + n_sensors)
 
 
 @njit(cache=True, inline="always")
@@ -302,9 +297,8 @@ def fusion_step(p, b, obs, m, out):
     stall_steps = c[STALL_S] / DT_S
     at = SCRATCH
     rules = p.antecedents.shape[0]
-    points_at, snapshots_at, map_at = memory_layout(rules, n_sensors)
+    snapshots_at, map_at = memory_layout(rules, n_sensors)
     snaps = m[snapshots_at:map_at].reshape((LAG, HEAD + n_sensors))
-    points = m[points_at:snapshots_at].reshape((-1, 2))
     true_goal_dist = goal_dist
     # a moving obstacle (an echo inside space the last LAG steps' readings saw empty): evade it for evade_s
     # after it was seen last, away from where it was seen (each of up to MOVERS remembered on its own)
@@ -346,15 +340,14 @@ def fusion_step(p, b, obs, m, out):
     away, away_score = wrap(flee + math.pi), -math.inf
     # evading: the free heading nearest the goal's at least dodge_deg off every remembered mover's direction
     dodge, dodge_off, dodge_to = math.radians(c[DODGE]), math.inf, away
-    n_points = echo_points(g, p.cones, ranges, snaps, int(m[TICKS]), x, y, heading, p.memory and not evading, points)
-    to_goal = free_among(points, n_points, bearing, corridor, cap)
+    to_goal = free_distance(g, ranges, bearing, corridor, cap)
     if to_goal >= cap:  # nothing in the way as far as the readings tell
         best, h = bearing, goal_dist
     else:
         best, h = bearing, math.inf
     for j in range(DIRECTIONS):
         theta = wrap(bearing + (j - DIRECTIONS // 2) * (2.0 * math.pi / DIRECTIONS))
-        free = to_goal if j == DIRECTIONS // 2 else free_among(points, n_points, theta, corridor, cap)
+        free = to_goal if j == DIRECTIONS // 2 else free_distance(g, ranges, theta, corridor, cap)
         score = free + 20.0 * math.cos(theta - flee - math.pi)
         if score > away_score:
             away, away_score = theta, score
@@ -372,7 +365,7 @@ def fusion_step(p, b, obs, m, out):
     if evading:  # the heading this evasion chose, while it stays free and off the movers (no flip-flop)
         held = wrap(m[EVADE_TO] - heading)
         keep = not math.isnan(m[EVADE_TO]) and off_movers(m, x, y, heading, held, dodge, True)
-        if keep and free_among(points, n_points, held, corridor, cap) >= min(cap, DODGE_CM):
+        if keep and free_distance(g, ranges, held, corridor, cap) >= min(cap, DODGE_CM):
             away = held
         elif dodge_off < math.inf:
             away = dodge_to
@@ -457,11 +450,9 @@ def fusion_step(p, b, obs, m, out):
     phi = math.atan2(cy, cx) if cx * cx + cy * cy > 1e-12 else best
     # evading, a way out behind is backed out along (turning round first cost the time the mover needed),
     # unless something lies right behind: then the robot turns round toward it
-    back = (
-        evading
-        and abs(phi) > 0.5 * math.pi
-        and not blocked_behind(g, ranges, phi, c[MARGIN], m, map_at, p.mapping, x, y, heading)
-    )
+    back = evading and abs(phi) > 0.5 * math.pi
+    if back and blocked_behind(g, ranges, phi, c[MARGIN], m, map_at, p.mapping, x, y, heading):
+        back = False
     v_r, v_l = steer_either_way(phi, speed, rg) if back else steer(phi, speed, rg)
     if m[MODE] == FOLLOWING and w_follow > 0.0:
         reading, angle = nearest_on_side(g, ranges, m[SIDE], c[WANT])
@@ -514,5 +505,5 @@ class FusionPolicy(CompiledStepPolicy):
         values = fusion_layout()[1] if theta is None else theta
         switches = dict(goal_input=goal_input, boundary_following=boundary_following, memory=memory, mapping=mapping)
         params = fusion_params(values, **switches)
-        _, _, map_at = memory_layout(params.antecedents.shape[0], len(params.ranging.cos_h))
+        _, map_at = memory_layout(params.antecedents.shape[0], len(params.ranging.cos_h))
         super().__init__(fusion_step, params, map_at + (MAP_SIZE if params.mapping else 0))

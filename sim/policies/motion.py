@@ -30,8 +30,6 @@ ARC_POINTS = 5  # points across a cone's arc tested
 TOLERANCE_CM = 0.2  # how far inside certified space a point must lie
 GOAL_RADIUS_CM = 10.0  # the largest goal radius assumed where the goal-aware reading may have masked an echo
 HEAD = 5  # a snapshot's values before its ranges
-ECHO_LAGS = (3, 6, 9)  # the snapshots (steps ago) whose infrared echoes the scan keeps
-ECHO_CM = 12.0  # kept within this of the robot's centre
 
 
 class Cones(NamedTuple):
@@ -109,36 +107,3 @@ def take_snapshot(snap, ranges, x, y, heading, goal_dist):
     """Write the pose, the goal distance and the ranges into ``snap`` (HEAD + S,)."""
     snap[0], snap[1], snap[2], snap[3], snap[4] = x, y, math.cos(heading), math.sin(heading), goal_dist
     snap[HEAD:] = ranges
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def echo_points(g, cones, ranges, snaps, ticks, x, y, heading, recent, points):
-    """The echo points a scan tests, robot frame (cm), into ``points`` (N, 2); returns how many: every echo
-    of ``ranges`` then, when ``recent``, the infrared echoes of the snapshots :data:`ECHO_LAGS` steps ago
-    (``ticks`` steps taken, this one's snapshot written) within :data:`ECHO_CM` of the robot's centre.  The
-    infrared cones are narrow with wide gaps between them: a robot turning fast past a wall's end sees it in
-    one cone, then in none."""
-    n = 0
-    for i in range(ranges.shape[0]):
-        if ranges[i] < g.max_range[i]:
-            r = ranges[i] + g.radius
-            points[n, 0], points[n, 1] = r * g.cos_h[i], r * g.sin_h[i]
-            n += 1
-    if not recent:
-        return n
-    ch, sh = math.cos(heading), math.sin(heading)
-    for lag in ECHO_LAGS:
-        if lag >= ticks or lag >= snaps.shape[0]:
-            break
-        snap = snaps[(ticks - 1 - lag) % snaps.shape[0]]
-        for j in range(ranges.shape[0]):
-            reading = snap[HEAD + j]
-            if not cones.watched[j] or reading >= g.max_range[j]:
-                continue
-            r = reading + g.radius
-            cj, sj = snap[2] * g.cos_h[j] - snap[3] * g.sin_h[j], snap[3] * g.cos_h[j] + snap[2] * g.sin_h[j]
-            wx, wy = snap[0] + r * cj - x, snap[1] + r * sj - y
-            if wx * wx + wy * wy <= ECHO_CM * ECHO_CM:
-                points[n, 0], points[n, 1] = ch * wx + sh * wy, ch * wy - sh * wx
-                n += 1
-    return n

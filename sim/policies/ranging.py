@@ -118,35 +118,19 @@ def nearest_on_side(g, ranges, side, guard_cm):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _clear_to(px, py, ux, uy, half_width, free):
-    """``free`` (cm), shortened to where a disc of ``half_width`` moving from the robot's centre along the unit
-    vector (ux, uy) would meet point (px, py) (robot frame, cm)."""
-    along, across = px * ux + py * uy, abs(px * uy - py * ux)
-    if along > 0.0 and across < half_width:
-        return min(free, max(along - math.sqrt(half_width * half_width - across * across), 0.0))
-    return free
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def free_distance(g, ranges, theta, half_width, cap):
     """How far (cm, at most ``cap``) the robot's centre can go along direction ``theta`` before a disc of
     ``half_width`` around it meets an echo point."""
     ux, uy = math.cos(theta), math.sin(theta)
     free = cap
     for i in range(ranges.shape[0]):
-        if ranges[i] < g.max_range[i]:
-            r = ranges[i] + g.radius
-            free = _clear_to(r * g.cos_h[i], r * g.sin_h[i], ux, uy, half_width, free)
-    return free
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def free_among(points, n, theta, half_width, cap):
-    """:func:`free_distance` among the first ``n`` echo points of ``points`` (N, 2), robot frame (cm)."""
-    ux, uy = math.cos(theta), math.sin(theta)
-    free = cap
-    for k in range(n):
-        free = _clear_to(points[k, 0], points[k, 1], ux, uy, half_width, free)
+        if ranges[i] >= g.max_range[i]:
+            continue
+        r = ranges[i] + g.radius
+        px, py = r * g.cos_h[i], r * g.sin_h[i]
+        along, across = px * ux + py * uy, abs(px * uy - py * ux)
+        if along > 0.0 and across < half_width:
+            free = min(free, max(along - math.sqrt(half_width * half_width - across * across), 0.0))
     return free
 
 
