@@ -85,14 +85,11 @@ def training_task(training: TrainingConf, seed: int, conf_dirs=(arena_pool.CONF_
     t = training
     arenas = [arena_pool.named_arena(n, conf_dirs) for n in t.arenas]
     arenas = [replace(a, max_time_s=min(a.max_time_s, t.max_time_s)) for a in arenas]
-    levels = ["named"] * len(arenas)
-    for level, offset in arena_pool.LEVEL_SEED_OFFSETS.items():
-        count = getattr(t, level)
-        arenas += arena_pool.generated(level, count, arena_pool.TRAINING_SEED + offset + seed, t.max_time_s)
-        levels += [level] * count
+    generated, levels = _generated(t, "", arena_pool.TRAINING_SEED, seed)
+    arenas, levels = arenas + generated, ["named"] * len(arenas) + levels
     if not arenas:
         raise ConfigError("tuning.training has no arenas: name some or generate some")
-    return replace(_task(arenas, t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed), levels=tuple(levels))
+    return _task(arenas, t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed, levels)
 
 
 def arena_task(arena, training: TrainingConf, seed: int) -> Task:
@@ -104,23 +101,29 @@ def arena_task(arena, training: TrainingConf, seed: int) -> Task:
 
 def validation_task(training: TrainingConf, seed: int) -> Task | None:
     """Generated arenas of every level, each from its own start; None when there are none."""
-    t = training
+    arenas, levels = _generated(training, "validation_", arena_pool.VALIDATION_SEED, seed)
+    return _task(arenas, 1, 0.0, 0.0, seed, levels) if arenas else None
+
+
+def _generated(training: TrainingConf, prefix: str, pool_seed: int, seed: int) -> tuple[list, list]:
+    """Every level's generated arenas (``training.<prefix><level>`` of each, drawn from ``pool_seed``) and
+    their level names."""
     arenas, levels = [], []
     for level, offset in arena_pool.LEVEL_SEED_OFFSETS.items():
-        count = getattr(t, f"validation_{level}")
-        arenas += arena_pool.generated(level, count, arena_pool.VALIDATION_SEED + offset + seed, t.max_time_s)
+        count = getattr(training, prefix + level)
+        arenas += arena_pool.generated(level, count, pool_seed + offset + seed, training.max_time_s)
         levels += [level] * count
-    return replace(_task(arenas, 1, 0.0, 0.0, seed), levels=tuple(levels)) if arenas else None
+    return arenas, levels
 
 
-def _task(arenas, starts_per_arena, jitter_cm, jitter_deg, seed) -> Task:
+def _task(arenas, starts_per_arena, jitter_cm, jitter_deg, seed, levels=()) -> Task:
     rng = np.random.default_rng(seed)
     arena_of, starts = [], []
     for i, arena in enumerate(arenas):
         for start in arena_pool.jittered_starts(arena, starts_per_arena, jitter_cm, jitter_deg, rng):
             arena_of.append(i)
             starts.append(start)
-    return Task(list(arenas), np.array(arena_of, dtype=np.int64), np.array(starts, dtype=np.float64))
+    return Task(list(arenas), np.array(arena_of, dtype=np.int64), np.array(starts, dtype=np.float64), tuple(levels))
 
 
 def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed: int, task: Task) -> str:
