@@ -85,7 +85,9 @@ def optimal_path(arena: Arena, *, robot_radius_cm: float | None = None) -> Path:
     return _optimal_path_cached(arena, radius)
 
 
-@lru_cache(maxsize=256)
+# Larger than any set of arenas one job drives (the benchmark's five levels, a tuning's training and
+# validation pools): with 256, every validation of a 500-arena pool planned all its paths again.
+@lru_cache(maxsize=8192)
 def _optimal_path_cached(arena: Arena, radius: float) -> Path:
     free = free_space(arena, radius)
     start = Point(arena.start[:2])

@@ -77,3 +77,14 @@ def test_robot_radius_matters():
     assert optimal_path(arena(walls), robot_radius_cm=4.0).length_cm == pytest.approx(160, rel=1e-3)
     with pytest.raises(ArenaError, match="not reachable"):
         optimal_path(arena(walls), robot_radius_cm=6.5)
+
+
+def test_a_validation_pool_of_arenas_is_planned_once():
+    # a tuning validates every seed on the same 500 arenas: each one's path is planned once, not per validation
+    from sim.planner import _optimal_path_cached
+
+    pool = [arena(start=(20, 10 + 0.1 * i)) for i in range(600)]
+    lengths = [optimal_path(a).length_cm for a in pool]
+    misses = _optimal_path_cached.cache_info().misses
+    assert [optimal_path(a).length_cm for a in pool] == lengths
+    assert _optimal_path_cached.cache_info().misses == misses
