@@ -57,6 +57,11 @@ def code_version() -> str:
     return digest.hexdigest()[:16]
 
 
+#: :func:`code_version` as this process imported the sources: a tuning's key names the code the job runs,
+#: not files edited while it ran.
+IMPORTED_CODE_VERSION = code_version()
+
+
 def drop_stale_kernel_caches(root: Path | None = None, packages=CODE_PACKAGES) -> int:
     """Delete numba's cache files (``*.nbi``, ``*.nbc``) under ``packages`` when a source file there is newer
     than one of them; returns how many went.
@@ -139,7 +144,7 @@ def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed:
         "navigator": navigator,
         "training": [arena_pool.arena_description(a) for a in task.arenas],
         "starts": np.round(task.starts, 9).tolist(),
-        "code": code_version(),
+        "code": IMPORTED_CODE_VERSION,
     }
     return hashlib.sha256(json.dumps(described, sort_keys=True, default=str).encode()).hexdigest()[:24]
 

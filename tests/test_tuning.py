@@ -149,6 +149,14 @@ def test_the_cache_key_changes_with_what_changes_the_result(task):
     )
 
 
+def test_the_cache_key_names_the_code_this_process_imported(task, monkeypatch):
+    key = tuning.tune_key(budget(), TUNERS[0], NAV, "groups", 0, task)
+    monkeypatch.setattr(tuning, "code_version", lambda: "sources edited since the import")
+    assert tuning.tune_key(budget(), TUNERS[0], NAV, "groups", 0, task) == key
+    monkeypatch.setattr(tuning, "IMPORTED_CODE_VERSION", "other sources imported")
+    assert tuning.tune_key(budget(), TUNERS[0], NAV, "groups", 0, task) != key
+
+
 def test_kernel_caches_older_than_an_edit_go_and_fresh_ones_stay(tmp_path):
     import os
 
