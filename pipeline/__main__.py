@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 from pathlib import Path
 
@@ -43,10 +44,22 @@ def job(cfg: DictConfig):
         sys.exit(3)
 
 
+def terminate(signum, frame):
+    """SIGTERM raised in the main thread, so that the job's run ends KILLED and its files are closed."""
+    from .errors import Terminated
+
+    raise Terminated(f"terminated ({signal.Signals(signum).name})")
+
+
 def cli() -> None:
     """``python -m pipeline``.  Hydra ends a bad override or an unknown option with exit 1, as it ends a job
-    that crashed; the first come before any job starts, and are made exit 2 like every config error."""
+    that crashed; the first come before any job starts, and are made exit 2 like every config error.  SIGTERM
+    ends the job as Ctrl-C does (exit 143): without the handler its run stayed RUNNING until a later job on
+    the same host marked it KILLED."""
+    from .errors import Terminated
+
     started = []
+    signal.signal(signal.SIGTERM, terminate)
 
     @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
     def main(cfg: DictConfig):
@@ -55,6 +68,9 @@ def cli() -> None:
 
     try:
         main()
+    except Terminated as stop:
+        print(f"error: {stop}: the job stopped, its run (if it had begun one) marked KILLED", file=sys.stderr)
+        sys.exit(128 + signal.SIGTERM)
     except SystemExit as stop:
         if stop.code == 1 and not started:
             sys.exit(2)

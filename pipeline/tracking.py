@@ -86,7 +86,7 @@ class JobRun:
     """One MLflow run for one Hydra job, journaled in its output folder.
 
     Used as a context manager: FINISHED on success, FAILED with the error as the ``error`` tag on an
-    exception, KILLED on Ctrl-C.  Every call is appended to ``<folder>/tracking.jsonl`` before it goes to
+    exception, KILLED on Ctrl-C or SIGTERM.  Every call is appended to ``<folder>/tracking.jsonl`` before it goes to
     the store, and the count that reached it kept in ``<folder>/tracking.synced``: when the store fails
     mid-job the job goes on writing its folder only, ends with :class:`TrackingError`, and :func:`sync`
     logs the rest when the store is back.  The run carries the ``host`` and ``pid`` of its process, so that
@@ -156,8 +156,8 @@ class JobRun:
     def __exit__(self, kind, error, tb):
         if kind is None:
             self._do({"op": "end", "status": "FINISHED"})
-        elif issubclass(kind, KeyboardInterrupt):
-            self._do({"op": "tags", "tags": {"error": "interrupted (Ctrl-C)"}})
+        elif issubclass(kind, KeyboardInterrupt):  # Ctrl-C, or SIGTERM as errors.Terminated
+            self._do({"op": "tags", "tags": {"error": str(error) or "interrupted (Ctrl-C)"}})
             self._do({"op": "end", "status": "KILLED"})
         else:
             self._do({"op": "tags", "tags": {"error": f"{kind.__name__}: {error}"[:5000]}})

@@ -75,7 +75,7 @@ def test_sync_without_a_job_folder_is_one_line(tmp_path):
     ]
 
 
-def start(tmp_path, *overrides):
+def start(tmp_path, *overrides, stderr=subprocess.DEVNULL):
     env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'mlflow.db'}"}
     dirs = [f"hydra.run.dir={tmp_path / 'run'}", f"checkpoints={tmp_path / 'checkpoints'}"]
     return subprocess.Popen(
@@ -83,7 +83,8 @@ def start(tmp_path, *overrides):
         cwd=ROOT,
         env=env,
         stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
+        stderr=stderr,
+        text=True,
     )
 
 
@@ -91,6 +92,26 @@ def tuned_theta(uri, run_id, dst):
     path = MlflowClient(uri).download_artifacts(run_id, "tuned_theta.yaml", str(dst))
     with open(path) as fh:
         return yaml.safe_load(fh)  # every value as Python writes it: the same text is the same float
+
+
+def wait_for_checkpoint(job, folder, name, seconds=300):
+    deadline = time.time() + seconds
+    while not list(folder.glob(f"*/{name}")):
+        assert job.poll() is None and time.time() < deadline, "the tuning ended before it could be stopped"
+        time.sleep(0.01)
+
+
+def test_a_job_sent_sigterm_ends_its_run_killed_at_once_in_one_line(tmp_path):
+    job = start(tmp_path, *LONG_TUNING, stderr=subprocess.PIPE)
+    wait_for_checkpoint(job, tmp_path / "checkpoints", "seed0_round0.npz")
+    job.send_signal(signal.SIGTERM)
+    _, stderr = job.communicate(timeout=120)
+    assert job.returncode == 128 + signal.SIGTERM
+    assert stderr.strip().splitlines()[-1].startswith("error: terminated (SIGTERM): the job stopped")
+    assert "Traceback" not in stderr
+    (run,) = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    assert run.info.status == "KILLED" and run.data.tags["error"] == "terminated (SIGTERM)"
+    assert list((tmp_path / "checkpoints").glob("*/seed0_round0.npz"))  # the same command resumes from it
 
 
 @pytest.mark.slow
@@ -102,10 +123,7 @@ def test_a_killed_tuning_is_marked_killed_and_the_same_command_resumes_it_bit_fo
 
     cut = tmp_path / "cut"
     job = start(cut, *LONG_TUNING)
-    deadline = time.time() + 300
-    while not list((cut / "checkpoints").glob("*/seed1_round0.npz")):  # well into the second seed
-        assert job.poll() is None and time.time() < deadline, "the tuning ended before it could be killed"
-        time.sleep(0.01)
+    wait_for_checkpoint(job, cut / "checkpoints", "seed1_round0.npz")  # well into the second seed
     os.kill(job.pid, signal.SIGKILL)
     job.wait()
     uri = f"sqlite:///{cut / 'mlflow.db'}"
