@@ -10,6 +10,7 @@ import hydra
 from omegaconf import DictConfig
 
 from .config import register
+from .errors import Terminated
 
 register()
 
@@ -46,8 +47,6 @@ def job(cfg: DictConfig):
 
 def terminate(signum, frame):
     """SIGTERM raised in the main thread, so that the job's run ends KILLED and its files are closed."""
-    from .errors import Terminated
-
     raise Terminated(f"terminated ({signal.Signals(signum).name})")
 
 
@@ -56,8 +55,6 @@ def cli() -> None:
     that crashed; the first come before any job starts, and are made exit 2 like every config error.  SIGTERM
     ends the job as Ctrl-C does (exit 143): without the handler its run stayed RUNNING until a later job on
     the same host marked it KILLED."""
-    from .errors import Terminated
-
     started = []
     signal.signal(signal.SIGTERM, terminate)
 
