@@ -313,6 +313,8 @@ class FusionController(Tunable):
     boundary_following: bool = True
     memory: bool = True
     mapping: bool = True
+    # the guard is not tuned with: the tuner scores the navigator's own commands (docs/fusion.md); it drives with it
+    guard: bool = True
 
     def __post_init__(self):
         super().__post_init__()
@@ -371,12 +373,12 @@ class FusionController(Tunable):
     def population(self, thetas: np.ndarray):
         from sim.policies import FusionPolicy
 
-        return FusionPolicy(thetas, **self.switches())
+        return FusionPolicy(thetas, **self.switches(), guard=False)
 
     def policy(self, arena, theta=None):
         from sim.policies import FusionPolicy
 
-        return FusionPolicy(self.preset() if theta is None else theta, **self.switches())
+        return FusionPolicy(self.preset() if theta is None else theta, **self.switches(), guard=self.guard)
 
     @staticmethod
     def theta_names() -> tuple[str, ...]:

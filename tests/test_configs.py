@@ -143,6 +143,17 @@ def test_the_job_name_and_defaults():
     assert rays.sensor_model().sensing == "rays" and rays.sensing_key() != conf.sensing_key()
 
 
+def test_the_fusion_navigator_drives_with_its_guard_and_tunes_without_it():
+    guarded = load(composed("controller=fusion_wdo")).controller
+    unguarded = load(composed("controller=fusion_wdo", "controller.guard=false")).controller
+    assert guarded.policy(None).params.guard and not unguarded.policy(None).params.guard
+    theta = guarded.search_space(None)[0][None]
+    assert not guarded.population(theta).params.guard  # the tuner scores the navigator's own commands
+    assert guarded.tuning_settings() == unguarded.tuning_settings()  # one tuning serves both
+    no_map = load(composed("controller=fusion_wdo", "controller.mapping=false")).controller
+    assert not no_map.policy(None).params.mapping and no_map.tuning_settings() != guarded.tuning_settings()
+
+
 def job_config(tmp_path, *overrides):
     return load(composed(*overrides, f"tracking.uri=sqlite:///{tmp_path / 'mlflow.db'}"))
 

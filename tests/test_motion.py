@@ -3,10 +3,13 @@ whatever the robot does; evading what it sees avoids most collisions with movers
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from conftest import Recorded, Stepped
 
+from pipeline.controllers import FusionController
 from sim import generate_suite, rollout, run_episode
 from sim.policies import FusionPolicy
 from sim.policies.fusion import (
@@ -25,7 +28,7 @@ from sim.policies.fusion import (
     remember_mover,
 )
 from sim.policies.mapping import CELL_CM, CELLS, HEADER, MAP_SIZE, OCCUPIED, start_map
-from sim.policies.motion import HEAD, LAG, infrared_cones, mover_echo, take_snapshot
+from sim.policies.motion import HEAD, LAG, infrared_cones, mover_echo, runs_into_echo, take_snapshot
 from sim.policies.ranging import khepera_ranging, steer, steer_either_way
 
 GOAL_RADIUS_CM = 5.0  # the generated arenas' goal
@@ -160,3 +163,35 @@ def test_a_way_out_behind_is_backed_out_along_not_turned_round_to(phi_deg):
     back = np.arctan2(np.sin(phi - np.pi), np.cos(phi - np.pi))  # phi seen from the robot's back
     assert turn * back >= 0.0 and (abs(back) < 1e-9) == (abs(turn) < 1e-9)  # its back turns toward phi
     assert steer_either_way(0.3, 1.0, g) == steer(0.3, 1.0, g)  # ahead: as steer
+
+
+def test_the_guard_stops_a_drive_into_an_echo_one_cone_saw_a_moment_ago_but_not_a_turn_or_a_drive_away():
+    g = khepera_ranging()
+    cones = infrared_cones()
+    sensor = int(np.flatnonzero(cones.watched & (np.abs(np.arctan2(g.sin_h, g.cos_h)) < 0.3))[0])  # 13 deg off ahead
+    pose = (50.0, 50.0, 0.0)
+    snaps = np.zeros((LAG, HEAD + g.cos_h.size))
+    seen = np.array(g.max_range)
+    seen[sensor] = 4.0  # a step ago an echo 4 cm ahead of that sensor
+    take_snapshot(snaps[0], seen, *pose, 200.0)
+    take_snapshot(snaps[1], np.array(g.max_range), *pose, 200.0)  # this step's cones miss it
+
+    def guard(v_r, v_l, ticks=2):
+        return runs_into_echo(g, cones, snaps, ticks, *pose, v_r, v_l, 0.1, 3, 0.5)
+
+    v = g.v_max
+    assert guard(v, v)  # 5 cm on in 0.3 s: into it
+    assert guard(v, 0.6 * v)  # turning as it drives on
+    assert not guard(v, v, ticks=0)  # no snapshot yet: nothing to keep off
+    assert not guard(v, -v) and not guard(-v, v)  # turning in place comes no nearer
+    assert not guard(-v, -v)  # backing away
+    assert not guard(1.0, 1.0)  # 0.3 cm on: still 2 cm clear
+
+
+def test_the_guard_keeps_fast_turning_parameters_off_wall_ends_they_ran_into():
+    theta = FusionController.theta_from_file(Path(__file__).parent / "data" / "fusion_fast_turning.yaml")
+    arenas = [a for seed, k in ((21, 50), (22, 71)) for a in generate_suite("trap", k + 1, seed=seed)[k:]]
+    unguarded = rollout(FusionPolicy(theta, guard=False), arenas, np.arange(len(arenas)), sensors="groups")
+    guarded = rollout(FusionPolicy(theta), arenas, np.arange(len(arenas)), sensors="groups")
+    assert unguarded.collided.all()
+    assert not guarded.collided.any() and guarded.reached.all()

@@ -31,6 +31,11 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
   it lies behind (turning round to it instead when an echo within ``margin_cm`` or a mapped obstacle lies
   right behind: :func:`blocked_behind`), seeking and following set aside.  Remembering one mover only, it
   fled one into another;
+- **guards** its command (not while evading): wheels that, held for ``GUARD_STEPS``, would bring its body
+  within ``GUARD_CM`` of an infrared echo of the last LAG steps (:func:`sim.policies.motion.runs_into_echo`)
+  turn it in place instead.  Turning fast past a wall's end that one narrow cone saw, the next step's cones
+  miss it and the scan heads into it; a round robot turning in place hits nothing, and its cones sweep the
+  gap;
 - **fuses**: a zero-order Sugeno system (:func:`fusion_system`) reads the nearest echo, how far off the
   goal the best free heading lies and the mode and gives
   each behaviour a weight and the speed (a share of the top speed).  Seeking and avoidance fuse as
@@ -53,7 +58,7 @@ from fuzzy._system import infer_one
 from fuzzy.system import Variable, from_rules
 
 from .mapping import MAP_SIZE, MapRays, map_rays, map_waypoint, occupied_along, start_map
-from .motion import HEAD, LAG, Cones, infrared_cones, mover_echo, take_snapshot
+from .motion import HEAD, LAG, Cones, infrared_cones, mover_echo, runs_into_echo, take_snapshot
 from .ranging import (
     CompiledStepPolicy,
     Ranging,
@@ -75,6 +80,9 @@ BACK_CLEAR_CM = 8.5  # how far behind its back (cm) the map must hold nothing fo
 MOVERS = 3  # moving obstacles remembered at once
 SAME_MOVER_CM = 15.0  # a mover seen within this of a remembered one is that one, moved on
 DT_S = 0.1  # the closed loop's step (s): the thresholds in seconds count steps of it
+GUARD_STEPS = 3  # how many steps ahead the guard looks
+GUARD_CM = 0.5  # the clearance (cm) the guard keeps from the infrared echoes of the last LAG steps
+GUARD_SPIN = 0.25  # the least turn in place (share of the top wheel speed) when the guard stops the robot
 
 #: The crisp parameters: name, hand-set value, lower and upper bound.
 CRISP = (
@@ -206,6 +214,7 @@ class FusionParams(NamedTuple):
     boundary_following: bool
     memory: bool
     mapping: bool
+    guard: bool
 
 
 @njit(cache=True, inline="always")
@@ -460,15 +469,27 @@ def fusion_step(p, b, obs, m, out):
         w_other = w_seek + w_avoid
         v_r = (w_other * v_r + w_follow * follow_r) / (w_other + w_follow)
         v_l = (w_other * v_l + w_follow * follow_l) / (w_other + w_follow)
+    # the guard: a command that would bring the body against an infrared echo of the last LAG steps (a wall's
+    # end that fell between the cones) turns the robot in place instead, which a round robot always can
+    guarded = p.guard and not evading
+    if guarded and runs_into_echo(
+        g, p.cones, snaps, int(m[TICKS]), x, y, heading, v_r, v_l, DT_S, GUARD_STEPS, GUARD_CM
+    ):
+        spin = 0.5 * (v_r - v_l)
+        if abs(spin) < GUARD_SPIN * g.v_max:
+            spin = math.copysign(GUARD_SPIN * g.v_max, phi)
+        v_r, v_l = spin, -spin
     m[LAST_DIR] = heading + best
     out[0], out[1] = v_r, v_l
 
 
-def fusion_params(theta, *, goal_input=True, boundary_following=True, memory=True, mapping=True) -> FusionParams:
+def fusion_params(
+    theta, *, goal_input=True, boundary_following=True, memory=True, mapping=True, guard=True
+) -> FusionParams:
     """The compiled step's parameters for ``theta`` (D,) or (P, D) (:func:`fusion_layout`).  The switches
     take a part away (the ablation): the fuzzy system's goal input (``detour`` held at 0), boundary
     following (never entered), the memory (no mode, no turning cost, no moving obstacles seen, no watches, no
-    map), the map alone (the goal itself stands where the waypoint would)."""
+    map, no guard), the map alone (the goal itself stands where the waypoint would), the guard alone."""
     system, _ = fusion_system()
     batch = np.atleast_2d(np.asarray(theta, dtype=np.float64))
     names = fusion_layout()[0]
@@ -494,6 +515,7 @@ def fusion_params(theta, *, goal_input=True, boundary_following=True, memory=Tru
         bool(boundary_following),
         bool(memory),
         bool(mapping and memory),
+        bool(guard and memory),
     )
 
 
@@ -501,9 +523,11 @@ class FusionPolicy(CompiledStepPolicy):
     """The fusion navigator (module docstring) with parameters ``theta`` (D,), or (B, D) one row per robot;
     default: the hand-set values of :func:`fusion_layout`.  The switches as :func:`fusion_params`."""
 
-    def __init__(self, theta=None, *, goal_input=True, boundary_following=True, memory=True, mapping=True):
+    def __init__(self, theta=None, *, goal_input=True, boundary_following=True, memory=True, mapping=True, guard=True):
         values = fusion_layout()[1] if theta is None else theta
-        switches = dict(goal_input=goal_input, boundary_following=boundary_following, memory=memory, mapping=mapping)
+        switches = dict(
+            goal_input=goal_input, boundary_following=boundary_following, memory=memory, mapping=mapping, guard=guard
+        )
         params = fusion_params(values, **switches)
         _, map_at = memory_layout(params.antecedents.shape[0], len(params.ranging.cos_h))
         super().__init__(fusion_step, params, map_at + (MAP_SIZE if params.mapping else 0))

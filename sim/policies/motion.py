@@ -107,3 +107,42 @@ def take_snapshot(snap, ranges, x, y, heading, goal_dist):
     """Write the pose, the goal distance and the ranges into ``snap`` (HEAD + S,)."""
     snap[0], snap[1], snap[2], snap[3], snap[4] = x, y, math.cos(heading), math.sin(heading), goal_dist
     snap[HEAD:] = ranges
+
+
+@njit(cache=True, error_model="numpy")
+def runs_into_echo(g, cones, snaps, ticks, x, y, heading, v_r, v_l, dt_s, steps, clearance_cm):
+    """Whether wheels (v_r, v_l) cm/s held for ``steps`` steps of ``dt_s`` bring the robot's body nearer than
+    ``clearance_cm`` to an infrared echo of the snapshots (the last LAG steps' readings, this one's too), and
+    nearer than it is now.  An echo counts at its cone's axis and both edges: the reflector lies somewhere
+    across it.  The gaps between the infrared cones are wider than a wall's end: one cone sees it and the
+    next step's miss it."""
+    v, w = 0.5 * (v_r + v_l), (v_r - v_l) / (2.0 * g.half_axle)
+    reach = g.radius + clearance_cm + abs(v) * dt_s * steps
+    watched, half, _ = cones
+    for row in range(min(ticks, snaps.shape[0])):
+        snap = snaps[row]
+        sx, sy, ch, sh = snap[0], snap[1], snap[2], snap[3]
+        for i in range(snap.shape[0] - HEAD):
+            r = snap[HEAD + i]
+            if not watched[i] or r >= g.max_range[i]:
+                continue
+            ci, si = ch * g.cos_h[i] - sh * g.sin_h[i], sh * g.cos_h[i] + ch * g.sin_h[i]
+            ox, oy = sx + g.radius * ci, sy + g.radius * si
+            for k in range(3):
+                offset = half[i] * (k - 1.0)
+                co, so = math.cos(offset), math.sin(offset)
+                px, py = ox + r * (ci * co - si * so), oy + r * (si * co + ci * so)
+                now = math.sqrt((px - x) ** 2 + (py - y) ** 2)
+                if now > reach:
+                    continue
+                for n in range(1, steps + 1):
+                    t = n * dt_s
+                    if abs(w) < 1e-9:
+                        cx, cy = x + v * t * math.cos(heading), y + v * t * math.sin(heading)
+                    else:
+                        cx = x + v / w * (math.sin(heading + w * t) - math.sin(heading))
+                        cy = y - v / w * (math.cos(heading + w * t) - math.cos(heading))
+                    d = math.sqrt((px - cx) ** 2 + (py - cy) ** 2)
+                    if d < g.radius + clearance_cm and d < now:
+                        return True
+    return False
