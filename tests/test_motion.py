@@ -23,8 +23,8 @@ from sim.policies.fusion import (
     blocked_behind,
     evasion_left,
     fusion_layout,
+    mover_clearance,
     mover_direction,
-    off_movers,
     remember_mover,
 )
 from sim.policies.mapping import CELL_CM, CELLS, HEADER, MAP_SIZE, OCCUPIED, start_map
@@ -82,11 +82,27 @@ def test_movers_are_remembered_apart_and_evasion_keeps_off_every_one():
     # from (150, 100), heading +y: one mover 26 cm to its left (-x), one 50 cm to its right (+x)
     heading = np.pi / 2
     assert mover_direction(m, 150.0, 100.0, heading) == pytest.approx(np.pi / 2, abs=0.15)  # the nearer one leads
-    dodge = np.radians(60.0)
-    assert off_movers(m, 150.0, 100.0, heading, 0.0, dodge, True)  # straight on, 90 deg off both
-    assert not off_movers(m, 150.0, 100.0, heading, -1.2, dodge, True)  # toward the one at +x
-    assert not off_movers(m, 150.0, 100.0, heading, 1.2, dodge, True)  # toward the one at -x
-    assert not off_movers(m, 150.0, 100.0, heading, 0.0, dodge, False)  # not evading: no dodge heading
+    g = khepera_ranging()
+    ahead, left, right = (mover_clearance(m, g, 150.0, 100.0, heading, t, 10.0) for t in (0.0, 1.2, -1.2))
+    assert ahead > 5.0  # straight on, across both movers' ways
+    assert left < 0.0 and right < ahead  # toward the one at -x it meets; toward the one at +x it nears
+
+
+def test_evasion_predicts_a_mover_coming_at_the_robot_from_when_it_was_seen():
+    g = khepera_ranging()
+    just_seen, seen_before = np.zeros(SCRATCH), np.zeros(SCRATCH)
+    remember_mover(just_seen, 130.0, 100.0, 1.0)  # an echo 20 cm to the left of a robot at (150, 100) facing +y
+    remember_mover(seen_before, 130.0, 100.0, 1.0)
+    seen_before[SEEN + 2] = 2.0  # seen there 0.8 s ago: it has come 6.4 cm nearer since
+    heading = np.pi / 2
+    straight_on = mover_clearance(just_seen, g, 150.0, 100.0, heading, 0.0, 10.0)
+    # its centre 10 cm beyond the echo, 8 cm/s at the robot, which drives on at full speed: closest after 0.7 s
+    assert straight_on == pytest.approx(np.hypot(-30.0 + 8.0 * 0.7, -g.v_max * 0.7) - 10.0 - g.radius, abs=0.5)
+    assert mover_clearance(seen_before, g, 150.0, 100.0, heading, 0.0, 10.0) < straight_on
+    assert mover_clearance(just_seen, g, 150.0, 100.0, heading, np.pi / 2, 10.0) < 0.0  # toward it: they meet
+    # away from it: a quarter turn in place first (while it comes 3.4 cm nearer), then out of its reach
+    away = mover_clearance(just_seen, g, 150.0, 100.0, heading, -np.pi / 2, 10.0)
+    assert away == pytest.approx(30.0 - 8.0 * (np.pi / 2) * g.half_axle / g.v_max - 10.0 - g.radius, abs=1e-6)
 
 
 def test_evading_what_it_sees_avoids_most_collisions_with_movers():

@@ -26,8 +26,10 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
 - **evades** moving obstacles (:func:`sim.policies.motion.mover_echo`: an infrared echo inside space the
   last steps' readings saw empty), each remembered where it was seen last (up to :data:`MOVERS`; a sighting
   within :data:`SAME_MOVER_CM` of one is that one moved on) for ``evade_s`` after: full speed toward the
-  free heading nearest the goal's at least ``dodge_deg`` off every remembered mover's direction (else the
-  longest corridor away from them), kept while it stays free and that far off, backing out along it when
+  free heading nearest the goal's that keeps ``dodge_cm`` clear of every remembered mover over the next
+  :data:`PREDICT_S` (:func:`mover_clearance`: each taken as coming straight at the robot, as large and as fast
+  as the largest and fastest the robot is built for; else the free heading that keeps clearest), kept while
+  it stays free and that clear, backing out along it when
   it lies behind (turning round to it instead when an echo within ``margin_cm`` or a mapped obstacle lies
   right behind: :func:`blocked_behind`), seeking and following set aside.  Remembering one mover only, it
   fled one into another;
@@ -80,6 +82,9 @@ BACK_CLEAR_CM = 8.5  # how far behind its back (cm) the map must hold nothing fo
 MOVERS = 3  # moving obstacles remembered at once
 SAME_MOVER_CM = 15.0  # a mover seen within this of a remembered one is that one, moved on
 DT_S = 0.1  # the closed loop's step (s): the thresholds in seconds count steps of it
+MOVER_RADIUS_CM = 10.0  # a mover's assumed radius: the largest of the benchmark's
+MOVER_SPEED_CM_S = 8.0  # a mover's assumed speed, straight at the robot: the fastest of the benchmark's
+PREDICT_S = 1.5  # how far ahead evasion predicts
 GUARD_STEPS = 3  # how many steps ahead the guard looks
 GUARD_CM = 0.5  # the clearance (cm) the guard keeps from the infrared echoes of the last LAG steps
 GUARD_SPIN = 0.25  # the least turn in place (share of the top wheel speed) when the guard stops the robot
@@ -99,7 +104,7 @@ CRISP = (
     ("gain_per_rad", 2.5, 1.0, 5.0),
     ("circle_cm", 35.0, 15.0, 60.0),
     ("evade_s", 1.0, 0.0, 1.5),
-    ("dodge_deg", 90.0, 60.0, 180.0),
+    ("dodge_cm", 1.0, 0.0, 10.0),
     ("inflate_cm", 5.0, 2.5, 10.0),
     ("forget_s", 10.0, 1.0, 30.0),
 )
@@ -266,16 +271,44 @@ def mover_direction(m, x, y, heading):
 
 
 @njit(cache=True, inline="always")
-def off_movers(m, x, y, heading, theta, dodge, evading):
-    """Whether heading ``theta`` (rad, robot frame) lies at least ``dodge`` (rad) off every remembered mover's
-    direction (always False when not evading)."""
-    if not evading:
-        return False
+def _closest(cx, cy, vx, vy, duration):
+    """Least distance (cm) from the origin of a point at (cx, cy) cm moving at (vx, vy) cm/s for ``duration`` s."""
+    t = min(max(-(cx * vx + cy * vy) / max(vx * vx + vy * vy, 1e-9), 0.0), duration)
+    return math.sqrt((cx + vx * t) ** 2 + (cy + vy * t) ** 2)
+
+
+@njit(cache=True, inline="always")
+def mover_clearance(m, g, x, y, heading, theta, sighting_steps):
+    """Least clearance (cm) over the next PREDICT_S s between the robot and each remembered mover (memory row
+    ``m``; ``g`` the robot's :class:`sim.policies.ranging.Ranging`) if the robot turns in place at full speed
+    to heading ``theta`` (rad, robot frame; forward or backward, whichever turn is smaller) and then drives
+    along it at full speed.
+
+    A mover is taken as a disc of MOVER_RADIUS_CM just beyond where it was seen last, coming straight at the
+    robot at MOVER_SPEED_CM_S since then (``sighting_steps``: the steps of evasion a sighting gives, so a
+    slot's steps left tell how long ago it was).  Why straight at the robot: an echo is a mover only when it
+    came into space seen empty, and the movers that struck the robot came at it within 45 degrees; a
+    velocity read off successive echoes is worse than that (the cones place an echo no better than their
+    spacing).  Negative: the bodies would meet."""
+    ux, uy = math.cos(heading + theta), math.sin(heading + theta)
+    turn = min(abs(theta), math.pi - abs(theta)) * g.half_axle / g.v_max
+    turn = min(turn, PREDICT_S)
+    least = math.inf
     for k in range(MOVERS):
         at = SEEN + 3 * k
-        if m[at + 2] > 0.0 and abs(wrap(theta - (math.atan2(m[at + 1] - y, m[at] - x) - heading))) < dodge:
-            return False
-    return True
+        if m[at + 2] <= 0.0:
+            continue
+        dx, dy = m[at] - x, m[at + 1] - y
+        d = max(math.sqrt(dx * dx + dy * dy), 1e-9)
+        ex, ey = dx / d, dy / d
+        ahead = MOVER_RADIUS_CM - MOVER_SPEED_CM_S * (sighting_steps - m[at + 2]) * DT_S
+        cx, cy = dx + ex * ahead, dy + ey * ahead
+        mvx, mvy = -MOVER_SPEED_CM_S * ex, -MOVER_SPEED_CM_S * ey
+        near = _closest(cx, cy, mvx, mvy, turn)  # while the robot turns
+        cx, cy = cx + mvx * turn, cy + mvy * turn
+        near = min(near, _closest(cx, cy, mvx - g.v_max * ux, mvy - g.v_max * uy, PREDICT_S - turn))
+        least = min(least, near - MOVER_RADIUS_CM - g.radius)
+    return least
 
 
 @njit(cache=True, inline="always")
@@ -347,8 +380,10 @@ def fusion_step(p, b, obs, m, out):
     gx, gy = goal_dist * math.cos(bearing), goal_dist * math.sin(bearing)
     # away from the moving obstacles when evading, else from the nearest echo
     away, away_score = wrap(flee + math.pi), -math.inf
-    # evading: the free heading nearest the goal's at least dodge_deg off every remembered mover's direction
-    dodge, dodge_off, dodge_to = math.radians(c[DODGE]), math.inf, away
+    # evading: the free heading nearest the goal's that keeps dodge_cm clear of the movers' predicted ways,
+    # else the free heading that keeps clearest
+    dodge_off, dodge_to, clearest = math.inf, away, -math.inf
+    sighting_steps = c[EVADE] / DT_S
     to_goal = free_distance(g, ranges, bearing, corridor, cap)
     if to_goal >= cap:  # nothing in the way as far as the readings tell
         best, h = bearing, goal_dist
@@ -361,8 +396,12 @@ def fusion_step(p, b, obs, m, out):
         if score > away_score:
             away, away_score = theta, score
         off_goal = abs(wrap(theta - bearing))
-        if off_movers(m, x, y, heading, theta, dodge, evading) and free >= min(cap, DODGE_CM) and off_goal < dodge_off:
-            dodge_to, dodge_off = theta, off_goal
+        if evading and free >= min(cap, DODGE_CM):
+            clear = mover_clearance(m, g, x, y, heading, theta, sighting_steps)
+            if clear >= c[DODGE] and off_goal < dodge_off:
+                dodge_to, dodge_off = theta, off_goal
+            elif dodge_off == math.inf and clear > clearest:
+                dodge_to, clearest = theta, clear
         if to_goal >= cap or free < 2.0 * c[MARGIN]:
             continue
         ox, oy = free * math.cos(theta), free * math.sin(theta)
@@ -371,12 +410,12 @@ def fusion_step(p, b, obs, m, out):
             best, h = theta, cost
     if h == math.inf:
         best, h = away, 2.0 * goal_dist
-    if evading:  # the heading this evasion chose, while it stays free and off the movers (no flip-flop)
+    if evading:  # the heading this evasion chose, while it stays free and clear of the movers (no flip-flop)
         held = wrap(m[EVADE_TO] - heading)
-        keep = not math.isnan(m[EVADE_TO]) and off_movers(m, x, y, heading, held, dodge, True)
+        keep = not math.isnan(m[EVADE_TO]) and mover_clearance(m, g, x, y, heading, held, sighting_steps) >= c[DODGE]
         if keep and free_distance(g, ranges, held, corridor, cap) >= min(cap, DODGE_CM):
             away = held
-        elif dodge_off < math.inf:
+        elif clearest > -math.inf or dodge_off < math.inf:
             away = dodge_to
         m[EVADE_TO] = heading + away
     detour = abs(wrap(best - bearing))

@@ -1,5 +1,5 @@
-"""Telling a moving obstacle from the robot's own motion: an echo where the readings of a moment ago saw
-nothing.
+"""What the readings of the last few steps tell: which echo is a moving obstacle (an echo where the readings
+of a moment ago saw nothing), and which command would run into an echo the present readings miss.
 
 A sensor reads the nearest reflector in its cone, so a reading ``r`` certifies that the cone is empty up
 to ``r`` from its apex.  A static obstacle can never later echo from inside a region once certified empty;
@@ -12,6 +12,9 @@ Only the infrared sensors take part: noise-free and short (30 cm), they see what
 ultrasonic echo that drops out would read as empty space and make a static wall look as if it moved in.
 A snapshot is ``x, y, cos heading, sin heading, goal distance`` then the ranges; the goal-aware reading
 (an echo beyond the goal reads as none) certifies nothing beyond the goal.
+
+The same snapshots guard a command (:func:`runs_into_echo`): the gaps between the infrared cones are wider
+than a wall's end, so an echo one step's cones saw the next step's may miss.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..kinematic import move
 from ..robot import KHEPERA3
 from ..sensors import sensor_model
 
@@ -70,6 +74,14 @@ def _certified(g, watched, cos_half, snap, px, py):
     return best
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def across_cone(ox, oy, ci, si, r, offset):
+    """The world point (cm) ``r`` cm from a cone's apex (ox, oy) along its axis (cos ci, sin si) turned by
+    ``offset`` rad: where across its arc a reading of ``r`` may have come from."""
+    co, so = math.cos(offset), math.sin(offset)
+    return ox + r * (ci * co - si * so), oy + r * (si * co + ci * so)
+
+
 @njit(cache=True, error_model="numpy")
 def mover_echo(g, cones, ranges, x, y, heading, snaps, ticks):
     """The nearest echo that moved in since one of the snapshots (module docstring).
@@ -89,9 +101,7 @@ def mover_echo(g, cones, ranges, x, y, heading, snaps, ticks):
         # bit ``row`` set: the arc points tested so far all lie in space that snapshot saw empty
         inside = (1 << min(ticks, snaps.shape[0])) - 1
         for k in range(ARC_POINTS):
-            offset = half[i] * (2.0 * k / (ARC_POINTS - 1) - 1.0)
-            co, so = math.cos(offset), math.sin(offset)
-            px, py = ox + r * (ci * co - si * so), oy + r * (si * co + ci * so)
+            px, py = across_cone(ox, oy, ci, si, r, half[i] * (2.0 * k / (ARC_POINTS - 1) - 1.0))
             for row in range(min(ticks, snaps.shape[0])):
                 if inside >> row & 1 and _certified(g, watched, cos_half, snaps[row], px, py) < TOLERANCE_CM:
                     inside &= ~(1 << row)
@@ -114,10 +124,12 @@ def runs_into_echo(g, cones, snaps, ticks, x, y, heading, v_r, v_l, dt_s, steps,
     """Whether wheels (v_r, v_l) cm/s held for ``steps`` steps of ``dt_s`` bring the robot's body nearer than
     ``clearance_cm`` to an infrared echo of the snapshots (the last LAG steps' readings, this one's too), and
     nearer than it is now.  An echo counts at its cone's axis and both edges: the reflector lies somewhere
-    across it.  The gaps between the infrared cones are wider than a wall's end: one cone sees it and the
-    next step's miss it."""
-    v, w = 0.5 * (v_r + v_l), (v_r - v_l) / (2.0 * g.half_axle)
-    reach = g.radius + clearance_cm + abs(v) * dt_s * steps
+    across it."""
+    ahead = np.empty((steps, 3))  # the robot's poses after each of the steps (sim.kinematic.move's arc)
+    for n in range(steps):
+        ahead[n, 0], ahead[n, 1], ahead[n, 2] = x, y, heading
+        move(ahead, n, v_r, v_l, (n + 1) * dt_s, 2.0 * g.half_axle)
+    reach = g.radius + clearance_cm + abs(0.5 * (v_r + v_l)) * dt_s * steps
     watched, half, _ = cones
     for row in range(min(ticks, snaps.shape[0])):
         snap = snaps[row]
@@ -129,20 +141,12 @@ def runs_into_echo(g, cones, snaps, ticks, x, y, heading, v_r, v_l, dt_s, steps,
             ci, si = ch * g.cos_h[i] - sh * g.sin_h[i], sh * g.cos_h[i] + ch * g.sin_h[i]
             ox, oy = sx + g.radius * ci, sy + g.radius * si
             for k in range(3):
-                offset = half[i] * (k - 1.0)
-                co, so = math.cos(offset), math.sin(offset)
-                px, py = ox + r * (ci * co - si * so), oy + r * (si * co + ci * so)
+                px, py = across_cone(ox, oy, ci, si, r, half[i] * (k - 1.0))
                 now = math.sqrt((px - x) ** 2 + (py - y) ** 2)
                 if now > reach:
                     continue
-                for n in range(1, steps + 1):
-                    t = n * dt_s
-                    if abs(w) < 1e-9:
-                        cx, cy = x + v * t * math.cos(heading), y + v * t * math.sin(heading)
-                    else:
-                        cx = x + v / w * (math.sin(heading + w * t) - math.sin(heading))
-                        cy = y - v / w * (math.cos(heading + w * t) - math.cos(heading))
-                    d = math.sqrt((px - cx) ** 2 + (py - cy) ** 2)
+                for n in range(steps):
+                    d = math.sqrt((px - ahead[n, 0]) ** 2 + (py - ahead[n, 1]) ** 2)
                     if d < g.radius + clearance_cm and d < now:
                         return True
     return False

@@ -61,6 +61,6 @@ home_cm: 9.474503956130546
 gain_per_rad: 3.516002371189761
 circle_cm: 25.652489949665714
 evade_s: 1.0598241734147769
-dodge_deg: 64.19655652246293
+dodge_cm: 1.0  # not tuned with these values (an evasion parameter: no mover in the arenas they are used on)
 inflate_cm: 5.215612673398676
 forget_s: 15.396683511265472
