@@ -33,7 +33,6 @@ cell's last ultrasonic hit (-1: an infrared one).
 
 from __future__ import annotations
 
-import heapq
 import math
 from typing import NamedTuple
 
@@ -153,18 +152,66 @@ def _close(row, inflate_cm, forget_steps):
     reach = int(math.ceil(inflate_cm / CELL_CM))
     reach_sq = (inflate_cm / CELL_CM) ** 2
     closed[:] = 0.0
-    row[5] = math.inf
+    now, first_forgotten = row[2], math.inf  # locals: the grids are views of the row, so row[...] is reread
     for c in range(n2):
-        if evidence[c] < OCCUPIED or (stamp[c] >= 0.0 and row[2] - stamp[c] > forget_steps):
+        if evidence[c] < OCCUPIED or (stamp[c] >= 0.0 and now - stamp[c] > forget_steps):
             continue
         if stamp[c] >= 0.0:
-            row[5] = min(row[5], stamp[c] + forget_steps + 1.0)
+            first_forgotten = min(first_forgotten, stamp[c] + forget_steps + 1.0)
         ci, cj = c // CELLS, c % CELLS
         for di in range(-reach, reach + 1):
             for dj in range(-reach, reach + 1):
                 ii, jj = ci + di, cj + dj
                 if di * di + dj * dj <= reach_sq and 0 <= ii < CELLS and 0 <= jj < CELLS:
                     closed[ii * CELLS + jj] = 1.0
+    row[5] = first_forgotten
+
+
+@njit(cache=True, inline="always")
+def _before(f, distance, a, b):
+    """Whether cell ``a`` comes off the search's queue before cell ``b``: by (estimate, distance, index)."""
+    if f[a] != f[b]:
+        return f[a] < f[b]
+    if distance[a] != distance[b]:
+        return distance[a] < distance[b]
+    return a < b
+
+
+@njit(cache=True, inline="always")
+def _sift_up(heap, slot, f, distance, k):
+    """Move the queue entry at ``k`` up to its place (its key has become smaller or it is new)."""
+    c = heap[k]
+    while k > 0:
+        up = (k - 1) >> 1
+        if not _before(f, distance, c, heap[up]):
+            break
+        heap[k] = heap[up]
+        slot[heap[k]] = k
+        k = up
+    heap[k], slot[c] = c, k
+
+
+@njit(cache=True, inline="always")
+def _pop(heap, slot, f, distance, n):
+    """Take the first cell off the queue of ``n`` cells; returns it (the queue then holds n - 1)."""
+    first, last = heap[0], heap[n - 1]
+    slot[first] = -1
+    n -= 1
+    k = 0
+    while True:
+        child = 2 * k + 1
+        if child >= n:
+            break
+        if child + 1 < n and _before(f, distance, heap[child + 1], heap[child]):
+            child += 1
+        if not _before(f, distance, heap[child], last):
+            break
+        heap[k] = heap[child]
+        slot[heap[k]] = k
+        k = child
+    if n > 0:
+        heap[k], slot[last] = last, k
+    return first
 
 
 @njit(cache=True, error_model="numpy")
@@ -173,7 +220,10 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
     or to the nearest open cell within two of it when the robot stands inside a closed margin: A* searched from
     the goal, so that each cell's parent is its next cell toward the goal and its distance the way from there
     (cells); the cells it settled are marked 2 in the closed mask, the cell it reached is kept in the header.
-    Nothing when the robot or the goal lies off the grid."""
+    Nothing when the robot or the goal lies off the grid.
+
+    The queue holds each open cell once, ordered by (estimate, distance, index), so cells are settled in the
+    order a heap of those tuples with stale entries skipped would give, without the stale entries."""
     n2 = CELLS * CELLS
     distance = row[HEADER + n2 : HEADER + 2 * n2]
     closed = row[HEADER + 2 * n2 : HEADER + 3 * n2]
@@ -188,17 +238,20 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
     si, sj = start // CELLS, start % CELLS
     near = 0 if closed[start] == 0.0 else 2  # how many cells off the robot's the way may end
     diagonal = math.sqrt(2.0)
-    distance[goal] = 0.0
-    heap = [(0.0, 0.0, goal)]
-    while len(heap) > 0:
-        _, d, c = heapq.heappop(heap)
-        if d > distance[c] or closed[c] == 2.0:
-            continue
+    estimate = np.empty(n2)
+    heap = np.empty(n2, dtype=np.int32)
+    slot = np.full(n2, -1, dtype=np.int32)
+    distance[goal], estimate[goal] = 0.0, 0.0
+    heap[0], slot[goal], queued = goal, 0, 1
+    while queued > 0:
+        c = _pop(heap, slot, estimate, distance, queued)
+        queued -= 1
         closed[c] = 2.0
         ci, cj = c // CELLS, c % CELLS
         if abs(ci - si) <= near and abs(cj - sj) <= near:
             row[4] = c
             return
+        d = distance[c]
         for di in range(-1, 2):
             for dj in range(-1, 2):
                 ii, jj = ci + di, cj + dj
@@ -208,8 +261,14 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
                 nd = d + (diagonal if di != 0 and dj != 0 else 1.0)
                 if closed[nc] != 1.0 and nd < distance[nc]:
                     distance[nc], parent[nc] = nd, c
+                    if closed[nc] == 2.0:  # settled already (a rounding shorter way): never queued again
+                        continue
                     a, b = abs(ii - si), abs(jj - sj)
-                    heapq.heappush(heap, (nd + max(a, b) + (diagonal - 1.0) * min(a, b), nd, nc))
+                    estimate[nc] = nd + max(a, b) + (diagonal - 1.0) * min(a, b)
+                    if slot[nc] < 0:
+                        heap[queued], slot[nc] = nc, queued
+                        queued += 1
+                    _sift_up(heap, slot, estimate, distance, slot[nc])
 
 
 @njit(cache=True, error_model="numpy")
