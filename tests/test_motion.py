@@ -193,7 +193,7 @@ def test_the_guard_stops_a_drive_into_an_echo_one_cone_saw_a_moment_ago_but_not_
     take_snapshot(snaps[1], np.array(g.max_range), *pose, 200.0)  # this step's cones miss it
 
     def guard(v_r, v_l, ticks=2):
-        return runs_into_echo(g, cones, snaps, ticks, *pose, v_r, v_l, 0.1, 3, 0.5)
+        return runs_into_echo(g, cones, snaps, ticks, *pose, v_r, v_l, 0.1, np.empty((3, 3)), 0.5)
 
     v = g.v_max
     assert guard(v, v)  # 5 cm on in 0.3 s: into it

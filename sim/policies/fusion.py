@@ -224,10 +224,10 @@ class FusionParams(NamedTuple):
 
 @njit(cache=True, inline="always")
 def memory_layout(rules, n_sensors):
-    """Where a memory row's last parts begin: the snapshots (after the slots and the fuzzy system's scratch
-    for ``rules`` rules: its inputs, outputs, grades and rule strengths) and the map (after :data:`LAG`
+    """Where a memory row's last parts begin: the snapshots (after the slots, the fuzzy system's scratch
+    for ``rules`` rules: its inputs, outputs, grades and rule strengths, and the guard's poses) and the map (after :data:`LAG`
     snapshots of ``n_sensors`` ranges)."""
-    snapshots = SCRATCH + 16 + 5 * rules
+    snapshots = SCRATCH + 16 + 5 * rules + 3 * GUARD_STEPS
     return snapshots, snapshots + LAG * (HEAD + n_sensors)
 
 
@@ -511,9 +511,8 @@ def fusion_step(p, b, obs, m, out):
     # the guard: a command that would bring the body against an infrared echo of the last LAG steps (a wall's
     # end that fell between the cones) turns the robot in place instead, which a round robot always can
     guarded = p.guard and not evading
-    if guarded and runs_into_echo(
-        g, p.cones, snaps, int(m[TICKS]), x, y, heading, v_r, v_l, DT_S, GUARD_STEPS, GUARD_CM
-    ):
+    ahead = m[at + 16 + 5 * rules : snapshots_at].reshape((GUARD_STEPS, 3))
+    if guarded and runs_into_echo(g, p.cones, snaps, int(m[TICKS]), x, y, heading, v_r, v_l, DT_S, ahead, GUARD_CM):
         spin = 0.5 * (v_r - v_l)
         if abs(spin) < GUARD_SPIN * g.v_max:
             spin = math.copysign(GUARD_SPIN * g.v_max, phi)

@@ -120,12 +120,12 @@ def take_snapshot(snap, ranges, x, y, heading, goal_dist):
 
 
 @njit(cache=True, error_model="numpy")
-def runs_into_echo(g, cones, snaps, ticks, x, y, heading, v_r, v_l, dt_s, steps, clearance_cm):
-    """Whether wheels (v_r, v_l) cm/s held for ``steps`` steps of ``dt_s`` bring the robot's body nearer than
-    ``clearance_cm`` to an infrared echo of the snapshots (the last LAG steps' readings, this one's too), and
-    nearer than it is now.  An echo counts at its cone's axis and both edges: the reflector lies somewhere
-    across it."""
-    ahead = np.empty((steps, 3))  # the robot's poses after each of the steps (sim.kinematic.move's arc)
+def runs_into_echo(g, cones, snaps, ticks, x, y, heading, v_r, v_l, dt_s, ahead, clearance_cm):
+    """Whether wheels (v_r, v_l) cm/s held for ``len(ahead)`` steps of ``dt_s`` bring the robot's body nearer
+    than ``clearance_cm`` to an infrared echo of the snapshots (the last LAG steps' readings, this one's too),
+    and nearer than it is now.  An echo counts at its cone's axis and both edges: the reflector lies somewhere
+    across it.  ``ahead`` (steps, 3) scratch: the robot's poses after each step (sim.kinematic.move's arc)."""
+    steps = ahead.shape[0]
     for n in range(steps):
         ahead[n, 0], ahead[n, 1], ahead[n, 2] = x, y, heading
         move(ahead, n, v_r, v_l, (n + 1) * dt_s, 2.0 * g.half_axle)
