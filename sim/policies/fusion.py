@@ -225,8 +225,8 @@ class FusionParams(NamedTuple):
 @njit(cache=True, inline="always")
 def memory_layout(rules, n_sensors):
     """Where a memory row's last parts begin: the snapshots (after the slots, the fuzzy system's scratch
-    for ``rules`` rules: its inputs, outputs, grades and rule strengths, and the guard's poses) and the map (after :data:`LAG`
-    snapshots of ``n_sensors`` ranges)."""
+    for ``rules`` rules: its inputs, outputs, grades and rule strengths, and the guard's poses) and the map
+    (after :data:`LAG` snapshots of ``n_sensors`` ranges)."""
     snapshots = SCRATCH + 16 + 5 * rules + 3 * GUARD_STEPS
     return snapshots, snapshots + LAG * (HEAD + n_sensors)
 

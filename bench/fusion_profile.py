@@ -1,0 +1,163 @@
+"""Where the fusion navigator's closed loop spends its time, per robot-step (µs, medians of 5), this machine.
+
+    python bench/fusion_profile.py [LEVEL ...]      (default: dense moving)
+
+numba has no profiler, so the stages are timed apart on the same inputs: every robot's observations and
+commands on 100 arenas of a level are recorded once (the hand-set navigator stepped from Python), then
+
+- the compiled closed loop (``sim.rollout``, one thread) gives the whole step: sensing, the policy, motion;
+- the policy alone is the compiled step replayed over the recorded observations (the same memory it had);
+- each stage alone is its own kernel replayed over them: the map's record of the readings, record and
+  plan, the waypoint on top; the mover test; the guard on the recorded commands; the 36-heading scan.
+
+Sensing and motion are the closed loop less the policy.  One thread; the stages do not share caches as
+they do inside the step, so their sum need not match the step.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+from numba import njit
+
+from sim import generate_suite, rollout
+from sim.policies import FusionPolicy, mapping, motion
+from sim.policies.fusion import DIRECTIONS, GUARD_CM, GUARD_STEPS
+from sim.policies.ranging import free_distance, goal_position, wrap
+
+OBS_KEYS = ("d_f", "d_l", "d_r", "goal_bearing_rad", "goal_distance_cm", "x_cm", "y_cm", "heading_rad")
+
+
+class Recorder:
+    """A policy stepped from Python that keeps every step's observation rows and commands (B, 8 + S + 2)."""
+
+    def __init__(self, policy):
+        self.policy, self.wheel_limits_cm_s, self.rows = policy, policy.wheel_limits_cm_s, []
+
+    def reset(self, n_robots):
+        self.policy.reset(n_robots)
+
+    def __call__(self, obs):
+        out = self.policy(obs)
+        columns = [np.asarray(obs[k], dtype=np.float64).reshape(-1) for k in OBS_KEYS]
+        self.rows.append(np.column_stack(columns + [obs["ranges"], out[0], out[1]]))
+        return out
+
+
+@njit
+def replay_step(step, params, rows, ends, memory_size):
+    out = np.zeros(3)
+    for b in range(rows.shape[1]):
+        m = np.zeros(memory_size)
+        for t in range(ends[b]):
+            step(params, b, rows[t, b, :-2], m, out)
+
+
+@njit
+def replay_map(params, rows, ends, stage):
+    """stage 0: record the readings; 1: and replan when due; 2: and the waypoint (the map's whole step)."""
+    g = params.ranging
+    for b in range(rows.shape[1]):
+        row = np.zeros(mapping.MAP_SIZE)
+        for t in range(ends[b]):
+            obs = rows[t, b]
+            x, y, heading = obs[5], obs[6], obs[7]
+            goal_x, goal_y = goal_position(obs)
+            if t == 0:
+                mapping.start_map(row, x, y, goal_x, goal_y)
+            ranges = obs[8:-2]
+            if stage == 2:
+                mapping.map_waypoint(row, g, params.map_rays, ranges, x, y, heading, goal_x, goal_y, 5.0, 100.0)
+                continue
+            mapping.record(row, g, params.map_rays, ranges, x, y, heading)
+            if stage == 1 and row[2] % mapping.REPLAN_STEPS == 0.0:
+                mapping.plan(row, x, y, goal_x, goal_y, 5.0, 100.0)
+            row[2] += 1.0
+
+
+@njit
+def replay_snapshots(params, rows, ends, stage):
+    """stage 0: the snapshots alone; 1: and the mover test; 2: and the guard on the recorded commands."""
+    g = params.ranging
+    found = 0
+    for b in range(rows.shape[1]):
+        snaps = np.zeros((motion.LAG, motion.HEAD + rows.shape[2] - 10))
+        ahead = np.empty((GUARD_STEPS, 3))
+        for t in range(ends[b]):
+            obs = rows[t, b]
+            x, y, heading, ranges = obs[5], obs[6], obs[7], obs[8:-2]
+            if stage == 1:
+                found += motion.mover_echo(g, params.cones, ranges, x, y, heading, snaps, t)[0] < math.inf
+            motion.take_snapshot(snaps[t % motion.LAG], ranges, x, y, heading, obs[4])
+            if stage == 2:
+                found += motion.runs_into_echo(
+                    g, params.cones, snaps, t + 1, x, y, heading, obs[-2], obs[-1], 0.1, ahead, GUARD_CM
+                )
+    return found
+
+
+@njit
+def replay_scan(params, rows, ends):
+    g = params.ranging
+    total = 0.0
+    for b in range(rows.shape[1]):
+        for t in range(ends[b]):
+            obs = rows[t, b]
+            for j in range(DIRECTIONS):
+                theta = wrap(obs[3] + (j - DIRECTIONS // 2) * (2.0 * math.pi / DIRECTIONS))
+                total += free_distance(g, obs[8:-2], theta, g.radius + 3.0, 60.0)
+    return total
+
+
+def median_s(fn, *args, repeats=5):
+    fn(*args)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn(*args)
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def profile(level: str) -> None:
+    arenas = generate_suite(level, 100, seed=5)
+    policy = FusionPolicy()
+    recorder = Recorder(policy)
+    table = rollout(recorder, arenas, np.arange(len(arenas)))
+    rows = np.ascontiguousarray(np.stack(recorder.rows))
+    ends = np.minimum(np.round(table["time_s"].to_numpy() / 0.1).astype(np.int64), rows.shape[0])
+    steps = int(ends.sum())
+    step, params, memory_size, _ = policy.compiled()
+
+    def loop():
+        rollout(policy, arenas, np.arange(len(arenas)), threads=1)
+
+    us = 1e6 / steps
+    whole = median_s(loop) * us
+    policy_us = median_s(replay_step, step, params, rows, ends, memory_size) * us
+    record, planned, mapped = (median_s(replay_map, params, rows, ends, s) * us for s in (0, 1, 2))
+    snaps, movers, guard = (median_s(replay_snapshots, params, rows, ends, s) * us for s in (0, 1, 2))
+    scan = median_s(replay_scan, params, rows, ends) * us
+    print(f"\n{level}: {steps:,} robot-steps on {len(arenas)} arenas, µs per robot-step (share of the loop)")
+    lines = [
+        ("closed loop", whole),
+        ("  sensing, motion, the loop", whole - policy_us),
+        ("  the navigator's step", policy_us),
+        ("    map: record the readings", record),
+        ("    map: plan (A*, every 5 steps when stale)", planned - record),
+        ("    map: the waypoint", mapped - planned),
+        ("    movers: the echo test", movers - snaps),
+        ("    guard", guard - snaps),
+        ("    scan: 36 headings' free corridors", scan),
+        ("    the rest (fusion, mode, evasion)", policy_us - (mapped + movers + guard - 2 * snaps + scan)),
+    ]
+    for label, value in lines:
+        print(f"  {label:46s} {value:7.2f}  {100 * value / whole:5.1f} %")
+
+
+if __name__ == "__main__":
+    for name in sys.argv[1:] or ["dense", "moving"]:
+        profile(name)
