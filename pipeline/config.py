@@ -147,7 +147,7 @@ class FusionBudget:
 
     pop_size: int = 20
     max_iter: int = 15
-    seeds: List[int] = field(default_factory=lambda: [0, 10, 20])
+    seeds: List[int] = field(default_factory=lambda: [0])  # seeds 10 and 20 lost to 0 on validation: 2/3 of the time
     training_per_level: int = 32
     validation_per_level: int = 100
     max_time_s: float = 60.0

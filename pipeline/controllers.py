@@ -37,7 +37,8 @@ from .errors import ConfigError
 
 Defuzz = StrEnum("Defuzz", list(DEFUZZ_MODES))
 AndOp = StrEnum("AndOp", list(AND_OPS))
-Params = StrEnum("Params", ["initial", "published", "tuned"])
+Params = StrEnum("Params", ["initial", "published", "tuned", "shipped"])
+SHIPPED_DIR = Path(__file__).resolve().parents[1] / "presets"  # tuned values shipped beside their command
 TuneOn = StrEnum("TuneOn", ["training", "job_arena"])
 PRESETS = {Params.initial: PAPER_INITIAL, Params.published: PAPER_TUNED}
 
@@ -112,6 +113,10 @@ class FuzzyController(Tunable):
 
     def __post_init__(self):
         positive("controller.gain_per_rad", self.gain_per_rad)
+        if self.params == Params.shipped:
+            raise ConfigError(
+                "controller.params=shipped is the fusion navigator's; the T1-SFLS has initial, published or tuned"
+            )
         super().__post_init__()
 
     def preset(self) -> np.ndarray | None:
@@ -305,8 +310,9 @@ class ExpertController(Controller):
 class FusionController(Tunable):
     """The fusion navigator: goal seeking, avoidance and boundary following fused by a fuzzy system, with a
     memory per robot (``sim.policies.FusionPolicy``; docs/fusion.md).  ``params``: ``initial`` (the values
-    set by hand) or ``tuned`` (by the ``optimiser`` group through the rollout fitness, with the budget and
-    the pools of every benchmark level of ``tuning.fusion``)."""
+    set by hand), ``tuned`` (by the ``optimiser`` group through the rollout fitness, with the budget and
+    the pools of every benchmark level of ``tuning.fusion``) or ``shipped`` (the file ``shipped`` of the
+    repository's ``presets/``, tuned by the command its first lines name)."""
 
     # the ablation's switches: take the fuzzy system's goal input, boundary following, the memory or its map away
     goal_input: bool = True
@@ -315,12 +321,15 @@ class FusionController(Tunable):
     mapping: bool = True
     # the guard is not tuned with: the tuner scores the navigator's own commands (docs/fusion.md); it drives with it
     guard: bool = True
+    shipped: str = "fusion_wdo.yaml"  # params=shipped: which file of presets/
 
     def __post_init__(self):
         super().__post_init__()
+        if self.params == Params.shipped and not (SHIPPED_DIR / self.shipped).is_file():
+            raise ConfigError(f"controller.shipped={self.shipped}: no such file in {SHIPPED_DIR}")
         if self.params == Params.published:
             raise ConfigError(
-                "controller.params=published is the paper's T1-SFLS; the fusion navigator has initial or tuned"
+                "controller.params=published is the paper's T1-SFLS; the fusion navigator has initial, tuned or shipped"
             )
         if self.tune_on == TuneOn.job_arena:
             raise ConfigError("the fusion navigator tunes on training levels (tune_on=training)")
@@ -328,6 +337,11 @@ class FusionController(Tunable):
     def preset(self) -> np.ndarray | None:
         from sim.policies.fusion import fusion_layout
 
+        if self.params == Params.shipped:
+            try:
+                return self.theta_from_file(SHIPPED_DIR / self.shipped)
+            except ValueError as error:
+                raise ConfigError(f"presets/{self.shipped}: {error}") from None
         return fusion_layout()[1] if self.params == Params.initial else None
 
     def tuning_settings(self) -> dict:

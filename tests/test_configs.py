@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
@@ -12,7 +13,9 @@ from hydra.errors import ConfigCompositionException
 
 from pipeline import controllers, optimisers, simulators
 from pipeline.config import build, load, register
+from pipeline.controllers import SHIPPED_DIR, FusionController
 from pipeline.errors import ConfigError
+from sim.policies.fusion import CRISP
 
 CONF = Path(__file__).parents[1] / "conf"
 register()
@@ -78,7 +81,9 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["controller=bug2", "controller.lost_cm=5"], "controller.lost_cm must exceed controller.want_cm"),
         (["controller=tangentbug", "controller.look_cm=0"], "controller.look_cm must be > 0"),
         (["controller=dwa", "controller.progress=-1"], "controller.progress must be a finite weight >= 0"),
-        (["controller=fusion", "controller.params=published"], "the fusion navigator has initial or tuned"),
+        (["controller=fusion", "controller.params=published"], "the fusion navigator has initial, tuned or shipped"),
+        (["controller=t1sfls", "controller.params=shipped"], "controller.params=shipped is the fusion navigator's"),
+        (["controller=fusion_wdo", "controller.shipped=nowhere.yaml"], "controller.shipped=nowhere.yaml: no such file"),
         (["controller=fusion_wdo", "controller.tune_on=job_arena"], "tunes on training levels"),
         (["tuning.fusion.training_per_level=-1"], "tuning.fusion.training_per_level must be >= 0"),
         (["tuning.fusion.collision_penalty=0"], "tuning.fusion.collision_penalty must be > 0"),
@@ -152,6 +157,19 @@ def test_the_fusion_navigator_drives_with_its_guard_and_tunes_without_it():
     assert guarded.tuning_settings() == unguarded.tuning_settings()  # one tuning serves both
     no_map = load(composed("controller=fusion_wdo", "controller.mapping=false")).controller
     assert not no_map.policy(None).params.mapping and no_map.tuning_settings() != guarded.tuning_settings()
+
+
+def test_fusion_wdo_drives_the_shipped_values_and_fusion_wdo_tune_tunes_them_afresh(tmp_path, monkeypatch):
+    shipped = load(composed("controller=fusion_wdo")).controller
+    values = FusionController.theta_from_file(SHIPPED_DIR / "fusion_wdo.yaml")
+    assert not shipped.tuned and np.array_equal(shipped.preset(), values)
+    assert np.array_equal(shipped.policy(None).params.crisp[0], values[-len(CRISP) :])
+    afresh = load(composed("controller=fusion_wdo_tune")).controller
+    assert afresh.tuned and afresh.preset() is None and afresh.tuning_settings() == shipped.tuning_settings()
+    (tmp_path / "bad.yaml").write_text("look_cm: 60\n")
+    monkeypatch.setattr(controllers, "SHIPPED_DIR", tmp_path)
+    with pytest.raises(ConfigError, match=r"^presets/bad.yaml: not the fusion navigator's parameters \(missing"):
+        FusionController(name="f", label="F", params="shipped", shipped="bad.yaml").preset()
 
 
 def job_config(tmp_path, *overrides):

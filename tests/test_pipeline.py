@@ -129,9 +129,9 @@ FUSION_TINY = [
 ]
 
 
-def test_fusion_wdo_tunes_once_on_every_level_then_reuses(tmp_path):
+def test_fusion_wdo_tune_tunes_once_on_every_level_then_reuses(tmp_path):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
-    args = ["env=obstacles", "controller=fusion_wdo", "sim=kinematic", *FUSION_TINY]
+    args = ["env=obstacles", "controller=fusion_wdo_tune", "sim=kinematic", *FUSION_TINY]
     assert pipeline(tmp_path, *args).returncode == 0
     assert pipeline(tmp_path, *args).returncode == 0
     tuned, reused = runs(uri)

@@ -1,10 +1,10 @@
-# The fusion navigator tuned by the optimiser group's tuner (WDO by default) through the rollout fitness on
-# training_per_level arenas of every benchmark level plus the paper's two; the winner of its seeds picked on
-# validation_per_level arenas of every level.  Reuses the newest finished tuning with the same key.
+# The fusion navigator with the tuned values shipped in presets/fusion_wdo.yaml (its first lines name the
+# command that made them: controller=fusion_wdo_tune at the default budget).  Drives at once, tunes nothing.
 defaults:
   - /schema/controller@_here_: FusionController
   - _self_
 name: fusion_wdo
 label: Fusion-WDO
 colour: purple
-params: tuned
+params: shipped
+shipped: fusion_wdo.yaml

@@ -6,3 +6,4 @@ name: fusion_wdo_no_following
 label: Fusion-WDO without boundary following
 colour: orchid
 boundary_following: false
+params: tuned

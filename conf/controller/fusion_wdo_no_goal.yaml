@@ -6,3 +6,4 @@ name: fusion_wdo_no_goal
 label: Fusion-WDO without the goal input
 colour: plum
 goal_input: false
+params: tuned

@@ -6,3 +6,4 @@ name: fusion_wdo_no_map
 label: Fusion-WDO without the map
 colour: plum
 mapping: false
+params: tuned

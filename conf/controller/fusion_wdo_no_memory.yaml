@@ -7,3 +7,4 @@ name: fusion_wdo_no_memory
 label: Fusion-WDO without memory
 colour: thistle
 memory: false
+params: tuned
