@@ -51,9 +51,22 @@ class Controller:
     label: str = MISSING
     colour: str = "black"
     needs_map: ClassVar[bool] = False
+    # the control steps (s) it runs at, and why no other (None: any step; its policy takes ``dt_s``)
+    step_sizes_s: ClassVar[tuple[float, ...] | None] = None
+    steps_why: ClassVar[str] = ""
 
-    def policy(self, arena, theta: np.ndarray | None = None):
+    def policy(self, arena, theta: np.ndarray | None = None, dt_s: float = 0.1):
+        """The policy that drives ``arena`` (None: any, for a controller without ``needs_map``) with the
+        parameters ``theta`` (None: its own) at control steps of ``dt_s``."""
         raise NotImplementedError
+
+    def check_step(self, dt_s: float) -> None:
+        """Raise ConfigError when it cannot run at control steps of ``dt_s`` (s)."""
+        if self.step_sizes_s is not None and not any(abs(dt_s - s) < 1e-9 for s in self.step_sizes_s):
+            steps = ", ".join(f"{s:g}" for s in self.step_sizes_s)
+            raise ConfigError(
+                f"controller {self.name!r} runs at sim.dt_s = {steps} only ({self.steps_why}); got {dt_s:g}"
+            )
 
 
 @dataclass
@@ -140,7 +153,7 @@ class FuzzyController(Tunable):
     def population(self, thetas: np.ndarray) -> Navigator:
         return Navigator(thetas, **self.navigator_settings())
 
-    def policy(self, arena, theta=None) -> Navigator:
+    def policy(self, arena, theta=None, dt_s=0.1) -> Navigator:
         return Navigator(self.preset() if theta is None else theta, **self.navigator_settings())
 
     @staticmethod
@@ -162,7 +175,7 @@ class Faisal2013Controller(Controller):
 
     switch_cm: float = 45.0
 
-    def policy(self, arena, theta=None):
+    def policy(self, arena, theta=None, dt_s=0.1):
         return Faisal2013(switch_cm=self.switch_cm)
 
 
@@ -170,7 +183,7 @@ class Faisal2013Controller(Controller):
 class Cherroun2013Controller(Controller):
     """Our re-implementation of the paper's reference [24] (``fuzzy.references``)."""
 
-    def policy(self, arena, theta=None):
+    def policy(self, arena, theta=None, dt_s=0.1):
         return Cherroun2013()
 
 
@@ -183,7 +196,7 @@ class StraightController(Controller):
     def __post_init__(self):
         positive("controller.gain_per_rad", self.gain_per_rad)
 
-    def policy(self, arena, theta=None):
+    def policy(self, arena, theta=None, dt_s=0.1):
         from sim.policies import StraightPolicy
 
         return StraightPolicy(self.gain_per_rad)
@@ -203,7 +216,7 @@ class ApfController(Controller):
         for name in ("k_rep", "influence_cm", "window_s", "stall_cm", "escape_s"):
             positive(f"controller.{name}", getattr(self, name))
 
-    def policy(self, arena, theta=None):
+    def policy(self, arena, theta=None, dt_s=0.1):
         from sim.policies import ApfPolicy
 
         return ApfPolicy(
@@ -212,6 +225,7 @@ class ApfController(Controller):
             window_s=self.window_s,
             stall_cm=self.stall_cm,
             escape_s=self.escape_s,
+            dt_s=dt_s,
         )
 
 
@@ -233,7 +247,7 @@ class DwaController(Controller):
             if not np.isfinite(getattr(self, name)) or getattr(self, name) < 0:
                 raise ConfigError(f"controller.{name} must be a finite weight >= 0, got {getattr(self, name)}")
 
-    def policy(self, arena, theta=None):
+    def policy(self, arena, theta=None, dt_s=0.1):
         from sim.policies import DwaPolicy
 
         return DwaPolicy(
@@ -243,6 +257,7 @@ class DwaController(Controller):
             progress=self.progress,
             clearance=self.clearance,
             velocity=self.velocity,
+            dt_s=dt_s,
         )
 
 
@@ -262,11 +277,15 @@ class Bug2Controller(Controller):
         if self.lost_cm <= self.want_cm:
             raise ConfigError(f"controller.lost_cm must exceed controller.want_cm ({self.want_cm}), got {self.lost_cm}")
 
-    def policy(self, arena, theta=None):
+    def policy(self, arena, theta=None, dt_s=0.1):
         from sim.policies import Bug2Policy
 
         return Bug2Policy(
-            hit_cm=self.hit_cm, want_cm=self.want_cm, lost_cm=self.lost_cm, leave_margin_cm=self.leave_margin_cm
+            hit_cm=self.hit_cm,
+            want_cm=self.want_cm,
+            lost_cm=self.lost_cm,
+            leave_margin_cm=self.leave_margin_cm,
+            dt_s=dt_s,
         )
 
 
@@ -286,11 +305,15 @@ class TangentBugController(Controller):
         if self.lost_cm <= self.want_cm:
             raise ConfigError(f"controller.lost_cm must exceed controller.want_cm ({self.want_cm}), got {self.lost_cm}")
 
-    def policy(self, arena, theta=None):
+    def policy(self, arena, theta=None, dt_s=0.1):
         from sim.policies import TangentBugPolicy
 
         return TangentBugPolicy(
-            look_cm=self.look_cm, want_cm=self.want_cm, lost_cm=self.lost_cm, leave_margin_cm=self.leave_margin_cm
+            look_cm=self.look_cm,
+            want_cm=self.want_cm,
+            lost_cm=self.lost_cm,
+            leave_margin_cm=self.leave_margin_cm,
+            dt_s=dt_s,
         )
 
 
@@ -300,7 +323,7 @@ class ExpertController(Controller):
 
     needs_map: ClassVar[bool] = True
 
-    def policy(self, arena, theta=None):
+    def policy(self, arena, theta=None, dt_s=0.1):
         from sim.policies import ExpertPolicy
 
         return ExpertPolicy(arena)
@@ -322,6 +345,8 @@ class FusionController(Tunable):
     # the guard is not tuned with: the tuner scores the navigator's own commands (docs/fusion.md); it drives with it
     guard: bool = True
     shipped: str = "fusion_wdo.yaml"  # params=shipped: which file of presets/
+    step_sizes_s: ClassVar[tuple[float, ...]] = (0.1,)
+    steps_why: ClassVar[str] = "its memory, map and tuned values count steps of 0.1 s"
 
     def __post_init__(self):
         super().__post_init__()
@@ -389,7 +414,7 @@ class FusionController(Tunable):
 
         return FusionPolicy(thetas, **self.switches(), guard=False)
 
-    def policy(self, arena, theta=None):
+    def policy(self, arena, theta=None, dt_s=0.1):
         from sim.policies import FusionPolicy
 
         return FusionPolicy(self.preset() if theta is None else theta, **self.switches(), guard=self.guard)

@@ -22,6 +22,7 @@ from . import tracking, tuning
 from .callbacks import SIZE_FILE, job_overrides
 from .config import Config, Task
 from .errors import ConfigError
+from .simulators import PyBullet
 
 SUMMARY = ("reached", "collided", "timeout", "path_length_cm", "time_s", "path_ratio", "spl", "min_clearance_cm")
 THETA_FILE = "tuned_theta.yaml"  # a tuning run's winner, in its controller's theta_text format
@@ -75,6 +76,9 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
 
         return build_report(conf)
     controller = conf.controller
+    controller.check_step(conf.sim.dt_s)
+    if conf.task == Task.suite and conf.suite.physics:  # its physics check runs PyBullet at the job's step
+        PyBullet(dt_s=conf.sim.dt_s)
     tunable = hasattr(controller, "search_space")
     if conf.task == Task.tune and not tunable:
         raise ConfigError(f"task=tune needs a tunable controller; controller {controller.name!r} has no parameters")
@@ -338,7 +342,7 @@ def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool, a
     model = conf.sensor_model(noise_sd_cm=e.noise_sd_cm)
     rng = np.random.default_rng(conf.seed)
     starts = arena_pool.jittered_starts(arena, e.count, e.jitter_cm, e.jitter_deg, rng)
-    policy = conf.controller.policy(arena, theta)
+    policy = conf.controller.policy(arena, theta, conf.sim.dt_s)
     rows, episodes = [], []
     for i, start in enumerate(starts):
         ep = conf.sim.episode(policy, arena, seed=conf.seed + i, start=start, sensors=model)
@@ -383,21 +387,27 @@ def _drive_all(conf: Config, arenas, theta) -> pd.DataFrame:
     """One kinematic episode per arena from its start: batched, or one by one for a policy that needs the map."""
     from sim import rollout
 
-    c = conf.controller
+    c, dt = conf.controller, conf.sim.dt_s
     if c.needs_map:
         rows = [
-            dict(arena=a.name, robot=i, **run_episode(c.policy(a, theta), a, sensors=conf.sensor_model()).metrics)
+            dict(arena=a.name, robot=i, **_kinematic_episode(conf, c.policy(a, theta, dt), a).metrics)
             for i, a in enumerate(arenas)
         ]
         return pd.DataFrame(rows)
     return rollout(
-        c.policy(None, theta),
+        c.policy(None, theta, dt),
         arenas,
         np.arange(len(arenas)),
+        dt_s=dt,
         sensors=conf.sensor_model(),
         seed=conf.seed,
         threads=conf.threads,
     )
+
+
+def _kinematic_episode(conf: Config, policy, arena):
+    """One kinematic episode of ``policy`` from ``arena``'s start at the job's step, sensors and seed 0."""
+    return run_episode(policy, arena, dt_s=conf.sim.dt_s, sensors=conf.sensor_model())
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -426,7 +436,7 @@ def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
     summary["median_path_ratio"] = float(reached["path_ratio"].median()) if len(reached) else math.nan
     summary["spl"] = float(table["spl"].mean())
     # the first arena's trajectory, for the report's figure of every controller in one arena per level
-    first = run_episode(c.policy(suite[0], theta), suite[0], sensors=conf.sensor_model())
+    first = _kinematic_episode(conf, c.policy(suite[0], theta, conf.sim.dt_s), suite[0])
     first.trajectory.to_csv(out / "trajectory_0.csv", index=False)
     run.log_artifact(out / "trajectory_0.csv")
     if s.physics:
@@ -446,9 +456,15 @@ def _physics_check(conf: Config, arenas, theta, run, out: Path) -> dict:
     c = conf.controller
     rows = []
     for i, a in enumerate(arenas):
-        policy = c.policy(a, theta)
+        policy = c.policy(a, theta, conf.sim.dt_s)
         ep = run_episode(
-            policy, a, backend="pybullet", profile="khepera_real", seed=conf.seed + i, sensors=conf.sensor_model()
+            policy,
+            a,
+            backend="pybullet",
+            profile="khepera_real",
+            seed=conf.seed + i,
+            dt_s=conf.sim.dt_s,
+            sensors=conf.sensor_model(),
         )
         rows.append(dict(arena=a.name, **ep.metrics))
     table = pd.DataFrame(rows)

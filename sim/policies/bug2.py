@@ -33,7 +33,7 @@ TO_GOAL, FOLLOWING = 0.0, 1.0
 
 
 class Bug2Params(NamedTuple):
-    """``ranging``: the sensors and wheels; the rest as :class:`Bug2Policy` (cm)."""
+    """``ranging``: the sensors and wheels; the rest as :class:`Bug2Policy` (cm, steps)."""
 
     ranging: Ranging
     hit_cm: float
@@ -41,6 +41,7 @@ class Bug2Params(NamedTuple):
     lost_cm: float
     leave_margin_cm: float
     home_cm: float
+    min_follow: int
 
 
 @njit(cache=True, error_model="numpy")
@@ -83,7 +84,7 @@ def bug2_step(p, b, obs, m, out):
     m[LINE] = offset
     if (
         crossed
-        and m[STEPS] > 5.0
+        and m[STEPS] > p.min_follow
         and goal_dist < m[HIT_DIST] - p.leave_margin_cm
         and free_distance(g, ranges, bearing, g.radius + 1.0, math.inf) > p.hit_cm
     ):
@@ -101,7 +102,8 @@ class Bug2Policy(CompiledStepPolicy):
     ``want_cm``, ``lost_cm``: the boundary-following distance, and how far the nearest echo may be before
     the boundary counts as lost (a corner to go round); ``leave_margin_cm``: how much closer to the goal
     than the hit point the M-line must be met again; ``home_cm``: within it of the hit point, after going
-    three times as far from it, the robot has been all the way round.
+    three times as far from it, the robot has been all the way round; ``min_follow_s``: how long it follows
+    before it may leave at the M-line (at once, it would leave where it hit); ``dt_s``: the control step.
     """
 
     def __init__(
@@ -112,6 +114,8 @@ class Bug2Policy(CompiledStepPolicy):
         leave_margin_cm: float = 5.0,
         home_cm: float = 8.0,
         gain_per_rad: float = 2.5,
+        min_follow_s: float = 0.5,
+        dt_s: float = 0.1,
     ):
         params = Bug2Params(
             khepera_ranging(gain_per_rad),
@@ -120,5 +124,6 @@ class Bug2Policy(CompiledStepPolicy):
             float(lost_cm),
             float(leave_margin_cm),
             float(home_cm),
+            int(round(min_follow_s / dt_s)),
         )
         super().__init__(bug2_step, params, MEMORY)

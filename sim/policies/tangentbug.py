@@ -4,7 +4,7 @@ boundary out of local minima.
 Motion to goal: with the corridor to the goal free, the robot drives at it.  Otherwise it looks along
 24 directions around the goal's bearing, each as far as the readings leave a corridor free (at most
 ``look_cm``), and heads for the end point O that minimises the heuristic distance |xO| + |O goal|.
-When that heuristic has grown for ``worse_steps`` steps running, or the goal has come no nearer for six
+When that heuristic has grown for ``worse_s`` running, or the goal has come no nearer for six
 times as long, the robot sits in a local minimum: it
 follows the boundary, turning along the nearest echo's tangent that points more toward the goal, and
 keeps ``d_followed``, the least goal distance seen while following.  It leaves the boundary when the
@@ -126,7 +126,7 @@ class TangentBugPolicy(CompiledStepPolicy):
     """TangentBug (module docstring) on the robot's full wheel range.
 
     ``look_cm``: how far ahead the readings are trusted to say a corridor is free; ``margin_cm``: the
-    corridor's clearance beyond the robot's radius; ``worse_steps``: how long the heuristic may grow before
+    corridor's clearance beyond the robot's radius; ``worse_s``: how long the heuristic may grow before
     the robot calls it a local minimum; ``want_cm``, ``lost_cm``, ``home_cm``: the boundary following as in
     :class:`sim.policies.Bug2Policy`; ``leave_margin_cm``: how much nearer than ``d_followed`` the reachable
     point must lie, after at least ``min_follow_s`` of following (sooner, it flips between the two modes
@@ -138,7 +138,7 @@ class TangentBugPolicy(CompiledStepPolicy):
         self,
         look_cm: float = 60.0,
         margin_cm: float = 3.0,
-        worse_steps: int = 5,
+        worse_s: float = 0.5,
         want_cm: float = 7.0,
         lost_cm: float = 17.0,
         leave_margin_cm: float = 10.0,
@@ -151,7 +151,7 @@ class TangentBugPolicy(CompiledStepPolicy):
             khepera_ranging(gain_per_rad),
             float(look_cm),
             float(margin_cm),
-            int(worse_steps),
+            int(round(worse_s / dt_s)),
             float(want_cm),
             float(lost_cm),
             float(leave_margin_cm),
