@@ -20,9 +20,10 @@ A rule in data form::
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Mapping, NamedTuple, Sequence
 
 import numpy as np
+from numba import njit
 
 from . import _system
 from .membership import gbell
@@ -235,6 +236,16 @@ class SystemTables:
     def n_candidates(self) -> int:
         return self.in_params.shape[0]
 
+    def compiled(self) -> "Compiled":
+        """The arrays numba code infers with (:func:`infer_row`); weighted-average systems only."""
+        s = self.system
+        if s.defuzz != "weighted_average":
+            raise ValueError("compiled inference is weighted-average; this system defuzzifies by centroid")
+        return Compiled(
+            self.in_params, self.n_terms, self.lo, self.hi, s.antecedents, s.and_op == "product",
+            s.consequents, self.centres, self.mid, self.fast_pow,
+        )  # fmt: skip
+
     def __call__(self, x, single: bool = False) -> np.ndarray:
         arr = np.asarray(x, dtype=np.float64)
         n_in = len(self.system.inputs)
@@ -258,6 +269,47 @@ class SystemTables:
         else:
             _system.infer_batch(*head, s.consequents, self.centres, self.mid, out)
         return out[0] if single and one else out
+
+
+class Compiled(NamedTuple):
+    """P candidates of a weighted-average system as numba code takes them (:meth:`SystemTables.compiled`):
+    ``in_params`` (P, I, T, 3), ``n_terms`` (I,), ``lo``, ``hi`` (I,) the inputs' ranges, ``antecedents``
+    (R, I), ``product`` (the AND), ``consequents`` (R, O), ``centres`` (P, O, U), ``mid`` (O,), ``fast_pow``."""
+
+    in_params: np.ndarray
+    n_terms: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    antecedents: np.ndarray
+    product: bool
+    consequents: np.ndarray
+    centres: np.ndarray
+    mid: np.ndarray
+    fast_pow: bool
+
+
+@njit(cache=True, inline="always")
+def scratch_size(system):
+    """The scratch :func:`infer_row` needs for ``system`` (a :class:`Compiled`): I * T + R + O * U values."""
+    _, n_in, n_terms, _ = system.in_params.shape
+    _, n_out, n_centres = system.centres.shape
+    return n_in * n_terms + system.antecedents.shape[0] + n_out * n_centres
+
+
+@njit(cache=True, error_model="numpy")
+def infer_row(system, q, x, scratch, out):
+    """Weighted-average inference of candidate ``q`` of ``system`` (a :class:`Compiled`; row 0 when it has
+    one) from numba code: inputs ``x`` (I,), ``scratch`` (:func:`scratch_size`,), outputs ``out`` (O,)."""
+    _, n_in, n_terms, _ = system.in_params.shape
+    _, n_out, n_centres = system.centres.shape
+    rules = system.antecedents.shape[0]
+    grades = scratch[: n_in * n_terms].reshape((n_in, n_terms))
+    strengths = scratch[n_in * n_terms : n_in * n_terms + rules]
+    sums = scratch[n_in * n_terms + rules : n_in * n_terms + rules + n_out * n_centres].reshape((n_out, n_centres))
+    _system.infer_one(
+        x, system.lo, system.hi, system.in_params[q], system.n_terms, system.fast_pow, system.antecedents,
+        system.product, system.consequents, system.centres[q], system.mid, grades, strengths, sums, out,
+    )  # fmt: skip
 
 
 def from_rules(

@@ -36,3 +36,14 @@ def test_sim_policies_build_on_fuzzy_only():
     imported = imported_top_levels("sim/policies")
     assert not imported & ({"wdo", "pipeline"} | FORBIDDEN_THIRD_PARTY), sorted(imported)
     assert "fuzzy" in imported  # the fusion navigator: if it no longer needs fuzzy, drop the exception
+
+
+def test_sim_uses_only_the_public_api_of_fuzzy():
+    private = []
+    for path in (ROOT / "sim").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            modules = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                modules = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
+            private += [f"{path.name}: {m}" for m in modules if m.startswith("fuzzy.") and "._" in f".{m[6:]}"]
+    assert not private, private

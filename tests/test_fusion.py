@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from conftest import Recorded
 
+from fuzzy.system import FuzzySystem, Variable, from_rules
 from sim import generate_suite, parse_arena, rollout, run_episode
 from sim.policies import FusionPolicy
 from sim.policies.fusion import CRISP, MODE, fusion_layout, fusion_system
@@ -136,3 +137,38 @@ def test_the_hand_set_navigator_reaches_the_papers_six_arenas_shorter_than_the_t
         if name in ("walls", "obstacles"):  # the paper's claim for its method, on its own two arenas
             theirs = run_episode(Navigator(PAPER_INITIAL), arena).metrics
             assert ours["path_length_cm"] <= 0.95 * theirs["path_length_cm"], name
+
+
+def test_the_memory_layout_follows_the_fuzzy_system_and_a_system_it_cannot_read_is_refused_in_one_line():
+    system, values = fusion_system()
+    # every input gets a fourth term no rule names, far outside its range: the rules fire as before, but the
+    # grades take I x 4 slots of the memory row instead of I x 3
+    wider = FuzzySystem(
+        tuple(Variable(v.name, v.low, v.high, (*v.terms, "unused")) for v in system.inputs),
+        system.outputs,
+        system.antecedents,
+        system.consequents,
+        kind="sugeno",
+        and_op="product",
+    )
+    bells, at = [], 0
+    for v in system.inputs:
+        bells += [values[at : at + 3 * len(v.terms)], [1.0, 2.0, 10.0 * v.high + 100.0]]
+        at += 3 * len(v.terms)
+    wider_values = np.concatenate([*bells, values[at:]])
+    crisp = fusion_layout()[1][system.n_params :]
+    arenas = generate_suite("moving", 6, seed=4)
+    base = rollout(FusionPolicy(), arenas, np.arange(6))
+    wide = rollout(
+        FusionPolicy(np.concatenate([wider_values, crisp]), system=(wider, wider_values)), arenas, np.arange(6)
+    )
+    assert FusionPolicy(system=(wider, wider_values)).memory_size == FusionPolicy().memory_size + 3
+    assert base.drop(columns="arena").equals(wide.drop(columns="arena"))
+    renamed, constants = from_rules(  # one input, named otherwise
+        (Variable("gap", 0.0, 60.0, ("close",)),),
+        system.outputs,
+        [{"if": {"gap": "close"}, "then": dict.fromkeys(("seek", "follow", "avoid", "speed"), 0.5)}],
+        kind="sugeno",
+    )
+    with pytest.raises(ValueError, match=r"^the fusion navigator reads inputs near, detour, mode and outputs [^\n]*$"):
+        FusionPolicy(system=(renamed, np.concatenate([[12.0, 2.0, 0.0], constants.ravel()])))

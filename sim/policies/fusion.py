@@ -56,8 +56,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from fuzzy._system import infer_one
-from fuzzy.system import Variable, from_rules
+from fuzzy.system import Compiled, Variable, from_rules, infer_row, scratch_size
 
 from .mapping import MAP_SIZE, MapRays, map_rays, map_waypoint, occupied_along, start_map
 from .motion import HEAD, LAG, Cones, infrared_cones, mover_echo, runs_into_echo, take_snapshot
@@ -186,9 +185,14 @@ def fusion_system():
     return system, np.concatenate([np.ravel(bells), constants.ravel()])
 
 
-def fusion_layout():
-    """(names, hand-set values, lower, upper) of the whole parameter vector, each (D,)."""
-    system, fuzzy_theta = fusion_system()
+INPUTS = ("near", "detour", "mode")  # the fuzzy system's inputs and outputs, in the order the step reads them
+OUTPUTS = ("seek", "follow", "avoid", "speed")
+
+
+def fusion_layout(system=None):
+    """(names, hand-set values, lower, upper) of the whole parameter vector, each (D,), for ``system``: a
+    fuzzy system and its hand-set parameters as :func:`fusion_system` returns them (default: that one)."""
+    system, fuzzy_theta = fusion_system() if system is None else system
     lower, upper = system.bounds(width=(0.05, 1.0), slope=(0.5, 4.0))
     names = system.names() + tuple(name for name, *_ in CRISP)
     values = np.concatenate([fuzzy_theta, [c[1] for c in CRISP]])
@@ -198,20 +202,12 @@ def fusion_layout():
 
 
 class FusionParams(NamedTuple):
-    """``ranging``: sensors and wheels; the fuzzy system's tables (:class:`fuzzy.system.SystemTables`'s arrays,
-    per-candidate ones with a leading P axis); ``crisp`` (P, len(CRISP)); ``cones`` the mover test's
-    sensors and cones (:class:`sim.policies.motion.Cones`).  Robot b uses row b when P > 1."""
+    """``ranging``: sensors and wheels; ``fuzzy`` the fuzzy system's P candidates (:class:`fuzzy.system.Compiled`);
+    ``crisp`` (P, len(CRISP)); ``cones`` the mover test's sensors and cones (:class:`sim.policies.motion.Cones`).
+    Robot b uses row b when P > 1."""
 
     ranging: Ranging
-    in_params: np.ndarray
-    n_terms: np.ndarray
-    lo: np.ndarray
-    hi: np.ndarray
-    antecedents: np.ndarray
-    consequents: np.ndarray
-    centres: np.ndarray
-    mid: np.ndarray
-    fast_pow: bool
+    fuzzy: Compiled
     crisp: np.ndarray
     cones: Cones
     map_rays: MapRays
@@ -223,11 +219,12 @@ class FusionParams(NamedTuple):
 
 
 @njit(cache=True, inline="always")
-def memory_layout(rules, n_sensors):
-    """Where a memory row's last parts begin: the snapshots (after the slots, the fuzzy system's scratch
-    for ``rules`` rules: its inputs, outputs, grades and rule strengths, and the guard's poses) and the map
+def memory_layout(fuzzy, n_sensors):
+    """Where a memory row's last parts begin: the snapshots (after the slots, the fuzzy system's inputs,
+    outputs and scratch (``fuzzy``: :class:`fuzzy.system.Compiled`), and the guard's poses) and the map
     (after :data:`LAG` snapshots of ``n_sensors`` ranges)."""
-    snapshots = SCRATCH + 16 + 5 * rules + 3 * GUARD_STEPS
+    fuzzy_size = fuzzy.in_params.shape[1] + fuzzy.centres.shape[1] + scratch_size(fuzzy)
+    snapshots = SCRATCH + fuzzy_size + 3 * GUARD_STEPS
     return snapshots, snapshots + LAG * (HEAD + n_sensors)
 
 
@@ -338,8 +335,7 @@ def fusion_step(p, b, obs, m, out):
     corridor = g.radius + c[MARGIN]  # half the width a heading must have free
     stall_steps = c[STALL_S] / DT_S
     at = SCRATCH
-    rules = p.antecedents.shape[0]
-    snapshots_at, map_at = memory_layout(rules, n_sensors)
+    snapshots_at, map_at = memory_layout(p.fuzzy, n_sensors)
     snaps = m[snapshots_at:map_at].reshape((LAG, HEAD + n_sensors))
     true_goal_dist = goal_dist
     # a moving obstacle (an echo inside space the last LAG steps' readings saw empty): evade it for evade_s
@@ -461,30 +457,12 @@ def fusion_step(p, b, obs, m, out):
             m[MODE], m[STEPS], m[IDLE], m[WORSE] = SEEKING, 0.0, 0.0, 0.0
             m[BEST_DIST] = goal_dist
     # the behaviours' directions and the fuzzy weights
-    # the fuzzy system's scratch lives in the memory row after the slots (no allocation per step)
-    x_in, weights = m[at : at + 3], m[at + 3 : at + 7]
-    grades = m[at + 7 : at + 16].reshape((3, 3))
-    w, acc = m[at + 16 : at + 16 + rules], m[at + 16 + rules : at + 16 + 5 * rules].reshape((4, rules))
+    # the fuzzy system's inputs, outputs and scratch live in the memory row after the slots (no allocation)
+    n_in, n_out = len(INPUTS), len(OUTPUTS)
+    x_in, weights = m[at : at + n_in], m[at + n_in : at + n_in + n_out]
     x_in[0], x_in[1], x_in[2] = min(near, 60.0), detour if p.goal_input else 0.0, m[MODE]
-    q_f = b if p.in_params.shape[0] > 1 else 0
-    lo, hi, n_terms, fast_pow, cons, mid = p.lo, p.hi, p.n_terms, p.fast_pow, p.consequents, p.mid
-    infer_one(
-        x_in,
-        lo,
-        hi,
-        p.in_params[q_f],
-        n_terms,
-        fast_pow,
-        p.antecedents,
-        True,
-        cons,
-        p.centres[q_f],
-        mid,
-        grades,
-        w,
-        acc,
-        weights,
-    )
+    q_f = b if p.fuzzy.in_params.shape[0] > 1 else 0
+    infer_row(p.fuzzy, q_f, x_in, m[at + n_in + n_out : snapshots_at - 3 * GUARD_STEPS], weights)
     w_seek, w_follow, w_avoid = max(weights[0], 0.0), max(weights[1], 0.0), max(weights[2], 0.0)
     if m[MODE] == SEEKING:
         w_seek, w_follow = w_seek + w_follow, 0.0
@@ -511,7 +489,7 @@ def fusion_step(p, b, obs, m, out):
     # the guard: a command that would bring the body against an infrared echo of the last LAG steps (a wall's
     # end that fell between the cones) turns the robot in place instead, which a round robot always can
     guarded = p.guard and not evading
-    ahead = m[at + 16 + 5 * rules : snapshots_at].reshape((GUARD_STEPS, 3))
+    ahead = m[snapshots_at - 3 * GUARD_STEPS : snapshots_at].reshape((GUARD_STEPS, 3))
     if guarded and runs_into_echo(g, p.cones, snaps, int(m[TICKS]), x, y, heading, v_r, v_l, DT_S, ahead, GUARD_CM):
         spin = 0.5 * (v_r - v_l)
         if abs(spin) < GUARD_SPIN * g.v_max:
@@ -522,31 +500,30 @@ def fusion_step(p, b, obs, m, out):
 
 
 def fusion_params(
-    theta, *, goal_input=True, boundary_following=True, memory=True, mapping=True, guard=True
+    theta, *, system=None, goal_input=True, boundary_following=True, memory=True, mapping=True, guard=True
 ) -> FusionParams:
-    """The compiled step's parameters for ``theta`` (D,) or (P, D) (:func:`fusion_layout`).  The switches
+    """The compiled step's parameters for ``theta`` (D,) or (P, D) (:func:`fusion_layout` of ``system``, a
+    fuzzy system and its hand-set parameters; default :func:`fusion_system`'s).  The system may have any
+    terms and rules; it must read :data:`INPUTS` and give :data:`OUTPUTS` by weighted average.  The switches
     take a part away (the ablation): the fuzzy system's goal input (``detour`` held at 0), boundary
     following (never entered), the memory (no mode, no turning cost, no moving obstacles seen, no watches, no
     map, no guard), the map alone (the goal itself stands where the waypoint would), the guard alone."""
-    system, _ = fusion_system()
+    fuzzy, _ = system = fusion_system() if system is None else system
+    inputs, outputs = tuple(v.name for v in fuzzy.inputs), tuple(v.name for v in fuzzy.outputs)
+    if (inputs, outputs) != (INPUTS, OUTPUTS) or fuzzy.defuzz != "weighted_average":
+        raise ValueError(
+            f"the fusion navigator reads inputs {', '.join(INPUTS)} and outputs {', '.join(OUTPUTS)} by weighted "
+            f"average; this system has inputs {', '.join(inputs)}, outputs {', '.join(outputs)} ({fuzzy.defuzz})"
+        )
     batch = np.atleast_2d(np.asarray(theta, dtype=np.float64))
-    names = fusion_layout()[0]
+    names = fusion_layout(system)[0]
     if batch.shape[1] != len(names):
         raise ValueError(f"theta must have {len(names)} values (fusion_layout), got shape {np.shape(theta)}")
-    tables = system.tables(batch[:, : system.n_params])
     ranging, cones = khepera_ranging(), infrared_cones()
     return FusionParams(
         ranging,
-        tables.in_params,
-        tables.n_terms,
-        tables.lo,
-        tables.hi,
-        system.antecedents,
-        system.consequents,
-        tables.centres,
-        tables.mid,
-        tables.fast_pow,
-        np.ascontiguousarray(batch[:, system.n_params :]),
+        fuzzy.tables(batch[:, : fuzzy.n_params]).compiled(),
+        np.ascontiguousarray(batch[:, fuzzy.n_params :]),
         cones,
         map_rays(ranging, cones),
         bool(goal_input),
@@ -559,13 +536,23 @@ def fusion_params(
 
 class FusionPolicy(CompiledStepPolicy):
     """The fusion navigator (module docstring) with parameters ``theta`` (D,), or (B, D) one row per robot;
-    default: the hand-set values of :func:`fusion_layout`.  The switches as :func:`fusion_params`."""
+    default: the hand-set values of :func:`fusion_layout`.  ``system`` and the switches as :func:`fusion_params`."""
 
-    def __init__(self, theta=None, *, goal_input=True, boundary_following=True, memory=True, mapping=True, guard=True):
-        values = fusion_layout()[1] if theta is None else theta
+    def __init__(
+        self,
+        theta=None,
+        *,
+        system=None,
+        goal_input=True,
+        boundary_following=True,
+        memory=True,
+        mapping=True,
+        guard=True,
+    ):
+        values = fusion_layout(system)[1] if theta is None else theta
         switches = dict(
             goal_input=goal_input, boundary_following=boundary_following, memory=memory, mapping=mapping, guard=guard
         )
-        params = fusion_params(values, **switches)
-        _, map_at = memory_layout(params.antecedents.shape[0], len(params.ranging.cos_h))
+        params = fusion_params(values, system=system, **switches)
+        _, map_at = memory_layout(params.fuzzy, len(params.ranging.cos_h))
         super().__init__(fusion_step, params, map_at + (MAP_SIZE if params.mapping else 0))
