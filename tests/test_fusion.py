@@ -10,7 +10,7 @@ from conftest import Recorded
 from fuzzy.system import FuzzySystem, Variable, from_rules
 from sim import generate_suite, parse_arena, rollout, run_episode
 from sim.policies import FusionPolicy
-from sim.policies.fusion import CRISP, MODE, fusion_layout, fusion_system
+from sim.policies.fusion import CRISP, fusion_layout, fusion_system, state_of
 from sim.robot import KHEPERA3
 
 
@@ -104,10 +104,10 @@ def test_it_never_gives_up_on_a_walled_in_goal_and_keeps_off_the_walls():
 def test_without_memory_it_never_enters_boundary_following():
     recorded = Recorded(FusionPolicy(memory=False))
     run_episode(recorded, open_arena(CUP, max_time_s=20.0))
-    assert max(row[MODE] for row in recorded.rows) == 0.0
+    assert max(state_of(row)["mode"] for row in recorded.rows) == 0.0
     recorded = Recorded(FusionPolicy())
     run_episode(recorded, open_arena(CUP, max_time_s=20.0))
-    assert max(row[MODE] for row in recorded.rows) == 1.0
+    assert max(state_of(row)["mode"] for row in recorded.rows) == 1.0
 
 
 def test_the_hand_set_rules_seek_in_the_open_follow_when_following_and_avoid_near_an_echo():

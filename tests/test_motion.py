@@ -14,18 +14,15 @@ from sim import generate_suite, rollout, run_episode
 from sim.policies import FusionPolicy
 from sim.policies.fusion import (
     FOLLOWING,
-    IDLE,
-    MODE,
-    MOVERS,
     SCRATCH,
-    SEEN,
-    WORSE,
+    STATE,
     blocked_behind,
     evasion_left,
     fusion_layout,
     mover_clearance,
     mover_direction,
     remember_mover,
+    state_of,
 )
 from sim.policies.mapping import CELL_CM, CELLS, HEADER, MAP_SIZE, OCCUPIED, start_map
 from sim.policies.motion import HEAD, LAG, infrared_cones, mover_echo, runs_into_echo, take_snapshot
@@ -44,7 +41,7 @@ class EvasionCount(Stepped):
 
     def seen(self, obs, out):
         driving = np.asarray(obs["goal_distance_cm"]) > GOAL_RADIUS_CM
-        self.evading += sum(evasion_left(row) > 0.0 for row in self.policy.memory[driving])
+        self.evading += sum(evasion_left(state_of(row)) > 0.0 for row in self.policy.memory[driving])
 
 
 @pytest.mark.parametrize("level", ["dense", "cluttered", "trap"])
@@ -72,12 +69,12 @@ def test_an_echo_nearer_than_the_same_cone_read_a_moment_ago_is_a_mover_and_one_
 
 
 def test_movers_are_remembered_apart_and_evasion_keeps_off_every_one():
-    m = np.zeros(SCRATCH)
+    m = np.zeros(1, STATE)[0]
     remember_mover(m, 120.0, 100.0, 1.0)
     remember_mover(m, 124.0, 101.0, 1.0)  # the same one, moved on
     remember_mover(m, 200.0, 100.0, 1.0)  # another
-    seen = m[SEEN : SEEN + 3 * MOVERS].reshape(MOVERS, 3)
-    assert sorted(map(tuple, seen[seen[:, 2] > 0, :2])) == [(124.0, 101.0), (200.0, 100.0)]
+    live = m["mover_left"] > 0
+    assert sorted(zip(m["mover_x"][live], m["mover_y"][live])) == [(124.0, 101.0), (200.0, 100.0)]
     assert evasion_left(m) == 10.0  # 1 s of 0.1 s steps
     # from (150, 100), heading +y: one mover 26 cm to its left (-x), one 50 cm to its right (+x)
     heading = np.pi / 2
@@ -90,10 +87,10 @@ def test_movers_are_remembered_apart_and_evasion_keeps_off_every_one():
 
 def test_evasion_predicts_a_mover_coming_at_the_robot_from_when_it_was_seen():
     g = khepera_ranging()
-    just_seen, seen_before = np.zeros(SCRATCH), np.zeros(SCRATCH)
+    just_seen, seen_before = np.zeros(2, STATE)
     remember_mover(just_seen, 130.0, 100.0, 1.0)  # an echo 20 cm to the left of a robot at (150, 100) facing +y
     remember_mover(seen_before, 130.0, 100.0, 1.0)
-    seen_before[SEEN + 2] = 2.0  # seen there 0.8 s ago: it has come 6.4 cm nearer since
+    seen_before["mover_left"][0] = 2.0  # seen there 0.8 s ago: it has come 6.4 cm nearer since
     heading = np.pi / 2
     straight_on = mover_clearance(just_seen, g, 150.0, 100.0, heading, 0.0, 10.0)
     # its centre 10 cm beyond the echo, 8 cm/s at the robot, which drives on at full speed: closest after 0.7 s
@@ -120,12 +117,12 @@ def test_a_robot_pushed_back_by_a_mover_does_not_take_it_for_a_local_minimum():
     for arena in generate_suite("moving", 6, seed=7):
         recorded = Recorded(FusionPolicy())
         run_episode(recorded, arena, sensors="groups")
-        memory = np.array(recorded.rows)
+        memory = np.array([state_of(row) for row in recorded.rows])
         # the step evaded (the row is written after its count down)
         evading = np.array([evasion_left(row) > 0.0 for row in memory])
         assert evading.any()
-        assert (memory[evading, IDLE] == 0.0).all() and (memory[evading, WORSE] == 0.0).all()
-        entered = (memory[1:, MODE] == FOLLOWING) & (memory[:-1, MODE] != FOLLOWING)
+        assert (memory["idle"][evading] == 0.0).all() and (memory["worse"][evading] == 0.0).all()
+        entered = (memory["mode"][1:] == FOLLOWING) & (memory["mode"][:-1] != FOLLOWING)
         assert not (entered & evading[1:]).any()  # boundary following never begins while evading
 
 

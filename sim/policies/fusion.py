@@ -126,27 +126,35 @@ CRISP = (
     FORGET,
 ) = range(len(CRISP))
 
-# memory slots, then the fuzzy system's scratch, the last LAG steps' snapshots (sim.policies.motion), the map
-(
-    MODE,
-    SIDE,
-    D_FOLLOWED,
-    FOLLOW_X,
-    FOLLOW_Y,
-    AWAY,
-    STEPS,
-    LAST_DIR,
-    BEST_DIST,
-    IDLE,
-    TICKS,
-    STARTED,
-    BEST_H,
-    WORSE,
-    EVADE_TO,
-    WATCH,
-) = range(16)
-SEEN = WATCH + 5  # after the circling watch (x, y where it began, -, the turn since, the last heading)
-SCRATCH = SEEN + 3 * MOVERS  # the movers remembered: x, y where each was seen last, its steps of evasion left
+#: A robot's named memory, the head of its memory row (the fuzzy system's inputs, outputs and scratch, the
+#: guard's poses, the last LAG steps' snapshots (sim.policies.motion) and the map follow it).
+STATE = np.dtype(
+    [
+        ("mode", "f8"),  # SEEKING or FOLLOWING
+        ("side", "f8"),  # the side (+1 left) the followed boundary is on
+        ("d_followed", "f8"),  # the least goal distance (cm) seen while following
+        ("follow_x", "f8"),  # where following began (cm)
+        ("follow_y", "f8"),
+        ("away", "f8"),  # 1 once following has gone 3 home_cm from there
+        ("steps", "f8"),  # steps in the present mode
+        ("last_dir", "f8"),  # the world direction (rad) the scan chose last step
+        ("best_dist", "f8"),  # the least goal distance (cm) since the local-minimum watch began
+        ("idle", "f8"),  # steps without the goal coming nearer
+        ("ticks", "f8"),  # steps taken (the snapshots' clock)
+        ("started", "f8"),  # 1 after the first step
+        ("best_h", "f8"),  # the least heuristic distance (cm) of the watch
+        ("worse", "f8"),  # steps the heuristic distance has grown running
+        ("evade_to", "f8"),  # the world heading (rad) the evasion holds (NaN: to be chosen)
+        ("watch_x", "f8"),  # the circling watch: where it began (cm)
+        ("watch_y", "f8"),
+        ("watch_turn", "f8"),  # the turn (rad) since
+        ("watch_heading", "f8"),  # the last heading (rad)
+        ("mover_x", "f8", (MOVERS,)),  # the movers remembered: where each was seen last (cm)
+        ("mover_y", "f8", (MOVERS,)),
+        ("mover_left", "f8", (MOVERS,)),  # the steps of evasion each has left
+    ]
+)
+SCRATCH = STATE.itemsize // 8  # the memory row's float64 slots before the fuzzy system's part
 SEEKING, FOLLOWING = 0.0, 1.0
 
 
@@ -229,39 +237,38 @@ def memory_layout(fuzzy, n_sensors):
 
 
 @njit(cache=True, inline="always")
-def remember_mover(m, px, py, evade_s):
-    """A mover seen at world point (px, py) (cm): the remembered one within SAME_MOVER_CM, else a free slot
-    or the one with least evasion left, now there with ``evade_s`` of evasion."""
+def remember_mover(s, px, py, evade_s):
+    """A mover seen at world point (px, py) (cm), in the robot's :data:`STATE` ``s``: the remembered one
+    within SAME_MOVER_CM, else a free place or the one with least evasion left, now there with ``evade_s``
+    of evasion."""
     slot, least = 0, math.inf
     for k in range(MOVERS):
-        at = SEEN + 3 * k
-        if m[at + 2] > 0.0 and math.sqrt((m[at] - px) ** 2 + (m[at + 1] - py) ** 2) < SAME_MOVER_CM:
+        near = math.sqrt((s.mover_x[k] - px) ** 2 + (s.mover_y[k] - py) ** 2) < SAME_MOVER_CM
+        if s.mover_left[k] > 0.0 and near:
             slot, least = k, -1.0
             break
-        if m[at + 2] < least:
-            slot, least = k, m[at + 2]
-    at = SEEN + 3 * slot
-    m[at], m[at + 1], m[at + 2] = px, py, evade_s / DT_S
+        if s.mover_left[k] < least:
+            slot, least = k, s.mover_left[k]
+    s.mover_x[slot], s.mover_y[slot], s.mover_left[slot] = px, py, evade_s / DT_S
 
 
 @njit(cache=True, inline="always")
-def evasion_left(m):
-    """Steps of evasion left: the most any remembered mover has (0: not evading)."""
+def evasion_left(s):
+    """Steps of evasion left in :data:`STATE` ``s``: the most any remembered mover has (0: not evading)."""
     left = 0.0
     for k in range(MOVERS):
-        left = max(left, m[SEEN + 3 * k + 2])
+        left = max(left, s.mover_left[k])
     return left
 
 
 @njit(cache=True, inline="always")
-def mover_direction(m, x, y, heading):
-    """Direction (rad, robot frame) of the remembered movers from (x, y): the mean of their unit vectors,
-    each weighted by 1 / its distance (the nearest counts most)."""
+def mover_direction(s, x, y, heading):
+    """Direction (rad, robot frame) of the movers remembered in :data:`STATE` ``s`` from (x, y): the mean of
+    their unit vectors, each weighted by 1 / its distance (the nearest counts most)."""
     sx, sy = 0.0, 0.0
     for k in range(MOVERS):
-        at = SEEN + 3 * k
-        if m[at + 2] > 0.0:
-            dx, dy = m[at] - x, m[at + 1] - y
+        if s.mover_left[k] > 0.0:
+            dx, dy = s.mover_x[k] - x, s.mover_y[k] - y
             d2 = max(dx * dx + dy * dy, 1.0)
             sx, sy = sx + dx / d2, sy + dy / d2
     return wrap(math.atan2(sy, sx) - heading)
@@ -275,11 +282,11 @@ def _closest(cx, cy, vx, vy, duration):
 
 
 @njit(cache=True, inline="always")
-def mover_clearance(m, g, x, y, heading, theta, sighting_steps):
-    """Least clearance (cm) over the next PREDICT_S s between the robot and each remembered mover (memory row
-    ``m``; ``g`` the robot's :class:`sim.policies.ranging.Ranging`) if the robot turns in place at full speed
-    to heading ``theta`` (rad, robot frame; forward or backward, whichever turn is smaller) and then drives
-    along it at full speed.
+def mover_clearance(s, g, x, y, heading, theta, sighting_steps):
+    """Least clearance (cm) over the next PREDICT_S s between the robot and each mover remembered in its
+    :data:`STATE` ``s`` (``g`` the robot's :class:`sim.policies.ranging.Ranging`) if the robot turns in place
+    at full speed to heading ``theta`` (rad, robot frame; forward or backward, whichever turn is smaller) and
+    then drives along it at full speed.
 
     A mover is taken as a disc of MOVER_RADIUS_CM just beyond where it was seen last, coming straight at the
     robot at MOVER_SPEED_CM_S since then (``sighting_steps``: the steps of evasion a sighting gives, so a
@@ -292,13 +299,12 @@ def mover_clearance(m, g, x, y, heading, theta, sighting_steps):
     turn = min(turn, PREDICT_S)
     least = math.inf
     for k in range(MOVERS):
-        at = SEEN + 3 * k
-        if m[at + 2] <= 0.0:
+        if s.mover_left[k] <= 0.0:
             continue
-        dx, dy = m[at] - x, m[at + 1] - y
+        dx, dy = s.mover_x[k] - x, s.mover_y[k] - y
         d = max(math.sqrt(dx * dx + dy * dy), 1e-9)
         ex, ey = dx / d, dy / d
-        ahead = MOVER_RADIUS_CM - MOVER_SPEED_CM_S * (sighting_steps - m[at + 2]) * DT_S
+        ahead = MOVER_RADIUS_CM - MOVER_SPEED_CM_S * (sighting_steps - s.mover_left[k]) * DT_S
         cx, cy = dx + ex * ahead, dy + ey * ahead
         mvx, mvy = -MOVER_SPEED_CM_S * ex, -MOVER_SPEED_CM_S * ey
         near = _closest(cx, cy, mvx, mvy, turn)  # while the robot turns
@@ -325,7 +331,8 @@ def blocked_behind(g, ranges, phi, near_cm, m, map_at, mapping, x, y, heading):
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def fusion_step(p, b, obs, m, out):
-    """Compiled form (``sim.closed_loop``, reading the ranges); ``m`` the memory row (slots above)."""
+    """Compiled form (``sim.closed_loop``, reading the ranges); ``m`` the memory row, :data:`STATE` first."""
+    s = m[:SCRATCH].view(STATE)[0]
     g = p.ranging
     q = b if p.crisp.shape[0] > 1 else 0
     c = p.crisp[q]
@@ -341,18 +348,18 @@ def fusion_step(p, b, obs, m, out):
     # a moving obstacle (an echo inside space the last LAG steps' readings saw empty): evade it for evade_s
     # after it was seen last, away from where it was seen (each of up to MOVERS remembered on its own)
     if p.memory:
-        reading, angle = mover_echo(g, p.cones, ranges, x, y, heading, snaps, int(m[TICKS]))
+        reading, angle = mover_echo(g, p.cones, ranges, x, y, heading, snaps, int(s.ticks))
         if reading < math.inf:
-            if evasion_left(m) <= 0.0:
-                m[EVADE_TO] = math.nan  # a new evasion: its heading is chosen below
+            if evasion_left(s) <= 0.0:
+                s.evade_to = math.nan  # a new evasion: its heading is chosen below
             out_cm = g.radius + reading  # the echo from the robot's centre
-            remember_mover(m, x + out_cm * math.cos(heading + angle), y + out_cm * math.sin(heading + angle), c[EVADE])
-        take_snapshot(snaps[int(m[TICKS]) % LAG], ranges, x, y, heading, true_goal_dist)
-        m[TICKS] += 1.0
+            remember_mover(s, x + out_cm * math.cos(heading + angle), y + out_cm * math.sin(heading + angle), c[EVADE])
+        take_snapshot(snaps[int(s.ticks) % LAG], ranges, x, y, heading, true_goal_dist)
+        s.ticks += 1.0
     if p.mapping:  # the map's waypoint stands in for the goal while the goal is out of sight (sim.policies.mapping)
         row = m[map_at:]
         goal_x, goal_y = goal_position(obs)
-        if m[STARTED] == 0.0:
+        if s.started == 0.0:
             start_map(row, x, y, goal_x, goal_y)
         way_x, way_y, rest = map_waypoint(
             row, g, p.map_rays, ranges, x, y, heading, goal_x, goal_y, c[INFLATE], c[FORGET] / DT_S
@@ -360,18 +367,18 @@ def fusion_step(p, b, obs, m, out):
         if not math.isnan(way_x):
             bearing = wrap(math.atan2(way_y - y, way_x - x) - heading)
             goal_dist = math.sqrt((way_x - x) ** 2 + (way_y - y) ** 2) + rest
-    if m[STARTED] == 0.0:
-        m[STARTED], m[LAST_DIR], m[BEST_DIST] = 1.0, heading + bearing, goal_dist
-        m[FOLLOW_X], m[FOLLOW_Y] = x, y
-    evading = evasion_left(m) > 0.0
+    if s.started == 0.0:
+        s.started, s.last_dir, s.best_dist = 1.0, heading + bearing, goal_dist
+        s.follow_x, s.follow_y = x, y
+    evading = evasion_left(s) > 0.0
     near, near_angle = nearest_echo(g, ranges)
-    flee = mover_direction(m, x, y, heading) if evading else near_angle
+    flee = mover_direction(s, x, y, heading) if evading else near_angle
     for k in range(MOVERS):
-        m[SEEN + 3 * k + 2] = max(m[SEEN + 3 * k + 2] - 1.0, 0.0)
+        s.mover_left[k] = max(s.mover_left[k] - 1.0, 0.0)
     # the scan: goal seeking heads for the free point O of least |xO| + |O goal| (plus a cost on turning away
     # from its last choice); avoidance for the longest corridor away from the nearest echo
     cap = min(c[LOOK], goal_dist)
-    last = wrap(m[LAST_DIR] - heading)
+    last = wrap(s.last_dir - heading)
     turn_cost = c[TURN_COST] if p.memory else 0.0
     gx, gy = goal_dist * math.cos(bearing), goal_dist * math.sin(bearing)
     # away from the moving obstacles when evading, else from the nearest echo
@@ -393,7 +400,7 @@ def fusion_step(p, b, obs, m, out):
             away, away_score = theta, score
         off_goal = abs(wrap(theta - bearing))
         if evading and free >= min(cap, DODGE_CM):
-            clear = mover_clearance(m, g, x, y, heading, theta, sighting_steps)
+            clear = mover_clearance(s, g, x, y, heading, theta, sighting_steps)
             if clear >= c[DODGE] and off_goal < dodge_off:
                 dodge_to, dodge_off = theta, off_goal
             elif dodge_off == math.inf and clear > clearest:
@@ -407,64 +414,64 @@ def fusion_step(p, b, obs, m, out):
     if h == math.inf:
         best, h = away, 2.0 * goal_dist
     if evading:  # the heading this evasion chose, while it stays free and clear of the movers (no flip-flop)
-        held = wrap(m[EVADE_TO] - heading)
-        keep = not math.isnan(m[EVADE_TO]) and mover_clearance(m, g, x, y, heading, held, sighting_steps) >= c[DODGE]
+        held = wrap(s.evade_to - heading)
+        keep = not math.isnan(s.evade_to) and mover_clearance(s, g, x, y, heading, held, sighting_steps) >= c[DODGE]
         if keep and free_distance(g, ranges, held, corridor, cap) >= min(cap, DODGE_CM):
             away = held
         elif clearest > -math.inf or dodge_off < math.inf:
             away = dodge_to
-        m[EVADE_TO] = heading + away
+        s.evade_to = heading + away
     detour = abs(wrap(best - bearing))
     # local minima: the heuristic distance growing, or the goal no nearer for long
-    m[STEPS] += 1.0
+    s.steps += 1.0
     if evading:  # pushed back by a mover, not held by a concave obstacle: the local-minimum watch starts afresh
-        m[WORSE], m[IDLE], m[BEST_DIST], m[BEST_H] = 0.0, 0.0, goal_dist, h
+        s.worse, s.idle, s.best_dist, s.best_h = 0.0, 0.0, goal_dist, h
     else:
-        if m[STEPS] > 1.0 and h > m[BEST_H] + 1.0:
-            m[WORSE] += 1.0
+        if s.steps > 1.0 and h > s.best_h + 1.0:
+            s.worse += 1.0
         else:
-            m[WORSE] = 0.0
-            m[BEST_H] = h if m[STEPS] <= 1.0 else min(m[BEST_H], h)
-        if goal_dist < m[BEST_DIST] - 1.0:
-            m[BEST_DIST], m[IDLE] = goal_dist, 0.0
+            s.worse = 0.0
+            s.best_h = h if s.steps <= 1.0 else min(s.best_h, h)
+        if goal_dist < s.best_dist - 1.0:
+            s.best_dist, s.idle = goal_dist, 0.0
         else:
-            m[IDLE] += 1.0
-    stuck = m[WORSE] > c[WORSE_S] / DT_S or m[IDLE] > stall_steps
-    if m[MODE] == SEEKING and stuck and near < c[LOOK] and p.boundary_following and p.memory:
+            s.idle += 1.0
+    stuck = s.worse > c[WORSE_S] / DT_S or s.idle > stall_steps
+    if s.mode == SEEKING and stuck and near < c[LOOK] and p.boundary_following and p.memory:
         left, right = wrap(near_angle - 0.5 * math.pi), wrap(near_angle + 0.5 * math.pi)
-        m[SIDE] = 1.0 if abs(wrap(left - bearing)) <= abs(wrap(right - bearing)) else -1.0
-        m[MODE], m[STEPS], m[D_FOLLOWED], m[FOLLOW_X], m[FOLLOW_Y], m[AWAY] = FOLLOWING, 0.0, goal_dist, x, y, 0.0
-        m[IDLE], m[WATCH], m[WATCH + 1], m[WATCH + 3], m[WATCH + 4] = 0.0, x, y, 0.0, heading
-    elif m[MODE] == FOLLOWING:
-        m[D_FOLLOWED] = min(m[D_FOLLOWED], goal_dist)
-        from_start = math.sqrt((x - m[FOLLOW_X]) ** 2 + (y - m[FOLLOW_Y]) ** 2)
+        s.side = 1.0 if abs(wrap(left - bearing)) <= abs(wrap(right - bearing)) else -1.0
+        s.mode, s.steps, s.d_followed, s.follow_x, s.follow_y, s.away = FOLLOWING, 0.0, goal_dist, x, y, 0.0
+        s.idle, s.watch_x, s.watch_y, s.watch_turn, s.watch_heading = 0.0, x, y, 0.0, heading
+    elif s.mode == FOLLOWING:
+        s.d_followed = min(s.d_followed, goal_dist)
+        from_start = math.sqrt((x - s.follow_x) ** 2 + (y - s.follow_y) ** 2)
         if from_start > 3.0 * c[HOME]:
-            m[AWAY] = 1.0
-        elif m[AWAY] > 0.0 and from_start < c[HOME]:  # all the way round: the other way
-            m[SIDE], m[AWAY] = -m[SIDE], 0.0
-        if m[IDLE] > 10.0 * stall_steps:  # following without getting nearer for long: the other way
-            m[SIDE], m[IDLE] = -m[SIDE], 0.0
+            s.away = 1.0
+        elif s.away > 0.0 and from_start < c[HOME]:  # all the way round: the other way
+            s.side, s.away = -s.side, 0.0
+        if s.idle > 10.0 * stall_steps:  # following without getting nearer for long: the other way
+            s.side, s.idle = -s.side, 0.0
         # circling where it stands (round a wall's end it cannot see): a full turn within circle_cm
-        m[WATCH + 3] += wrap(heading - m[WATCH + 4])
-        m[WATCH + 4] = heading
-        if math.sqrt((x - m[WATCH]) ** 2 + (y - m[WATCH + 1]) ** 2) > c[CIRCLE]:
-            m[WATCH], m[WATCH + 1], m[WATCH + 3] = x, y, 0.0
-        elif abs(m[WATCH + 3]) > 2.0 * math.pi:
-            m[SIDE], m[WATCH + 3] = -m[SIDE], 0.0
+        s.watch_turn += wrap(heading - s.watch_heading)
+        s.watch_heading = heading
+        if math.sqrt((x - s.watch_x) ** 2 + (y - s.watch_y) ** 2) > c[CIRCLE]:
+            s.watch_x, s.watch_y, s.watch_turn = x, y, 0.0
+        elif abs(s.watch_turn) > 2.0 * math.pi:
+            s.side, s.watch_turn = -s.side, 0.0
         reach = min(to_goal, seen_free(g, ranges, bearing, 0.45))
-        leave = goal_dist - reach < m[D_FOLLOWED] - c[LEAVE] or to_goal >= goal_dist
-        if m[STEPS] > c[MIN_FOLLOW_S] / DT_S and reach > 2.0 * c[MARGIN] and leave:
-            m[MODE], m[STEPS], m[IDLE], m[WORSE] = SEEKING, 0.0, 0.0, 0.0
-            m[BEST_DIST] = goal_dist
+        leave = goal_dist - reach < s.d_followed - c[LEAVE] or to_goal >= goal_dist
+        if s.steps > c[MIN_FOLLOW_S] / DT_S and reach > 2.0 * c[MARGIN] and leave:
+            s.mode, s.steps, s.idle, s.worse = SEEKING, 0.0, 0.0, 0.0
+            s.best_dist = goal_dist
     # the behaviours' directions and the fuzzy weights
     # the fuzzy system's inputs, outputs and scratch live in the memory row after the slots (no allocation)
     n_in, n_out = len(INPUTS), len(OUTPUTS)
     x_in, weights = m[at : at + n_in], m[at + n_in : at + n_in + n_out]
-    x_in[0], x_in[1], x_in[2] = min(near, 60.0), detour if p.goal_input else 0.0, m[MODE]
+    x_in[0], x_in[1], x_in[2] = min(near, 60.0), detour if p.goal_input else 0.0, s.mode
     q_f = b if p.fuzzy.in_params.shape[0] > 1 else 0
     infer_row(p.fuzzy, q_f, x_in, m[at + n_in + n_out : snapshots_at - 3 * GUARD_STEPS], weights)
     w_seek, w_follow, w_avoid = max(weights[0], 0.0), max(weights[1], 0.0), max(weights[2], 0.0)
-    if m[MODE] == SEEKING:
+    if s.mode == SEEKING:
         w_seek, w_follow = w_seek + w_follow, 0.0
     speed = min(max(weights[3], 0.0), 1.0)
     if evading:  # out of the mover's way at full speed, whatever the fusion says
@@ -480,9 +487,9 @@ def fusion_step(p, b, obs, m, out):
     if back and blocked_behind(g, ranges, phi, c[MARGIN], m, map_at, p.mapping, x, y, heading):
         back = False
     v_r, v_l = steer_either_way(phi, speed, rg) if back else steer(phi, speed, rg)
-    if m[MODE] == FOLLOWING and w_follow > 0.0:
-        reading, angle = nearest_on_side(g, ranges, m[SIDE], c[WANT])
-        follow_r, follow_l = follow(reading, angle, m[SIDE], c[WANT], c[LOST], rg)
+    if s.mode == FOLLOWING and w_follow > 0.0:
+        reading, angle = nearest_on_side(g, ranges, s.side, c[WANT])
+        follow_r, follow_l = follow(reading, angle, s.side, c[WANT], c[LOST], rg)
         w_other = w_seek + w_avoid
         v_r = (w_other * v_r + w_follow * follow_r) / (w_other + w_follow)
         v_l = (w_other * v_l + w_follow * follow_l) / (w_other + w_follow)
@@ -490,12 +497,12 @@ def fusion_step(p, b, obs, m, out):
     # end that fell between the cones) turns the robot in place instead, which a round robot always can
     guarded = p.guard and not evading
     ahead = m[snapshots_at - 3 * GUARD_STEPS : snapshots_at].reshape((GUARD_STEPS, 3))
-    if guarded and runs_into_echo(g, p.cones, snaps, int(m[TICKS]), x, y, heading, v_r, v_l, DT_S, ahead, GUARD_CM):
+    if guarded and runs_into_echo(g, p.cones, snaps, int(s.ticks), x, y, heading, v_r, v_l, DT_S, ahead, GUARD_CM):
         spin = 0.5 * (v_r - v_l)
         if abs(spin) < GUARD_SPIN * g.v_max:
             spin = math.copysign(GUARD_SPIN * g.v_max, phi)
         v_r, v_l = spin, -spin
-    m[LAST_DIR] = heading + best
+    s.last_dir = heading + best
     out[0], out[1] = v_r, v_l
 
 
@@ -556,3 +563,8 @@ class FusionPolicy(CompiledStepPolicy):
         params = fusion_params(values, system=system, **switches)
         _, map_at = memory_layout(params.fuzzy, len(params.ranging.cos_h))
         super().__init__(fusion_step, params, map_at + (MAP_SIZE if params.mapping else 0))
+
+
+def state_of(memory_row):
+    """The named :data:`STATE` at the head of a memory row (a view: NumPy record), to read by field."""
+    return memory_row[:SCRATCH].view(STATE)[0]
