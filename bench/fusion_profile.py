@@ -73,9 +73,10 @@ def replay_map(params, rows, ends, stage):
                 mapping.map_waypoint(row, g, params.map_rays, ranges, x, y, heading, goal_x, goal_y, 5.0, 100.0)
                 continue
             mapping.record(row, g, params.map_rays, ranges, x, y, heading)
-            if stage == 1 and row[2] % mapping.REPLAN_STEPS == 0.0:
+            grid = mapping.as_map(row)
+            if stage == 1 and grid.steps % mapping.REPLAN_STEPS == 0.0:
                 mapping.plan(row, x, y, goal_x, goal_y, 5.0, 100.0)
-            row[2] += 1.0
+            grid.steps += 1.0
 
 
 @njit

@@ -11,11 +11,11 @@ import pytest
 from sim.policies.mapping import (
     CELL_CM,
     CELLS,
-    HEADER,
+    CLOSED,
     HIT_ULTRASONIC,
+    MAP,
     MAP_SIZE,
     OCCUPIED,
-    _cell,
     map_rays,
     map_waypoint,
     plan,
@@ -25,11 +25,19 @@ from sim.policies.mapping import (
 from sim.policies.motion import infrared_cones
 from sim.policies.ranging import khepera_ranging
 
-N2 = CELLS * CELLS
+
+def as_map(row):
+    """The map record the row holds, in NumPy (a view)."""
+    return row[:MAP_SIZE].view(MAP)[0]
+
+
+def cell_of(grid, x, y):
+    return int((x - grid["x0"]) // CELL_CM) * CELLS + int((y - grid["y0"]) // CELL_CM)
 
 
 def evidence_at(row, x, y):
-    return row[HEADER + _cell(row, x, y)]
+    grid = as_map(row)
+    return grid["evidence"][cell_of(grid, x, y)]
 
 
 def nothing_seen(g):
@@ -83,12 +91,13 @@ def test_the_waypoint_leads_round_a_mapped_wall_and_is_none_when_the_goal_is_in_
     nothing = nothing_seen(g)
     way = map_waypoint(row, g, rays, nothing, 50.0, 100.0, 0.0, 200.0, 100.0, 5.0, 50.0)
     assert all(math.isnan(v) for v in way)  # an empty map: head for the goal itself
-    evidence = row[HEADER : HEADER + N2].reshape(CELLS, CELLS)
-    i = int((120.0 - row[0]) // CELL_CM)
-    low, high = int((40.0 - row[1]) // CELL_CM), int((160.0 - row[1]) // CELL_CM)
+    grid = as_map(row)
+    evidence = grid["evidence"].reshape(CELLS, CELLS)
+    i = int((120.0 - grid["x0"]) // CELL_CM)
+    low, high = int((40.0 - grid["y0"]) // CELL_CM), int((160.0 - grid["y0"]) // CELL_CM)
     evidence[i, low:high] = 10.0  # a wall across the way at x = 120 cm, from y = 40 to 160
-    row[3] = 1.0  # the map changed: replan
-    row[2] = 0.0
+    grid["stale"] = 1.0  # the map changed: replan
+    grid["steps"] = 0.0
     wx, wy, rest = map_waypoint(row, g, rays, nothing, 50.0, 100.0, 0.0, 200.0, 100.0, 5.0, 50.0)
     assert wx < 125.0 and (wy < 40.0 or wy > 160.0)  # toward one of the wall's ends, on this side
     detour = math.hypot(wx - 50.0, wy - 100.0) + rest
@@ -127,7 +136,8 @@ def one_echo_ahead(g, cones, infrared, reading):
 
 
 def closed_at(row, x, y):
-    return row[HEADER + 2 * N2 + _cell(row, x, y)] == 1.0
+    grid = as_map(row)
+    return grid["mask"][cell_of(grid, x, y)] == CLOSED
 
 
 @pytest.mark.parametrize("infrared", [False, True])
@@ -137,15 +147,16 @@ def test_what_only_ultrasonic_echoes_saw_is_forgotten_and_what_an_infrared_one_s
     row = np.zeros(MAP_SIZE)
     start_map(row, 50.0, 100.0, 200.0, 100.0)
     ranges = one_echo_ahead(g, cones, infrared, 25.0)
+    grid = as_map(row)
     for _ in range(3):
         record(row, g, rays, ranges, 50.0, 100.0, 0.0)
-        row[2] += 1.0  # the steps taken
+        grid["steps"] += 1.0
     echo_x = 50.0 + g.radius + 25.0
     forget_steps = 20.0
-    row[2] = 2.0 + forget_steps  # the last hit (at step 2) still counts
+    grid["steps"] = 2.0 + forget_steps  # the last hit (at step 2) still counts
     plan(row, 20.0, 100.0, 200.0, 100.0, 5.0, forget_steps)
     assert closed_at(row, echo_x, 100.0)
-    assert row[5] == (math.inf if infrared else 2.0 + forget_steps + 1.0)  # when a plan will have to forget
-    row[2] += 1.0  # one step later
+    assert grid["forget_at"] == (math.inf if infrared else 2.0 + forget_steps + 1.0)  # when a plan will forget
+    grid["steps"] += 1.0  # one step later
     plan(row, 20.0, 100.0, 200.0, 100.0, 5.0, forget_steps)
     assert closed_at(row, echo_x, 100.0) == infrared

@@ -24,7 +24,7 @@ from sim.policies.fusion import (
     remember_mover,
     state_of,
 )
-from sim.policies.mapping import CELL_CM, CELLS, HEADER, MAP_SIZE, OCCUPIED, start_map
+from sim.policies.mapping import CELL_CM, CELLS, MAP, MAP_SIZE, OCCUPIED, start_map
 from sim.policies.motion import HEAD, LAG, infrared_cones, mover_echo, runs_into_echo, take_snapshot
 from sim.policies.ranging import khepera_ranging, steer, steer_either_way
 
@@ -158,9 +158,9 @@ def test_the_map_blocks_backing_into_what_it_holds_right_behind_the_robot():
     behind[np.argmin(g.cos_h)] = 2.0  # an echo 2 cm behind
     assert blocked_behind(g, behind, np.pi, 3.0, m, map_at, True, 100.0, 100.0, 0.0)
     assert not blocked_behind(g, behind, np.pi, 1.5, m, map_at, True, 100.0, 100.0, 0.0)
-    x0, y0 = row[0], row[1]
-    cell = int((100.0 - 12.0 - x0) // CELL_CM) * CELLS + int((100.0 - y0) // CELL_CM)  # 12 cm behind the centre
-    row[HEADER + cell] = OCCUPIED
+    grid = row[:MAP_SIZE].view(MAP)[0]
+    cell = int((100.0 - 12.0 - grid["x0"]) // CELL_CM) * CELLS + int((100.0 - grid["y0"]) // CELL_CM)  # 12 cm behind
+    grid["evidence"][cell] = OCCUPIED
     assert blocked_behind(g, ranges, np.pi, 3.0, m, map_at, True, 100.0, 100.0, 0.0)
     assert not blocked_behind(g, ranges, np.pi, 3.0, m, map_at, False, 100.0, 100.0, 0.0)  # no map: not known
     assert not blocked_behind(g, ranges, np.pi / 2 + 0.2, 3.0, m, map_at, True, 100.0, 100.0, np.pi / 2)  # not that way

@@ -23,12 +23,9 @@ therefore counts for ``forget_steps`` after its last hit and is then forgotten (
 again); a cell an infrared echo has hit counts until passing rays clear it.  Walls near the way are seen
 by the infrared sensors when the robot comes near, so a cup it has followed stays mapped.
 
-A map row (one per robot, in the navigator's memory, :data:`MAP_SIZE` values) is a header of
-:data:`HEADER` values (the grid's corner x0, y0 in cm; the steps taken; the plan out of date; the cell
-the last search reached; the step at which the plan will count a cell forgotten) then five grids of
-``CELLS**2``: the evidence, the distance to the goal along the way (cells), the mask (0 open, 1 closed, 2
-settled by the search), each cell's parent (its next cell toward the goal, -1 none) and the step of each
-cell's last ultrasonic hit (-1: an infrared one).
+A map is one :data:`MAP` record (:func:`as_map` reads it from the :data:`MAP_SIZE` float64 slots of a
+navigator's memory row that hold it), its grids flat over ``CELLS**2`` cells.  Evidence (multiples of
+0.25) and stamps (whole steps) are exact in float32, the mask and parents are integers: 86 KB a robot.
 """
 
 from __future__ import annotations
@@ -49,32 +46,55 @@ OCCUPIED = 2.0
 EVIDENCE = (-5.0, 10.0)
 REPLAN_STEPS = 5
 LOOKAHEAD_CELLS = 40  # how far along the way a waypoint is looked for
-HEADER = 6
-MAP_SIZE = HEADER + 5 * CELLS * CELLS
+OPEN, CLOSED, SETTLED = 0, 1, 2  # the mask's values: free, within a margin of an occupied cell, settled by A*
+#: A robot's map.  Named state: its place, its clock, what the plan knows, five grids of CELLS**2 cells.
+MAP = np.dtype(
+    [
+        ("x0", "f8"),  # the grid's corner (cm)
+        ("y0", "f8"),
+        ("steps", "f8"),  # steps recorded
+        ("stale", "f8"),  # 1: a cell turned occupied or free since the last plan
+        ("reached", "f8"),  # the cell the last search reached (-1: none)
+        ("forget_at", "f8"),  # the step at which the plan counts an ultrasonic-only cell forgotten
+        ("distance", "f8", (CELLS * CELLS,)),  # each cell's way to the goal (cells; inf: not searched)
+        ("evidence", "f4", (CELLS * CELLS,)),  # occupied at OCCUPIED or more, within EVIDENCE
+        ("stamp", "f4", (CELLS * CELLS,)),  # the step of the cell's last ultrasonic hit (-1: an infrared one)
+        ("parent", "i4", (CELLS * CELLS,)),  # the next cell toward the goal (-1: none)
+        ("mask", "i1", (CELLS * CELLS,)),  # OPEN, CLOSED or SETTLED
+    ]
+)
+MAP_SIZE = MAP.itemsize // 8  # float64 slots of a memory row
+
+
+@njit(cache=True, inline="always")
+def as_map(row):
+    """The :data:`MAP` record held in the float64 slots ``row`` (a view: writes go to the row)."""
+    return row[:MAP_SIZE].view(MAP)[0]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _cell(row, x, y):
-    """The grid index of world point (x, y) cm, -1 outside the grid."""
-    i = int(math.floor((x - row[0]) / CELL_CM))
-    j = int(math.floor((y - row[1]) / CELL_CM))
+def _cell(grid, x, y):
+    """The grid index of world point (x, y) cm, -1 outside the grid (a :data:`MAP` record)."""
+    i = int(math.floor((x - grid.x0) / CELL_CM))
+    j = int(math.floor((y - grid.y0) / CELL_CM))
     if i < 0 or j < 0 or i >= CELLS or j >= CELLS:
         return -1
     return i * CELLS + j
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _centre(row, c):
+def _centre(grid, c):
     """The world position (cm) of cell ``c``'s centre."""
-    return row[0] + (c // CELLS + 0.5) * CELL_CM, row[1] + (c % CELLS + 0.5) * CELL_CM
+    return grid.x0 + (c // CELLS + 0.5) * CELL_CM, grid.y0 + (c % CELLS + 0.5) * CELL_CM
 
 
 @njit(cache=True, error_model="numpy")
 def start_map(row, x, y, goal_x, goal_y):
     """Place an empty grid centred between the robot at (x, y) and the goal (cm)."""
-    row[:] = 0.0
-    row[0] = 0.5 * (x + goal_x) - 0.5 * CELLS * CELL_CM
-    row[1] = 0.5 * (y + goal_y) - 0.5 * CELLS * CELL_CM
+    row[:MAP_SIZE] = 0.0
+    grid = as_map(row)
+    grid.x0 = 0.5 * (x + goal_x) - 0.5 * CELLS * CELL_CM
+    grid.y0 = 0.5 * (y + goal_y) - 0.5 * CELLS * CELL_CM
 
 
 class MapRays(NamedTuple):
@@ -111,8 +131,8 @@ def record(row, g, rays, ranges, x, y, heading):
     """Add the readings ``ranges`` (S,) cm taken at pose (x, y, heading) to the evidence along ``rays``
     (:class:`MapRays`) of the sensors ``g`` (:class:`sim.policies.ranging.Ranging`); marks the plan out of
     date when a cell turns occupied or free."""
-    evidence = row[HEADER : HEADER + CELLS * CELLS]
-    stamp = row[HEADER + 4 * CELLS * CELLS :]
+    grid = as_map(row)
+    evidence, stamp = grid.evidence, grid.stamp
     low, high = EVIDENCE
     ch, sh = math.cos(heading), math.sin(heading)
     for r in range(rays.cos.shape[0]):
@@ -122,37 +142,36 @@ def record(row, g, rays, ranges, x, y, heading):
         ox, oy = x + g.radius * ux, y + g.radius * uy
         t, last, reach = 0.0, -1, min(reading, RANGE_CM) - CELL_CM
         while t < reach:
-            c = _cell(row, ox + t * ux, oy + t * uy)
+            c = _cell(grid, ox + t * ux, oy + t * uy)
             if c >= 0 and c != last:
                 if evidence[c] >= OCCUPIED > evidence[c] - PASS:
-                    row[3], stamp[c] = 1.0, 0.0
+                    grid.stale, stamp[c] = 1.0, 0.0
                 evidence[c] = max(evidence[c] - PASS, low)
                 last = c
             t += CELL_CM
         if reading < g.max_range[s] and reading < RANGE_CM:
-            c = _cell(row, ox + reading * ux, oy + reading * uy)
+            c = _cell(grid, ox + reading * ux, oy + reading * uy)
             if c >= 0:
                 was = evidence[c]
                 evidence[c] = min(was + rays.hit[r], high)
                 if rays.infrared[r]:
                     stamp[c] = -1.0
                 elif stamp[c] >= 0.0:
-                    stamp[c] = row[2]
+                    stamp[c] = grid.steps
                 if was < OCCUPIED <= evidence[c]:
-                    row[3] = 1.0
+                    grid.stale = 1.0
 
 
 @njit(cache=True, error_model="numpy")
-def _close(row, inflate_cm, forget_steps):
-    """Close (1) the cells within ``inflate_cm`` of an occupied one, open (0) the others; the header keeps
-    the step at which the first ultrasonic-only cell counted here will be forgotten."""
+def _close(grid, inflate_cm, forget_steps):
+    """Close the cells within ``inflate_cm`` of an occupied one, open the others (of a :data:`MAP` record); it
+    keeps the step at which the first ultrasonic-only cell counted here will be forgotten."""
     n2 = CELLS * CELLS
-    evidence, closed = row[HEADER : HEADER + n2], row[HEADER + 2 * n2 : HEADER + 3 * n2]
-    stamp = row[HEADER + 4 * n2 :]
+    evidence, closed, stamp = grid.evidence, grid.mask, grid.stamp
     reach = int(math.ceil(inflate_cm / CELL_CM))
     reach_sq = (inflate_cm / CELL_CM) ** 2
-    closed[:] = 0.0
-    now, first_forgotten = row[2], math.inf  # locals: the grids are views of the row, so row[...] is reread
+    closed[:] = OPEN
+    now, first_forgotten = grid.steps, math.inf
     for c in range(n2):
         if evidence[c] < OCCUPIED or (stamp[c] >= 0.0 and now - stamp[c] > forget_steps):
             continue
@@ -163,8 +182,8 @@ def _close(row, inflate_cm, forget_steps):
             for dj in range(-reach, reach + 1):
                 ii, jj = ci + di, cj + dj
                 if di * di + dj * dj <= reach_sq and 0 <= ii < CELLS and 0 <= jj < CELLS:
-                    closed[ii * CELLS + jj] = 1.0
-    row[5] = first_forgotten
+                    closed[ii * CELLS + jj] = CLOSED
+    grid.forget_at = first_forgotten
 
 
 @njit(cache=True, inline="always")
@@ -225,18 +244,17 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
     The queue holds each open cell once, ordered by (estimate, distance, index), so cells are settled in the
     order a heap of those tuples with stale entries skipped would give, without the stale entries."""
     n2 = CELLS * CELLS
-    distance = row[HEADER + n2 : HEADER + 2 * n2]
-    closed = row[HEADER + 2 * n2 : HEADER + 3 * n2]
-    parent = row[HEADER + 3 * n2 : HEADER + 4 * n2]
+    grid = as_map(row)
+    distance, closed, parent = grid.distance, grid.mask, grid.parent
     distance[:] = math.inf
-    parent[:] = -1.0
-    row[4] = -1.0
-    start, goal = _cell(row, x, y), _cell(row, goal_x, goal_y)
+    parent[:] = -1
+    grid.reached = -1.0
+    start, goal = _cell(grid, x, y), _cell(grid, goal_x, goal_y)
     if start < 0 or goal < 0:
         return
-    _close(row, inflate_cm, forget_steps)
+    _close(grid, inflate_cm, forget_steps)
     si, sj = start // CELLS, start % CELLS
-    near = 0 if closed[start] == 0.0 else 2  # how many cells off the robot's the way may end
+    near = 0 if closed[start] == OPEN else 2  # how many cells off the robot's the way may end
     diagonal = math.sqrt(2.0)
     estimate = np.empty(n2)
     heap = np.empty(n2, dtype=np.int32)
@@ -246,10 +264,10 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
     while queued > 0:
         c = _pop(heap, slot, estimate, distance, queued)
         queued -= 1
-        closed[c] = 2.0
+        closed[c] = SETTLED
         ci, cj = c // CELLS, c % CELLS
         if abs(ci - si) <= near and abs(cj - sj) <= near:
-            row[4] = c
+            grid.reached = c
             return
         d = distance[c]
         for di in range(-1, 2):
@@ -259,9 +277,9 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
                     continue
                 nc = ii * CELLS + jj
                 nd = d + (diagonal if di != 0 and dj != 0 else 1.0)
-                if closed[nc] != 1.0 and nd < distance[nc]:
+                if closed[nc] != CLOSED and nd < distance[nc]:
                     distance[nc], parent[nc] = nd, c
-                    if closed[nc] == 2.0:  # settled already (a rounding shorter way): never queued again
+                    if closed[nc] == SETTLED:  # settled already (a rounding shorter way): never queued again
                         continue
                     a, b = abs(ii - si), abs(jj - sj)
                     estimate[nc] = nd + max(a, b) + (diagonal - 1.0) * min(a, b)
@@ -275,26 +293,26 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
 def occupied_along(row, x, y, direction, start_cm, end_cm):
     """Whether a cell the evidence holds occupied lies on the segment from ``start_cm`` to ``end_cm`` out
     of (x, y) along world ``direction`` (rad), sampled every half cell; cells outside the grid are free."""
+    grid = as_map(row)
     ux, uy = math.cos(direction), math.sin(direction)
     t = start_cm
     while t <= end_cm:
-        c = _cell(row, x + t * ux, y + t * uy)
-        if c >= 0 and row[HEADER + c] >= OCCUPIED:
+        c = _cell(grid, x + t * ux, y + t * uy)
+        if c >= 0 and grid.evidence[c] >= OCCUPIED:
             return True
         t += 0.5 * CELL_CM
     return False
 
 
-@njit(cache=True, error_model="numpy")
-def in_sight(row, x0, y0, x1, y1):
+@njit(cache=True, inline="always", error_model="numpy")
+def _in_sight(grid, x0, y0, x1, y1):
     """Whether the segment from (x0, y0) to (x1, y1) (cm) crosses no closed cell (cells outside the grid are open)."""
-    closed = row[HEADER + 2 * CELLS * CELLS : HEADER + 3 * CELLS * CELLS]
     length = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
     steps = int(length / (0.5 * CELL_CM)) + 1
     for k in range(steps + 1):
         t = k / steps
-        c = _cell(row, x0 + t * (x1 - x0), y0 + t * (y1 - y0))
-        if c >= 0 and closed[c] == 1.0:
+        c = _cell(grid, x0 + t * (x1 - x0), y0 + t * (y1 - y0))
+        if c >= 0 and grid.mask[c] == CLOSED:
             return False
     return True
 
@@ -304,24 +322,23 @@ def waypoint(row, x, y, goal_x, goal_y):
     """Where to head from (x, y) cm: ``(wx, wy, rest)``, the farthest cell of the planned way still in sight
     (at most :data:`LOOKAHEAD_CELLS` along) and the way from it to the goal (cm); NaN when the goal is in sight,
     the robot is off the grid or the map knows no way from its cell."""
-    n2 = CELLS * CELLS
-    distance, parent = row[HEADER + n2 : HEADER + 2 * n2], row[HEADER + 3 * n2 : HEADER + 4 * n2]
-    c = _cell(row, x, y)
-    if c >= 0 and row[HEADER + 2 * n2 + c] != 2.0:  # the robot's cell not on the search's tree: where it ended
-        c = int(row[4])
-    if c < 0 or in_sight(row, x, y, goal_x, goal_y):
+    grid = as_map(row)
+    c = _cell(grid, x, y)
+    if c >= 0 and grid.mask[c] != SETTLED:  # the robot's cell not on the search's tree: where it ended
+        c = int(grid.reached)
+    if c < 0 or _in_sight(grid, x, y, goal_x, goal_y):
         return math.nan, math.nan, math.nan
-    wx, wy = _centre(row, c)
+    wx, wy = _centre(grid, c)
     target = c
     for _ in range(LOOKAHEAD_CELLS):
-        if parent[c] < 0.0:
+        if grid.parent[c] < 0:
             break
-        c = int(parent[c])
-        cx, cy = _centre(row, c)
-        if not in_sight(row, x, y, cx, cy):
+        c = grid.parent[c]
+        cx, cy = _centre(grid, c)
+        if not _in_sight(grid, x, y, cx, cy):
             break
         wx, wy, target = cx, cy, c
-    return wx, wy, distance[target] * CELL_CM
+    return wx, wy, grid.distance[target] * CELL_CM
 
 
 @njit(cache=True, error_model="numpy")
@@ -330,11 +347,12 @@ def map_waypoint(row, g, rays, ranges, x, y, heading, goal_x, goal_y, inflate_cm
     due, and return the waypoint as :func:`waypoint` does.  ``forget_steps``: how long an occupied cell only
     ultrasonic echoes have hit counts after its last hit."""
     record(row, g, rays, ranges, x, y, heading)
-    if row[2] % REPLAN_STEPS == 0.0:
-        here = _cell(row, x, y)
-        stale = row[3] > 0.0 or row[2] >= row[5]
-        if stale or (here >= 0 and row[HEADER + 2 * CELLS * CELLS + here] != 2.0):
+    grid = as_map(row)
+    if grid.steps % REPLAN_STEPS == 0.0:
+        here = _cell(grid, x, y)
+        stale = grid.stale > 0.0 or grid.steps >= grid.forget_at
+        if stale or (here >= 0 and grid.mask[here] != SETTLED):
             plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps)
-            row[3] = 0.0
-    row[2] += 1.0
+            grid.stale = 0.0
+    grid.steps += 1.0
     return waypoint(row, x, y, goal_x, goal_y)
