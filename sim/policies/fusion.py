@@ -329,62 +329,53 @@ def blocked_behind(g, ranges, phi, near_cm, m, map_at, mapping, x, y, heading):
     return occupied_along(m[map_at:], x, y, heading + phi, g.radius + 1.0, g.radius + BACK_CLEAR_CM)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def fusion_step(p, b, obs, m, out):
-    """Compiled form (``sim.closed_loop``, reading the ranges); ``m`` the memory row, :data:`STATE` first."""
-    s = m[:SCRATCH].view(STATE)[0]
+@njit(cache=True, inline="always")
+def _watch_movers(p, s, c, ranges, x, y, heading, snaps, goal_dist):
+    """A moving obstacle (an echo inside space the last LAG steps' readings saw empty) is remembered, to be
+    evaded for evade_s after it was seen last (each of up to MOVERS on its own); then this step's snapshot."""
     g = p.ranging
-    q = b if p.crisp.shape[0] > 1 else 0
-    c = p.crisp[q]
-    x, y, heading, bearing, goal_dist = obs[5], obs[6], obs[7], obs[3], obs[4]
-    ranges = obs[8:]
-    n_sensors = ranges.shape[0]
-    corridor = g.radius + c[MARGIN]  # half the width a heading must have free
-    stall_steps = c[STALL_S] / DT_S
-    at = SCRATCH
-    snapshots_at, map_at = memory_layout(p.fuzzy, n_sensors)
-    snaps = m[snapshots_at:map_at].reshape((LAG, HEAD + n_sensors))
-    true_goal_dist = goal_dist
-    # a moving obstacle (an echo inside space the last LAG steps' readings saw empty): evade it for evade_s
-    # after it was seen last, away from where it was seen (each of up to MOVERS remembered on its own)
-    if p.memory:
-        reading, angle = mover_echo(g, p.cones, ranges, x, y, heading, snaps, int(s.ticks))
-        if reading < math.inf:
-            if evasion_left(s) <= 0.0:
-                s.evade_to = math.nan  # a new evasion: its heading is chosen below
-            out_cm = g.radius + reading  # the echo from the robot's centre
-            remember_mover(s, x + out_cm * math.cos(heading + angle), y + out_cm * math.sin(heading + angle), c[EVADE])
-        take_snapshot(snaps[int(s.ticks) % LAG], ranges, x, y, heading, true_goal_dist)
-        s.ticks += 1.0
-    if p.mapping:  # the map's waypoint stands in for the goal while the goal is out of sight (sim.policies.mapping)
-        row = m[map_at:]
-        goal_x, goal_y = goal_position(obs)
-        if s.started == 0.0:
-            start_map(row, x, y, goal_x, goal_y)
-        way_x, way_y, rest = map_waypoint(
-            row, g, p.map_rays, ranges, x, y, heading, goal_x, goal_y, c[INFLATE], c[FORGET] / DT_S
-        )
-        if not math.isnan(way_x):
-            bearing = wrap(math.atan2(way_y - y, way_x - x) - heading)
-            goal_dist = math.sqrt((way_x - x) ** 2 + (way_y - y) ** 2) + rest
+    reading, angle = mover_echo(g, p.cones, ranges, x, y, heading, snaps, int(s.ticks))
+    if reading < math.inf:
+        if evasion_left(s) <= 0.0:
+            s.evade_to = math.nan  # a new evasion: its heading is chosen by the scan
+        out_cm = g.radius + reading  # the echo from the robot's centre
+        remember_mover(s, x + out_cm * math.cos(heading + angle), y + out_cm * math.sin(heading + angle), c[EVADE])
+    take_snapshot(snaps[int(s.ticks) % LAG], ranges, x, y, heading, goal_dist)
+    s.ticks += 1.0
+
+
+@njit(cache=True, inline="always")
+def _map_goal(p, s, c, row, obs, ranges, bearing, goal_dist):
+    """The map's step (:mod:`sim.policies.mapping`, the map in ``row``): its waypoint stands in for the goal
+    while the goal is out of sight.  Returns the (bearing rad, distance cm) to steer by."""
+    x, y, heading = obs[5], obs[6], obs[7]
+    goal_x, goal_y = goal_position(obs)
     if s.started == 0.0:
-        s.started, s.last_dir, s.best_dist = 1.0, heading + bearing, goal_dist
-        s.follow_x, s.follow_y = x, y
-    evading = evasion_left(s) > 0.0
-    near, near_angle = nearest_echo(g, ranges)
-    flee = mover_direction(s, x, y, heading) if evading else near_angle
-    for k in range(MOVERS):
-        s.mover_left[k] = max(s.mover_left[k] - 1.0, 0.0)
-    # the scan: goal seeking heads for the free point O of least |xO| + |O goal| (plus a cost on turning away
-    # from its last choice); avoidance for the longest corridor away from the nearest echo
+        start_map(row, x, y, goal_x, goal_y)
+    way_x, way_y, rest = map_waypoint(
+        row, p.ranging, p.map_rays, ranges, x, y, heading, goal_x, goal_y, c[INFLATE], c[FORGET] / DT_S
+    )
+    if math.isnan(way_x):
+        return bearing, goal_dist
+    return wrap(math.atan2(way_y - y, way_x - x) - heading), math.sqrt((way_x - x) ** 2 + (way_y - y) ** 2) + rest
+
+
+@njit(cache=True, inline="always")
+def _scan(p, s, c, ranges, x, y, heading, bearing, goal_dist, flee, evading):
+    """The scan of DIRECTIONS headings: goal seeking heads for the free point O of least |xO| + |O goal|
+    (plus a cost on turning away from its last choice), avoidance for the longest corridor away from
+    ``flee`` (rad: the movers when evading, else the nearest echo).  Evading, avoidance holds the heading the
+    evasion chose while it stays free and clear of the movers' predicted ways, else takes the free heading
+    nearest the goal's that keeps dodge_cm clear, else the one that keeps clearest.
+
+    Returns (seek direction rad, its heuristic distance cm, avoid direction rad, free cm toward the goal)."""
+    g = p.ranging
+    corridor = g.radius + c[MARGIN]  # half the width a heading must have free
     cap = min(c[LOOK], goal_dist)
     last = wrap(s.last_dir - heading)
     turn_cost = c[TURN_COST] if p.memory else 0.0
     gx, gy = goal_dist * math.cos(bearing), goal_dist * math.sin(bearing)
-    # away from the moving obstacles when evading, else from the nearest echo
     away, away_score = wrap(flee + math.pi), -math.inf
-    # evading: the free heading nearest the goal's that keeps dodge_cm clear of the movers' predicted ways,
-    # else the free heading that keeps clearest
     dodge_off, dodge_to, clearest = math.inf, away, -math.inf
     sighting_steps = c[EVADE] / DT_S
     to_goal = free_distance(g, ranges, bearing, corridor, cap)
@@ -421,10 +412,16 @@ def fusion_step(p, b, obs, m, out):
         elif clearest > -math.inf or dodge_off < math.inf:
             away = dodge_to
         s.evade_to = heading + away
-    detour = abs(wrap(best - bearing))
-    # local minima: the heuristic distance growing, or the goal no nearer for long
+    return best, h, away, to_goal
+
+
+@njit(cache=True, inline="always")
+def _watch_minimum(s, c, h, goal_dist, evading):
+    """Whether the robot is stuck in a local minimum: the heuristic distance ``h`` (cm) growing for worse_s,
+    or the goal no nearer for stall_s.  Pushed back by a mover, not held by a concave obstacle: while
+    evading, the watch starts afresh."""
     s.steps += 1.0
-    if evading:  # pushed back by a mover, not held by a concave obstacle: the local-minimum watch starts afresh
+    if evading:
         s.worse, s.idle, s.best_dist, s.best_h = 0.0, 0.0, goal_dist, h
     else:
         if s.steps > 1.0 and h > s.best_h + 1.0:
@@ -436,7 +433,15 @@ def fusion_step(p, b, obs, m, out):
             s.best_dist, s.idle = goal_dist, 0.0
         else:
             s.idle += 1.0
-    stuck = s.worse > c[WORSE_S] / DT_S or s.idle > stall_steps
+    return s.worse > c[WORSE_S] / DT_S or s.idle > c[STALL_S] / DT_S
+
+
+@njit(cache=True, inline="always")
+def _switch_mode(p, s, c, ranges, x, y, heading, bearing, goal_dist, near, near_angle, to_goal, stuck):
+    """Seeking turns to following a boundary when ``stuck`` with an echo within look_cm (on the side that
+    turns toward the goal); following turns the other way round when back where it began, circling or long
+    without getting nearer, and leaves on TangentBug's condition after min_follow_s."""
+    g, stall_steps = p.ranging, c[STALL_S] / DT_S
     if s.mode == SEEKING and stuck and near < c[LOOK] and p.boundary_following and p.memory:
         left, right = wrap(near_angle - 0.5 * math.pi), wrap(near_angle + 0.5 * math.pi)
         s.side = 1.0 if abs(wrap(left - bearing)) <= abs(wrap(right - bearing)) else -1.0
@@ -463,26 +468,26 @@ def fusion_step(p, b, obs, m, out):
         if s.steps > c[MIN_FOLLOW_S] / DT_S and reach > 2.0 * c[MARGIN] and leave:
             s.mode, s.steps, s.idle, s.worse = SEEKING, 0.0, 0.0, 0.0
             s.best_dist = goal_dist
-    # the behaviours' directions and the fuzzy weights
-    # the fuzzy system's inputs, outputs and scratch live in the memory row after the slots (no allocation)
-    n_in, n_out = len(INPUTS), len(OUTPUTS)
-    x_in, weights = m[at : at + n_in], m[at + n_in : at + n_in + n_out]
-    x_in[0], x_in[1], x_in[2] = min(near, 60.0), detour if p.goal_input else 0.0, s.mode
-    q_f = b if p.fuzzy.in_params.shape[0] > 1 else 0
-    infer_row(p.fuzzy, q_f, x_in, m[at + n_in + n_out : snapshots_at - 3 * GUARD_STEPS], weights)
+
+
+@njit(cache=True, inline="always")
+def _fuse(p, s, c, obs, m, map_at, weights, best, away, evading):
+    """Wheel commands (v_r, v_l) cm/s and the fused direction (rad) from the fuzzy ``weights`` (seek,
+    follow, avoid, speed): seeking and avoidance fuse as directions (their weighted mean), the result with
+    following as wheel commands.  Evading: avoidance alone at full speed, a way out behind backed out along
+    (turning round first costs the time the mover needs) unless something lies right behind
+    (:func:`blocked_behind`, the map in ``m`` from ``map_at``)."""
+    g, ranges, x, y, heading = p.ranging, obs[8:], obs[5], obs[6], obs[7]
     w_seek, w_follow, w_avoid = max(weights[0], 0.0), max(weights[1], 0.0), max(weights[2], 0.0)
     if s.mode == SEEKING:
         w_seek, w_follow = w_seek + w_follow, 0.0
     speed = min(max(weights[3], 0.0), 1.0)
     if evading:  # out of the mover's way at full speed, whatever the fusion says
         w_seek, w_follow, w_avoid, speed = 0.0, 0.0, 1.0, 1.0
-    # seeking and avoidance fuse as directions (their weighted mean), then with following as wheel commands
     rg = Ranging(g.cos_h, g.sin_h, g.max_range, g.radius, g.v_max, g.half_axle, c[GAIN])
     cx = w_seek * math.cos(best) + w_avoid * math.cos(away)
     cy = w_seek * math.sin(best) + w_avoid * math.sin(away)
     phi = math.atan2(cy, cx) if cx * cx + cy * cy > 1e-12 else best
-    # evading, a way out behind is backed out along (turning round first cost the time the mover needed),
-    # unless something lies right behind: then the robot turns round toward it
     back = evading and abs(phi) > 0.5 * math.pi
     if back and blocked_behind(g, ranges, phi, c[MARGIN], m, map_at, p.mapping, x, y, heading):
         back = False
@@ -493,11 +498,49 @@ def fusion_step(p, b, obs, m, out):
         w_other = w_seek + w_avoid
         v_r = (w_other * v_r + w_follow * follow_r) / (w_other + w_follow)
         v_l = (w_other * v_l + w_follow * follow_l) / (w_other + w_follow)
+    return v_r, v_l, phi
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def fusion_step(p, b, obs, m, out):
+    """Compiled form (``sim.closed_loop``, reading the ranges); ``m`` the memory row: the robot's
+    :data:`STATE`, the fuzzy system's inputs, outputs and scratch, the guard's poses, the snapshots, the map."""
+    s = m[:SCRATCH].view(STATE)[0]
+    g, c = p.ranging, p.crisp[b if p.crisp.shape[0] > 1 else 0]
+    x, y, heading, bearing, goal_dist = obs[5], obs[6], obs[7], obs[3], obs[4]
+    ranges = obs[8:]
+    snapshots_at, map_at = memory_layout(p.fuzzy, ranges.shape[0])
+    snaps = m[snapshots_at:map_at].reshape((LAG, HEAD + ranges.shape[0]))
+    if p.memory:
+        _watch_movers(p, s, c, ranges, x, y, heading, snaps, goal_dist)
+    if p.mapping:
+        bearing, goal_dist = _map_goal(p, s, c, m[map_at:], obs, ranges, bearing, goal_dist)
+    if s.started == 0.0:
+        s.started, s.last_dir, s.best_dist = 1.0, heading + bearing, goal_dist
+        s.follow_x, s.follow_y = x, y
+    evading = evasion_left(s) > 0.0
+    near, near_angle = nearest_echo(g, ranges)
+    flee = mover_direction(s, x, y, heading) if evading else near_angle
+    for k in range(MOVERS):
+        s.mover_left[k] = max(s.mover_left[k] - 1.0, 0.0)
+    best, h, away, to_goal = _scan(p, s, c, ranges, x, y, heading, bearing, goal_dist, flee, evading)
+    stuck = _watch_minimum(s, c, h, goal_dist, evading)
+    _switch_mode(p, s, c, ranges, x, y, heading, bearing, goal_dist, near, near_angle, to_goal, stuck)
+    # the fuzzy system's inputs, outputs and scratch live in the memory row after the state (no allocation)
+    at, n_in, n_out = SCRATCH, len(INPUTS), len(OUTPUTS)
+    x_in, weights = m[at : at + n_in], m[at + n_in : at + n_in + n_out]
+    x_in[0], x_in[1], x_in[2] = min(near, 60.0), abs(wrap(best - bearing)) if p.goal_input else 0.0, s.mode
+    q_f = b if p.fuzzy.in_params.shape[0] > 1 else 0
+    infer_row(p.fuzzy, q_f, x_in, m[at + n_in + n_out : snapshots_at - 3 * GUARD_STEPS], weights)
+    v_r, v_l, phi = _fuse(p, s, c, obs, m, map_at, weights, best, away, evading)
     # the guard: a command that would bring the body against an infrared echo of the last LAG steps (a wall's
     # end that fell between the cones) turns the robot in place instead, which a round robot always can
-    guarded = p.guard and not evading
     ahead = m[snapshots_at - 3 * GUARD_STEPS : snapshots_at].reshape((GUARD_STEPS, 3))
-    if guarded and runs_into_echo(g, p.cones, snaps, int(s.ticks), x, y, heading, v_r, v_l, DT_S, ahead, GUARD_CM):
+    if (
+        p.guard
+        and not evading
+        and runs_into_echo(g, p.cones, snaps, int(s.ticks), x, y, heading, v_r, v_l, DT_S, ahead, GUARD_CM)
+    ):
         spin = 0.5 * (v_r - v_l)
         if abs(spin) < GUARD_SPIN * g.v_max:
             spin = math.copysign(GUARD_SPIN * g.v_max, phi)
