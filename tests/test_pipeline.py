@@ -253,7 +253,7 @@ class Spinner(Controller):
 
     turn_cm_s: float = 2.0
 
-    def policy(self, arena, theta=None):
+    def policy(self, arena, theta=None, dt_s=0.1):  # a policy without memory drives at any step
         def spin(obs):
             n = len(obs["d_f"])
             return np.full(n, 12.7 + self.turn_cm_s / 2), np.full(n, 12.7 - self.turn_cm_s / 2)
