@@ -160,5 +160,8 @@ def profile(level: str) -> None:
 
 
 if __name__ == "__main__":
+    from sim_bench import drop_stale_caches  # bench/ is the script's folder
+
+    drop_stale_caches()
     for name in sys.argv[1:] or ["dense", "moving"]:
         profile(name)

@@ -210,5 +210,14 @@ def main():
         print(f"  {label:34s} {real_time_factor(arena):6.0f}x")
 
 
+def drop_stale_caches() -> None:
+    """numba keeps a cached kernel's callees from other files as they were: measure the code as it is."""
+    from pipeline.tuning import drop_stale_kernel_caches
+
+    if dropped := drop_stale_kernel_caches():
+        print(f"removed {dropped} numba cache files older than the source: the kernels compile again")
+
+
 if __name__ == "__main__":
+    drop_stale_caches()
     main()
