@@ -61,22 +61,22 @@ def replay_map(params, rows, ends, stage):
     """stage 0: record the readings; 1: and replan when due; 2: and the waypoint (the map's whole step)."""
     g = params.ranging
     for b in range(rows.shape[1]):
-        row = np.zeros(mapping.MAP_SIZE)
+        row = np.zeros(mapping.map_size(mapping.CELLS))
         for t in range(ends[b]):
             obs = rows[t, b]
             x, y, heading = obs[5], obs[6], obs[7]
             goal_x, goal_y = goal_position(obs)
             if t == 0:
-                mapping.start_map(row, x, y, goal_x, goal_y)
+                mapping.start_map(row, params.map_frames[0], x, y, goal_x, goal_y)
             ranges = obs[8:-2]
             if stage == 2:
                 mapping.map_waypoint(row, g, params.map_rays, ranges, x, y, heading, goal_x, goal_y, 5.0, 100.0)
                 continue
             mapping.record(row, g, params.map_rays, ranges, x, y, heading)
-            grid = mapping.as_map(row)
-            if stage == 1 and grid.steps % mapping.REPLAN_STEPS == 0.0:
+            head = mapping.as_map(row).head
+            if stage == 1 and head.steps % mapping.REPLAN_STEPS == 0.0:
                 mapping.plan(row, x, y, goal_x, goal_y, 5.0, 100.0)
-            grid.steps += 1.0
+            head.steps += 1.0
 
 
 @njit

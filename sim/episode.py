@@ -188,6 +188,8 @@ def run_episode(
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
     model, prof = sensing_and_profile(sensors, profile, robot, seed)
+    if hasattr(policy, "for_arenas"):  # a policy that lays something over the arena (a map)
+        policy = policy.for_arenas([env], [0])
     low, high = wheel_limits(policy, robot)
     if hasattr(policy, "reset"):
         policy.reset(1)  # a policy that keeps state starts clean

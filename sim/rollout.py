@@ -74,6 +74,8 @@ def rollout(
         else np.array(starts, dtype=np.float64).reshape(B, 3)
     )
     n_steps = np.array([int(round(arenas[a].max_time_s / dt_s)) for a in arena_of], dtype=np.int64)
+    if hasattr(policy, "for_arenas"):  # a policy that lays something over each robot's arena (a map)
+        policy = policy.for_arenas(arenas, arena_of)
     limits = wheel_limits(policy, robot)
     compiled = policy.compiled() if hasattr(policy, "compiled") and not keep_trajectories else None
     if compiled is not None:

@@ -13,10 +13,11 @@ from sim.policies.mapping import (
     CELLS,
     CLOSED,
     HIT_ULTRASONIC,
-    MAP,
-    MAP_SIZE,
     OCCUPIED,
+    grid_view,
+    map_frame,
     map_rays,
+    map_size,
     map_waypoint,
     plan,
     record,
@@ -25,19 +26,23 @@ from sim.policies.mapping import (
 from sim.policies.motion import infrared_cones
 from sim.policies.ranging import khepera_ranging
 
+DEFAULT = np.array(map_frame(0.0, 0.0))  # the grid of a small arena, centred between the start and the goal
 
-def as_map(row):
-    """The map record the row holds, in NumPy (a view)."""
-    return row[:MAP_SIZE].view(MAP)[0]
+
+def new_map(x, y, goal_x, goal_y):
+    """A map row placed for a robot at (x, y) and its goal, in the default frame."""
+    row = np.zeros(map_size(CELLS))
+    start_map(row, DEFAULT, x, y, goal_x, goal_y)
+    return row
 
 
 def cell_of(grid, x, y):
-    return int((x - grid["x0"]) // CELL_CM) * CELLS + int((y - grid["y0"]) // CELL_CM)
+    return int((x - grid.head["x0"]) // CELL_CM) * CELLS + int((y - grid.head["y0"]) // CELL_CM)
 
 
 def evidence_at(row, x, y):
-    grid = as_map(row)
-    return grid["evidence"][cell_of(grid, x, y)]
+    grid = grid_view(row)
+    return grid.evidence[cell_of(grid, x, y)]
 
 
 def nothing_seen(g):
@@ -47,8 +52,7 @@ def nothing_seen(g):
 def test_a_reading_frees_the_cells_before_its_echo_and_marks_the_echo_occupied():
     g, cones = khepera_ranging(), infrared_cones()
     rays = map_rays(g, cones)
-    row = np.zeros(MAP_SIZE)
-    start_map(row, 100.0, 100.0, 200.0, 100.0)
+    row = new_map(100.0, 100.0, 200.0, 100.0)
     looks_ahead = [cones.watched[s] and abs(math.atan2(g.sin_h[s], g.cos_h[s])) < 0.3 for s in range(14)]
     ahead = int(np.flatnonzero(looks_ahead)[0])
     ranges = nothing_seen(g)
@@ -66,8 +70,7 @@ def test_a_reading_frees_the_cells_before_its_echo_and_marks_the_echo_occupied()
 def test_an_ultrasonic_echo_counts_whole_on_its_cone_axis_and_a_quarter_at_its_edges():
     g, cones = khepera_ranging(), infrared_cones()
     rays = map_rays(g, cones)
-    row = np.zeros(MAP_SIZE)
-    start_map(row, 100.0, 100.0, 250.0, 100.0)
+    row = new_map(100.0, 100.0, 250.0, 100.0)
     front = [not cones.watched[s] and abs(math.atan2(g.sin_h[s], g.cos_h[s])) < 0.1 for s in range(14)]
     ahead = int(np.flatnonzero(front)[0])
     ranges = nothing_seen(g)
@@ -86,18 +89,17 @@ def test_an_ultrasonic_echo_counts_whole_on_its_cone_axis_and_a_quarter_at_its_e
 def test_the_waypoint_leads_round_a_mapped_wall_and_is_none_when_the_goal_is_in_sight():
     g, cones = khepera_ranging(), infrared_cones()
     rays = map_rays(g, cones)
-    row = np.zeros(MAP_SIZE)
-    start_map(row, 50.0, 100.0, 200.0, 100.0)
+    row = new_map(50.0, 100.0, 200.0, 100.0)
     nothing = nothing_seen(g)
     way = map_waypoint(row, g, rays, nothing, 50.0, 100.0, 0.0, 200.0, 100.0, 5.0, 50.0)
     assert all(math.isnan(v) for v in way)  # an empty map: head for the goal itself
-    grid = as_map(row)
-    evidence = grid["evidence"].reshape(CELLS, CELLS)
-    i = int((120.0 - grid["x0"]) // CELL_CM)
-    low, high = int((40.0 - grid["y0"]) // CELL_CM), int((160.0 - grid["y0"]) // CELL_CM)
+    grid = grid_view(row)
+    evidence = grid.evidence.reshape(CELLS, CELLS)
+    i = int((120.0 - grid.head["x0"]) // CELL_CM)
+    low, high = int((40.0 - grid.head["y0"]) // CELL_CM), int((160.0 - grid.head["y0"]) // CELL_CM)
     evidence[i, low:high] = 10.0  # a wall across the way at x = 120 cm, from y = 40 to 160
-    grid["stale"] = 1.0  # the map changed: replan
-    grid["steps"] = 0.0
+    grid.head["stale"] = 1.0  # the map changed: replan
+    grid.head["steps"] = 0.0
     wx, wy, rest = map_waypoint(row, g, rays, nothing, 50.0, 100.0, 0.0, 200.0, 100.0, 5.0, 50.0)
     assert wx < 125.0 and (wy < 40.0 or wy > 160.0)  # toward one of the wall's ends, on this side
     detour = math.hypot(wx - 50.0, wy - 100.0) + rest
@@ -108,8 +110,7 @@ def test_the_waypoint_leads_round_a_mapped_wall_and_is_none_when_the_goal_is_in_
 def test_off_the_grid_it_gives_no_waypoint():
     g, cones = khepera_ranging(), infrared_cones()
     rays = map_rays(g, cones)
-    row = np.zeros(MAP_SIZE)
-    start_map(row, 0.0, 0.0, 10.0, 0.0)
+    row = new_map(0.0, 0.0, 10.0, 0.0)
     far = CELLS * CELL_CM
     way = map_waypoint(row, g, rays, nothing_seen(g), far, far, 0.0, 10.0, 0.0, 5.0, 50.0)
     assert all(math.isnan(v) for v in way)
@@ -136,27 +137,26 @@ def one_echo_ahead(g, cones, infrared, reading):
 
 
 def closed_at(row, x, y):
-    grid = as_map(row)
-    return grid["mask"][cell_of(grid, x, y)] == CLOSED
+    grid = grid_view(row)
+    return grid.mask[cell_of(grid, x, y)] == CLOSED
 
 
 @pytest.mark.parametrize("infrared", [False, True])
 def test_what_only_ultrasonic_echoes_saw_is_forgotten_and_what_an_infrared_one_saw_is_kept(infrared):
     g, cones = khepera_ranging(), infrared_cones()
     rays = map_rays(g, cones)
-    row = np.zeros(MAP_SIZE)
-    start_map(row, 50.0, 100.0, 200.0, 100.0)
+    row = new_map(50.0, 100.0, 200.0, 100.0)
     ranges = one_echo_ahead(g, cones, infrared, 25.0)
-    grid = as_map(row)
+    grid = grid_view(row)
     for _ in range(3):
         record(row, g, rays, ranges, 50.0, 100.0, 0.0)
-        grid["steps"] += 1.0
+        grid.head["steps"] += 1.0
     echo_x = 50.0 + g.radius + 25.0
     forget_steps = 20.0
-    grid["steps"] = 2.0 + forget_steps  # the last hit (at step 2) still counts
+    grid.head["steps"] = 2.0 + forget_steps  # the last hit (at step 2) still counts
     plan(row, 20.0, 100.0, 200.0, 100.0, 5.0, forget_steps)
     assert closed_at(row, echo_x, 100.0)
-    assert grid["forget_at"] == (math.inf if infrared else 2.0 + forget_steps + 1.0)  # when a plan will forget
-    grid["steps"] += 1.0  # one step later
+    assert grid.head["forget_at"] == (math.inf if infrared else 2.0 + forget_steps + 1.0)  # when a plan will forget
+    grid.head["steps"] += 1.0  # one step later
     plan(row, 20.0, 100.0, 200.0, 100.0, 5.0, forget_steps)
     assert closed_at(row, echo_x, 100.0) == infrared

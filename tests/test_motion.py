@@ -24,7 +24,7 @@ from sim.policies.fusion import (
     remember_mover,
     state_of,
 )
-from sim.policies.mapping import CELL_CM, CELLS, MAP, MAP_SIZE, OCCUPIED, start_map
+from sim.policies.mapping import CELL_CM, CELLS, OCCUPIED, grid_view, map_frame, map_size, start_map
 from sim.policies.motion import HEAD, LAG, infrared_cones, mover_echo, runs_into_echo, take_snapshot
 from sim.policies.ranging import khepera_ranging, steer, steer_either_way
 
@@ -149,18 +149,19 @@ def test_an_evading_robot_backs_only_when_nothing_lies_right_behind_it():
 def test_the_map_blocks_backing_into_what_it_holds_right_behind_the_robot():
     g = khepera_ranging()
     ranges = np.array(g.max_range)
-    m = np.zeros(SCRATCH + 2000 + MAP_SIZE)
-    map_at = m.size - MAP_SIZE
+    m = np.zeros(SCRATCH + 2000 + map_size(CELLS))
+    map_at = m.size - map_size(CELLS)
     row = m[map_at:]
-    start_map(row, 100.0, 100.0, 200.0, 100.0)
+    start_map(row, np.array(map_frame(0.0, 0.0)), 100.0, 100.0, 200.0, 100.0)
     assert not blocked_behind(g, ranges, np.pi, 3.0, m, map_at, True, 100.0, 100.0, 0.0)
     behind = ranges.copy()
     behind[np.argmin(g.cos_h)] = 2.0  # an echo 2 cm behind
     assert blocked_behind(g, behind, np.pi, 3.0, m, map_at, True, 100.0, 100.0, 0.0)
     assert not blocked_behind(g, behind, np.pi, 1.5, m, map_at, True, 100.0, 100.0, 0.0)
-    grid = row[:MAP_SIZE].view(MAP)[0]
-    cell = int((100.0 - 12.0 - grid["x0"]) // CELL_CM) * CELLS + int((100.0 - grid["y0"]) // CELL_CM)  # 12 cm behind
-    grid["evidence"][cell] = OCCUPIED
+    grid = grid_view(row)
+    x0, y0 = grid.head["x0"], grid.head["y0"]
+    cell = int((100.0 - 12.0 - x0) // CELL_CM) * CELLS + int((100.0 - y0) // CELL_CM)  # 12 cm behind
+    grid.evidence[cell] = OCCUPIED
     assert blocked_behind(g, ranges, np.pi, 3.0, m, map_at, True, 100.0, 100.0, 0.0)
     assert not blocked_behind(g, ranges, np.pi, 3.0, m, map_at, False, 100.0, 100.0, 0.0)  # no map: not known
     assert not blocked_behind(g, ranges, np.pi / 2 + 0.2, 3.0, m, map_at, True, 100.0, 100.0, np.pi / 2)  # not that way

@@ -50,6 +50,7 @@ crisp ones (:data:`CRISP`); :func:`fusion_layout` gives every name and bound.
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import NamedTuple
 
@@ -58,7 +59,7 @@ from numba import njit
 
 from fuzzy.system import Compiled, Variable, from_rules, infer_row, scratch_size
 
-from .mapping import MAP_SIZE, MapRays, map_rays, map_waypoint, occupied_along, start_map
+from .mapping import CELL_CM, CELLS, MapRays, map_frame, map_rays, map_size, map_waypoint, occupied_along, start_map
 from .motion import HEAD, LAG, Cones, infrared_cones, mover_echo, runs_into_echo, take_snapshot
 from .ranging import (
     CompiledStepPolicy,
@@ -211,14 +212,16 @@ def fusion_layout(system=None):
 
 class FusionParams(NamedTuple):
     """``ranging``: sensors and wheels; ``fuzzy`` the fuzzy system's P candidates (:class:`fuzzy.system.Compiled`);
-    ``crisp`` (P, len(CRISP)); ``cones`` the mover test's sensors and cones (:class:`sim.policies.motion.Cones`).
-    Robot b uses row b when P > 1."""
+    ``crisp`` (P, len(CRISP)); ``cones`` the mover test's sensors and cones (:class:`sim.policies.motion.Cones`);
+    ``map_frames`` (F, 4) where each robot's map lies (:func:`sim.policies.mapping.map_frame`).  Robot b uses
+    row b of each when it has more than one."""
 
     ranging: Ranging
     fuzzy: Compiled
     crisp: np.ndarray
     cones: Cones
     map_rays: MapRays
+    map_frames: np.ndarray
     goal_input: bool
     boundary_following: bool
     memory: bool
@@ -345,13 +348,13 @@ def _watch_movers(p, s, c, ranges, x, y, heading, snaps, goal_dist):
 
 
 @njit(cache=True, inline="always")
-def _map_goal(p, s, c, row, obs, ranges, bearing, goal_dist):
-    """The map's step (:mod:`sim.policies.mapping`, the map in ``row``): its waypoint stands in for the goal
-    while the goal is out of sight.  Returns the (bearing rad, distance cm) to steer by."""
+def _map_goal(p, s, b, c, row, obs, ranges, bearing, goal_dist):
+    """Robot b's map step (:mod:`sim.policies.mapping`, the map in ``row``): its waypoint stands in for the
+    goal while the goal is out of sight.  Returns the (bearing rad, distance cm) to steer by."""
     x, y, heading = obs[5], obs[6], obs[7]
     goal_x, goal_y = goal_position(obs)
     if s.started == 0.0:
-        start_map(row, x, y, goal_x, goal_y)
+        start_map(row, p.map_frames[b if p.map_frames.shape[0] > 1 else 0], x, y, goal_x, goal_y)
     way_x, way_y, rest = map_waypoint(
         row, p.ranging, p.map_rays, ranges, x, y, heading, goal_x, goal_y, c[INFLATE], c[FORGET] / DT_S
     )
@@ -514,7 +517,7 @@ def fusion_step(p, b, obs, m, out):
     if p.memory:
         _watch_movers(p, s, c, ranges, x, y, heading, snaps, goal_dist)
     if p.mapping:
-        bearing, goal_dist = _map_goal(p, s, c, m[map_at:], obs, ranges, bearing, goal_dist)
+        bearing, goal_dist = _map_goal(p, s, b, c, m[map_at:], obs, ranges, bearing, goal_dist)
     if s.started == 0.0:
         s.started, s.last_dir, s.best_dist = 1.0, heading + bearing, goal_dist
         s.follow_x, s.follow_y = x, y
@@ -576,6 +579,7 @@ def fusion_params(
         np.ascontiguousarray(batch[:, fuzzy.n_params :]),
         cones,
         map_rays(ranging, cones),
+        np.array([map_frame(CELLS * CELL_CM, CELLS * CELL_CM)]),
         bool(goal_input),
         bool(boundary_following),
         bool(memory),
@@ -604,8 +608,24 @@ class FusionPolicy(CompiledStepPolicy):
             goal_input=goal_input, boundary_following=boundary_following, memory=memory, mapping=mapping, guard=guard
         )
         params = fusion_params(values, system=system, **switches)
-        _, map_at = memory_layout(params.fuzzy, len(params.ranging.cos_h))
-        super().__init__(fusion_step, params, map_at + (MAP_SIZE if params.mapping else 0))
+        super().__init__(fusion_step, params, _memory_size(params))
+
+    def for_arenas(self, arenas, arena_of):
+        """This navigator with robot b's map laid over ``arenas[arena_of[b]]`` (:func:`map_frame`): the
+        grid of an arena larger than 320 cm covers it, and the memory rows grow to its largest map."""
+        frames = np.array([map_frame(a.width, a.height) for a in arenas])[np.asarray(arena_of, dtype=np.int64)]
+        bound = copy.copy(self)
+        bound.params = self.params._replace(map_frames=frames)
+        bound.memory_size = _memory_size(bound.params)
+        bound.reset(0)
+        return bound
+
+
+def _memory_size(params):
+    """The float64 slots of a memory row for ``params`` (:class:`FusionParams`): up to the map, then the
+    largest map of ``params.map_frames``."""
+    _, map_at = memory_layout(params.fuzzy, len(params.ranging.cos_h))
+    return map_at + (map_size(int(params.map_frames[:, 3].max())) if params.mapping else 0)
 
 
 def state_of(memory_row):

@@ -36,8 +36,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-CELL_CM = 5.0
-CELLS = 64  # a 320 cm square
+CELL_CM = 5.0  # the cell of arenas up to MAX_CELLS * CELL_CM on a side
+CELLS = 64  # cells a side on arenas up to 320 cm, where the grid is centred between the start and the goal
+MAX_CELLS = 120  # cells a side at most: 6 m at CELL_CM; larger arenas get larger cells
 RANGE_CM = 100.0  # readings mapped up to this far
 HIT_ULTRASONIC, HIT_INFRARED, PASS = 1.0, 3.0, 1.0
 ULTRASONIC_ACROSS = (0.25, 0.5, 1.0, 0.5, 0.25)  # each ultrasonic ray's share of the hit, edge to axis to edge
@@ -47,54 +48,119 @@ EVIDENCE = (-5.0, 10.0)
 REPLAN_STEPS = 5
 LOOKAHEAD_CELLS = 40  # how far along the way a waypoint is looked for
 OPEN, CLOSED, SETTLED = 0, 1, 2  # the mask's values: free, within a margin of an occupied cell, settled by A*
-#: A robot's map.  Named state: its place, its clock, what the plan knows, five grids of CELLS**2 cells.
-MAP = np.dtype(
+#: A map's head: its place and size, its clock, what the plan knows.  Its grids follow it in the row.
+MAP_HEAD = np.dtype(
     [
         ("x0", "f8"),  # the grid's corner (cm)
         ("y0", "f8"),
+        ("cell_cm", "f8"),  # a cell's side (cm)
+        ("cells", "f8"),  # cells a side (even)
         ("steps", "f8"),  # steps recorded
         ("stale", "f8"),  # 1: a cell turned occupied or free since the last plan
         ("reached", "f8"),  # the cell the last search reached (-1: none)
         ("forget_at", "f8"),  # the step at which the plan counts an ultrasonic-only cell forgotten
-        ("distance", "f8", (CELLS * CELLS,)),  # each cell's way to the goal (cells; inf: not searched)
-        ("evidence", "f4", (CELLS * CELLS,)),  # occupied at OCCUPIED or more, within EVIDENCE
-        ("stamp", "f4", (CELLS * CELLS,)),  # the step of the cell's last ultrasonic hit (-1: an infrared one)
-        ("parent", "i4", (CELLS * CELLS,)),  # the next cell toward the goal (-1: none)
-        ("mask", "i1", (CELLS * CELLS,)),  # OPEN, CLOSED or SETTLED
     ]
 )
-MAP_SIZE = MAP.itemsize // 8  # float64 slots of a memory row
+HEAD_SIZE = MAP_HEAD.itemsize // 8  # float64 slots of the head
+
+
+class Grid(NamedTuple):
+    """A robot's map: ``head`` (a :data:`MAP_HEAD` record) and its grids, each flat over ``cells**2`` cells."""
+
+    head: np.void
+    distance: np.ndarray  # float64: each cell's way to the goal (cells; inf: not searched)
+    evidence: np.ndarray  # float32: occupied at OCCUPIED or more, within EVIDENCE
+    stamp: np.ndarray  # float32: the step of the cell's last ultrasonic hit (-1: an infrared one)
+    parent: np.ndarray  # int32: the next cell toward the goal (-1: none)
+    mask: np.ndarray  # int8: OPEN, CLOSED or SETTLED
+
+
+def map_frame(width_cm: float, height_cm: float) -> tuple[float, float, float, float]:
+    """Where the map of an arena ``width_cm`` x ``height_cm`` lies: (x0, y0, cell_cm, cells).  Up to
+    ``CELLS * CELL_CM`` on a side, the default grid (x0 NaN: centred between the start and the goal at the
+    first step); larger, a square over the whole arena, cells of CELL_CM up to MAX_CELLS a side, then larger."""
+    side = max(width_cm, height_cm)
+    if side <= CELLS * CELL_CM:
+        return math.nan, math.nan, CELL_CM, float(CELLS)
+    cells = min(2 * math.ceil(side / (2 * CELL_CM)), MAX_CELLS)
+    cell_cm = max(CELL_CM, side / cells)
+    return 0.5 * (width_cm - cells * cell_cm), 0.5 * (height_cm - cells * cell_cm), cell_cm, float(cells)
+
+
+@njit(cache=True)
+def _grid_starts(n2):
+    """Where in a map's slots each grid of ``n2`` cells begins: distance, evidence, stamp, parent, mask, end."""
+    distance = HEAD_SIZE
+    evidence = distance + n2
+    stamp = evidence + n2 // 2
+    parent = stamp + n2 // 2
+    mask = parent + n2 // 2
+    return distance, evidence, stamp, parent, mask, mask + (n2 + 7) // 8
 
 
 @njit(cache=True, inline="always")
 def as_map(row):
-    """The :data:`MAP` record held in the float64 slots ``row`` (a view: writes go to the row)."""
-    return row[:MAP_SIZE].view(MAP)[0]
+    """The :class:`Grid` held in the float64 slots ``row`` (views: writes go to the row), once placed."""
+    head = row[:HEAD_SIZE].view(MAP_HEAD)[0]
+    n2 = int(head.cells) ** 2
+    d, e, s, p, m, end = _grid_starts(n2)
+    return Grid(
+        head,
+        row[d:e],
+        row[e:s].view(np.float32),
+        row[s:p].view(np.float32),
+        row[p:m].view(np.int32),
+        row[m:end].view(np.int8)[:n2],
+    )
+
+
+def grid_view(row) -> Grid:
+    """:func:`as_map` in NumPy: the placed map held in ``row`` (views), to read or set by name."""
+    head = row[:HEAD_SIZE].view(MAP_HEAD)[0]
+    n2 = int(head["cells"]) ** 2
+    d, e, s, p, m, end = _grid_starts(n2)
+    views = (row[d:e], row[e:s].view(np.float32), row[s:p].view(np.float32), row[p:m].view(np.int32))
+    return Grid(head, *views, row[m:end].view(np.int8)[:n2])
+
+
+@njit(cache=True)
+def map_size(cells):
+    """The float64 slots of a map of ``cells`` (even) cells a side: the head, then distance (float64),
+    evidence and stamp (float32), parents (int32) and the mask (int8)."""
+    return _grid_starts(cells * cells)[-1]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _cell(grid, x, y):
-    """The grid index of world point (x, y) cm, -1 outside the grid (a :data:`MAP` record)."""
-    i = int(math.floor((x - grid.x0) / CELL_CM))
-    j = int(math.floor((y - grid.y0) / CELL_CM))
-    if i < 0 or j < 0 or i >= CELLS or j >= CELLS:
+    """The grid index of world point (x, y) cm, -1 outside the grid (a :class:`Grid`)."""
+    head = grid.head
+    n = int(head.cells)
+    i = int(math.floor((x - head.x0) / head.cell_cm))
+    j = int(math.floor((y - head.y0) / head.cell_cm))
+    if i < 0 or j < 0 or i >= n or j >= n:
         return -1
-    return i * CELLS + j
+    return i * n + j
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _centre(grid, c):
     """The world position (cm) of cell ``c``'s centre."""
-    return grid.x0 + (c // CELLS + 0.5) * CELL_CM, grid.y0 + (c % CELLS + 0.5) * CELL_CM
+    head = grid.head
+    n = int(head.cells)
+    return head.x0 + (c // n + 0.5) * head.cell_cm, head.y0 + (c % n + 0.5) * head.cell_cm
 
 
 @njit(cache=True, error_model="numpy")
-def start_map(row, x, y, goal_x, goal_y):
-    """Place an empty grid centred between the robot at (x, y) and the goal (cm)."""
-    row[:MAP_SIZE] = 0.0
-    grid = as_map(row)
-    grid.x0 = 0.5 * (x + goal_x) - 0.5 * CELLS * CELL_CM
-    grid.y0 = 0.5 * (y + goal_y) - 0.5 * CELLS * CELL_CM
+def start_map(row, frame, x, y, goal_x, goal_y):
+    """Place an empty grid (the row is zero) at ``frame`` (:func:`map_frame`), or when its corner is NaN
+    centred between the robot at (x, y) and the goal (cm)."""
+    head = row[:HEAD_SIZE].view(MAP_HEAD)[0]
+    head.cell_cm, head.cells = frame[2], frame[3]
+    if math.isnan(frame[0]):
+        head.x0 = 0.5 * (x + goal_x) - 0.5 * CELLS * CELL_CM
+        head.y0 = 0.5 * (y + goal_y) - 0.5 * CELLS * CELL_CM
+    else:
+        head.x0, head.y0 = frame[0], frame[1]
 
 
 class MapRays(NamedTuple):
@@ -132,7 +198,8 @@ def record(row, g, rays, ranges, x, y, heading):
     (:class:`MapRays`) of the sensors ``g`` (:class:`sim.policies.ranging.Ranging`); marks the plan out of
     date when a cell turns occupied or free."""
     grid = as_map(row)
-    evidence, stamp = grid.evidence, grid.stamp
+    head, evidence, stamp = grid.head, grid.evidence, grid.stamp
+    cell_cm = head.cell_cm
     low, high = EVIDENCE
     ch, sh = math.cos(heading), math.sin(heading)
     for r in range(rays.cos.shape[0]):
@@ -140,15 +207,15 @@ def record(row, g, rays, ranges, x, y, heading):
         reading = ranges[s]
         ux, uy = ch * rays.cos[r] - sh * rays.sin[r], sh * rays.cos[r] + ch * rays.sin[r]
         ox, oy = x + g.radius * ux, y + g.radius * uy
-        t, last, reach = 0.0, -1, min(reading, RANGE_CM) - CELL_CM
+        t, last, reach = 0.0, -1, min(reading, RANGE_CM) - cell_cm
         while t < reach:
             c = _cell(grid, ox + t * ux, oy + t * uy)
             if c >= 0 and c != last:
                 if evidence[c] >= OCCUPIED > evidence[c] - PASS:
-                    grid.stale, stamp[c] = 1.0, 0.0
+                    head.stale, stamp[c] = 1.0, 0.0
                 evidence[c] = max(evidence[c] - PASS, low)
                 last = c
-            t += CELL_CM
+            t += cell_cm
         if reading < g.max_range[s] and reading < RANGE_CM:
             c = _cell(grid, ox + reading * ux, oy + reading * uy)
             if c >= 0:
@@ -157,33 +224,33 @@ def record(row, g, rays, ranges, x, y, heading):
                 if rays.infrared[r]:
                     stamp[c] = -1.0
                 elif stamp[c] >= 0.0:
-                    stamp[c] = grid.steps
+                    stamp[c] = head.steps
                 if was < OCCUPIED <= evidence[c]:
-                    grid.stale = 1.0
+                    head.stale = 1.0
 
 
 @njit(cache=True, error_model="numpy")
 def _close(grid, inflate_cm, forget_steps):
     """Close the cells within ``inflate_cm`` of an occupied one, open the others (of a :data:`MAP` record); it
     keeps the step at which the first ultrasonic-only cell counted here will be forgotten."""
-    n2 = CELLS * CELLS
-    evidence, closed, stamp = grid.evidence, grid.mask, grid.stamp
-    reach = int(math.ceil(inflate_cm / CELL_CM))
-    reach_sq = (inflate_cm / CELL_CM) ** 2
+    head, evidence, closed, stamp = grid.head, grid.evidence, grid.mask, grid.stamp
+    n = int(head.cells)
+    reach = int(math.ceil(inflate_cm / head.cell_cm))
+    reach_sq = (inflate_cm / head.cell_cm) ** 2
     closed[:] = OPEN
-    now, first_forgotten = grid.steps, math.inf
-    for c in range(n2):
+    now, first_forgotten = head.steps, math.inf
+    for c in range(n * n):
         if evidence[c] < OCCUPIED or (stamp[c] >= 0.0 and now - stamp[c] > forget_steps):
             continue
         if stamp[c] >= 0.0:
             first_forgotten = min(first_forgotten, stamp[c] + forget_steps + 1.0)
-        ci, cj = c // CELLS, c % CELLS
+        ci, cj = c // n, c % n
         for di in range(-reach, reach + 1):
             for dj in range(-reach, reach + 1):
                 ii, jj = ci + di, cj + dj
-                if di * di + dj * dj <= reach_sq and 0 <= ii < CELLS and 0 <= jj < CELLS:
-                    closed[ii * CELLS + jj] = CLOSED
-    grid.forget_at = first_forgotten
+                if di * di + dj * dj <= reach_sq and 0 <= ii < n and 0 <= jj < n:
+                    closed[ii * n + jj] = CLOSED
+    head.forget_at = first_forgotten
 
 
 @njit(cache=True, inline="always")
@@ -243,17 +310,18 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
 
     The queue holds each open cell once, ordered by (estimate, distance, index), so cells are settled in the
     order a heap of those tuples with stale entries skipped would give, without the stale entries."""
-    n2 = CELLS * CELLS
     grid = as_map(row)
-    distance, closed, parent = grid.distance, grid.mask, grid.parent
+    head, distance, closed, parent = grid.head, grid.distance, grid.mask, grid.parent
+    n = int(head.cells)
+    n2 = n * n
     distance[:] = math.inf
     parent[:] = -1
-    grid.reached = -1.0
+    head.reached = -1.0
     start, goal = _cell(grid, x, y), _cell(grid, goal_x, goal_y)
     if start < 0 or goal < 0:
         return
     _close(grid, inflate_cm, forget_steps)
-    si, sj = start // CELLS, start % CELLS
+    si, sj = start // n, start % n
     near = 0 if closed[start] == OPEN else 2  # how many cells off the robot's the way may end
     diagonal = math.sqrt(2.0)
     estimate = np.empty(n2)
@@ -265,17 +333,17 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
         c = _pop(heap, slot, estimate, distance, queued)
         queued -= 1
         closed[c] = SETTLED
-        ci, cj = c // CELLS, c % CELLS
+        ci, cj = c // n, c % n
         if abs(ci - si) <= near and abs(cj - sj) <= near:
-            grid.reached = c
+            head.reached = c
             return
         d = distance[c]
         for di in range(-1, 2):
             for dj in range(-1, 2):
                 ii, jj = ci + di, cj + dj
-                if (di == 0 and dj == 0) or ii < 0 or jj < 0 or ii >= CELLS or jj >= CELLS:
+                if (di == 0 and dj == 0) or ii < 0 or jj < 0 or ii >= n or jj >= n:
                     continue
-                nc = ii * CELLS + jj
+                nc = ii * n + jj
                 nd = d + (diagonal if di != 0 and dj != 0 else 1.0)
                 if closed[nc] != CLOSED and nd < distance[nc]:
                     distance[nc], parent[nc] = nd, c
@@ -300,7 +368,7 @@ def occupied_along(row, x, y, direction, start_cm, end_cm):
         c = _cell(grid, x + t * ux, y + t * uy)
         if c >= 0 and grid.evidence[c] >= OCCUPIED:
             return True
-        t += 0.5 * CELL_CM
+        t += 0.5 * grid.head.cell_cm
     return False
 
 
@@ -308,7 +376,7 @@ def occupied_along(row, x, y, direction, start_cm, end_cm):
 def _in_sight(grid, x0, y0, x1, y1):
     """Whether the segment from (x0, y0) to (x1, y1) (cm) crosses no closed cell (cells outside the grid are open)."""
     length = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
-    steps = int(length / (0.5 * CELL_CM)) + 1
+    steps = int(length / (0.5 * grid.head.cell_cm)) + 1
     for k in range(steps + 1):
         t = k / steps
         c = _cell(grid, x0 + t * (x1 - x0), y0 + t * (y1 - y0))
@@ -325,7 +393,7 @@ def waypoint(row, x, y, goal_x, goal_y):
     grid = as_map(row)
     c = _cell(grid, x, y)
     if c >= 0 and grid.mask[c] != SETTLED:  # the robot's cell not on the search's tree: where it ended
-        c = int(grid.reached)
+        c = int(grid.head.reached)
     if c < 0 or _in_sight(grid, x, y, goal_x, goal_y):
         return math.nan, math.nan, math.nan
     wx, wy = _centre(grid, c)
@@ -338,7 +406,7 @@ def waypoint(row, x, y, goal_x, goal_y):
         if not _in_sight(grid, x, y, cx, cy):
             break
         wx, wy, target = cx, cy, c
-    return wx, wy, grid.distance[target] * CELL_CM
+    return wx, wy, grid.distance[target] * grid.head.cell_cm
 
 
 @njit(cache=True, error_model="numpy")
@@ -348,11 +416,12 @@ def map_waypoint(row, g, rays, ranges, x, y, heading, goal_x, goal_y, inflate_cm
     ultrasonic echoes have hit counts after its last hit."""
     record(row, g, rays, ranges, x, y, heading)
     grid = as_map(row)
-    if grid.steps % REPLAN_STEPS == 0.0:
+    head = grid.head
+    if head.steps % REPLAN_STEPS == 0.0:
         here = _cell(grid, x, y)
-        stale = grid.stale > 0.0 or grid.steps >= grid.forget_at
+        stale = head.stale > 0.0 or head.steps >= head.forget_at
         if stale or (here >= 0 and grid.mask[here] != SETTLED):
             plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps)
-            grid.stale = 0.0
-    grid.steps += 1.0
+            head.stale = 0.0
+    head.steps += 1.0
     return waypoint(row, x, y, goal_x, goal_y)
