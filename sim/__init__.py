@@ -7,9 +7,9 @@ their metrics, robot profiles, random arena suites, episode plots and the
 expert policy.  See docs/simulation.md.
 """
 
-from .arena import Arena, ArenaError, Box, Circle, MovingCircle, load_env, parse_arena
+from .arena import Arena, ArenaError, Box, Circle, MovingCircle, arena_mapping, arena_yaml, load_env, parse_arena
 from .episode import METRICS, Episode, open_loop, run_episode
-from .generate import LEVELS, generate_env, generate_suite
+from .generate import LEVELS, generate_env, generate_office, generate_suite
 from .kinematic import KinematicWorld
 from .planner import Path, free_space, optimal_path
 from .plots import plot_episodes
@@ -27,6 +27,8 @@ __all__ = [
     "MovingCircle",
     "load_env",
     "parse_arena",
+    "arena_mapping",
+    "arena_yaml",
     "Path",
     "free_space",
     "optimal_path",
@@ -44,6 +46,7 @@ __all__ = [
     "LEVELS",
     "generate_env",
     "generate_suite",
+    "generate_office",
     "plot_episodes",
     "ExpertPolicy",
     "RobotProfile",

@@ -265,6 +265,42 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
     return arena
 
 
+def arena_mapping(arena: Arena, digits: int = 2) -> dict:
+    """The file format's mapping of ``arena`` (the inverse of :func:`parse_arena`, its walls as boxes), each
+    number rounded to ``digits`` decimals (cm, deg, s)."""
+
+    def r(value):
+        return round(float(value), digits)
+
+    mapping = {
+        "name": arena.name,
+        "arena": {"width": r(arena.width), "height": r(arena.height)},
+        "start": {"x": r(arena.start[0]), "y": r(arena.start[1]), "heading_deg": r(math.degrees(arena.start[2]))},
+        "goal": {"x": r(arena.goal[0]), "y": r(arena.goal[1]), "radius": r(arena.goal[2])},
+        "obstacles": [{"type": "circle", "x": r(c.x), "y": r(c.y), "r": r(c.r)} for c in arena.circles]
+        + [
+            {"type": "box", "x": r(b.x), "y": r(b.y), "w": r(b.w), "h": r(b.h), "angle_deg": r(math.degrees(b.angle))}
+            for b in arena.boxes
+        ],
+        "max_time_s": r(arena.max_time_s),
+    }
+    if arena.moving:
+        mapping["moving"] = [
+            {"r": r(m.r), "waypoints": [[r(x), r(y)] for x, y in m.waypoints], "speed": r(m.speed), "mode": m.mode}
+            for m in arena.moving
+        ]
+    for key in ("figure", "notes"):
+        if getattr(arena, key):
+            mapping[key] = getattr(arena, key)
+    return mapping
+
+
+def arena_yaml(arena: Arena, header: str = "") -> str:
+    """``arena`` as the text of an arena file (:func:`arena_mapping`), after ``header`` as comment lines."""
+    lines = "".join(f"# {line}\n" for line in header.splitlines())
+    return lines + yaml.safe_dump(arena_mapping(arena), sort_keys=False, default_flow_style=None, width=110)
+
+
 def load_env(
     source, *, robot_radius_cm: float | None = None, check_reachable: bool = True, source_name: str = "<mapping>"
 ) -> Arena:

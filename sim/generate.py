@@ -164,3 +164,122 @@ def generate_env(
 def generate_suite(level: str, n: int, *, seed: int = 0, **kwargs) -> list[Arena]:
     """``n`` arenas of one level from seeds ``seed * 100_003 + i`` (disjoint suites for disjoint seeds)."""
     return [generate_env(seed * 100_003 + i, level=level, **kwargs) for i in range(n)]
+
+
+#: The office generator's ranges: doorway width, furniture per room, desk sides and post radius (cm).
+OFFICE = {"door": (45.0, 70.0), "furniture": (0, 3), "desk": (20.0, 60.0), "post": (6.0, 15.0), "extra_doors": 0.3}
+
+
+def _room_doors(rng, rows: int, cols: int, extra: float) -> set[tuple[tuple[int, int], tuple[int, int]]]:
+    """The pairs of neighbouring rooms (row, col) joined by a doorway: a random spanning tree, so that
+    every room is reached, plus each other pair with probability ``extra``."""
+    pairs = _all_pairs(rows, cols)
+    seen, doors, frontier = {(0, 0)}, set(), [p for p in pairs if (0, 0) in p]
+    while frontier:
+        a, b = frontier.pop(int(rng.integers(len(frontier))))
+        new = b if a in seen else a
+        if new in seen:
+            continue
+        seen.add(new)
+        doors.add((a, b))
+        frontier += [p for p in pairs if new in p and not (p[0] in seen and p[1] in seen)]
+    return doors | {p for p in pairs if p not in doors and rng.random() < extra}
+
+
+def _wall_with_door(rng, a, b, door, t):
+    """The wall from point ``a`` to ``b`` (cm, axis-aligned), with a doorway of width ``door`` (None: whole);
+    returns its boxes and the doorway's centre (None)."""
+    (ax, ay), (bx, by) = a, b
+    length = math.hypot(bx - ax, by - ay)
+    if door is None:
+        return [wall_box(a, b, t)], None
+    mid = rng.uniform(15.0 + door / 2, length - 15.0 - door / 2)
+    ux, uy = (bx - ax) / length, (by - ay) / length
+    d0, d1 = mid - door / 2, mid + door / 2
+    walls = [wall_box(a, (ax + d0 * ux, ay + d0 * uy), t), wall_box((ax + d1 * ux, ay + d1 * uy), b, t)]
+    return walls, (ax + mid * ux, ay + mid * uy)
+
+
+def generate_office(
+    seed: int, *, width: float = 600.0, height: float = 600.0, rooms=(3, 3), max_time_s: float = 300.0
+) -> Arena:
+    """A random office: ``rooms`` (rows, columns) of rooms split by thin walls at jittered lines, joined by
+    doorways of :data:`OFFICE` ``door`` cm (every room reachable), 0-2 desks and posts in each room kept
+    off the doorways, the start in one corner room and the goal in the opposite one.  Always solvable."""
+    rng = np.random.default_rng(seed)
+    rows, cols = rooms
+    margin, t = KHEPERA3.radius_cm + 10.0, WALL_THICKNESS_CM
+    for _ in range(200):
+        xs = [0.0, *(width * (k + rng.uniform(-0.15, 0.15)) / cols for k in range(1, cols)), width]
+        ys = [0.0, *(height * (k + rng.uniform(-0.15, 0.15)) / rows for k in range(1, rows)), height]
+        doors = _room_doors(rng, rows, cols, OFFICE["extra_doors"])
+        boxes, circles, openings = [], [], []
+        for (r, c), (r2, c2) in _all_pairs(rows, cols):
+            if c2 > c:  # the wall between columns c and c + 1, along x = xs[c + 1]
+                a, b = (xs[c + 1], ys[r]), (xs[c + 1], ys[r + 1])
+            else:
+                a, b = (xs[c], ys[r + 1]), (xs[c + 1], ys[r + 1])
+            door = rng.uniform(*OFFICE["door"]) if ((r, c), (r2, c2)) in doors else None
+            walls, opening = _wall_with_door(rng, a, b, door, t)
+            boxes += walls
+            openings += [] if opening is None else [opening]
+        for r in range(rows):
+            for c in range(cols):
+                for _k in range(int(rng.integers(OFFICE["furniture"][0], OFFICE["furniture"][1]))):
+                    x, y = rng.uniform(xs[c] + 35, xs[c + 1] - 35), rng.uniform(ys[r] + 35, ys[r + 1] - 35)
+                    if min((math.hypot(x - ox, y - oy) for ox, oy in openings), default=math.inf) < 80.0:
+                        continue
+                    if rng.random() < 0.6:
+                        boxes.append(Box(x, y, *rng.uniform(*OFFICE["desk"], size=2), rng.choice([0.0, math.pi / 2])))
+                    else:
+                        circles.append(Circle(x, y, rng.uniform(*OFFICE["post"])))
+        corner = int(rng.integers(4))  # the start's corner room; the goal's is the opposite one
+        first_x, last_x = (xs[0] + 25, xs[1] - 25), (xs[-2] + 25, xs[-1] - 25)
+        first_y, last_y = (ys[0] + 25, ys[1] - 25), (ys[-2] + 25, ys[-1] - 25)
+        if corner & 1:
+            first_x, last_x = last_x, first_x
+        if corner & 2:
+            first_y, last_y = last_y, first_y
+        sx, sy, gx, gy = rng.uniform(*first_x), rng.uniform(*first_y), rng.uniform(*last_x), rng.uniform(*last_y)
+        arena = Arena(
+            name=f"office_{seed}",
+            width=width,
+            height=height,
+            start=(sx, sy, rng.uniform(-math.pi, math.pi)),
+            goal=(gx, gy, 5.0),
+            circles=tuple(circles),
+            boxes=tuple(boxes),
+            max_time_s=max_time_s,
+            source=f"generate_office(seed={seed})",
+        )
+        if point_clearance(arena, sx, sy)[0] < margin or point_clearance(arena, gx, gy)[0] < margin:
+            continue
+        try:
+            optimal_path(arena)
+        except ArenaError:
+            continue
+        return arena
+    raise ArenaError(f"generate_office(seed={seed}): no solvable office in 200 tries")
+
+
+def office_file(seed: int) -> str:
+    """The text of the office arena file ``conf/env/office_{seed}.yaml``: the draw of :func:`generate_office`,
+    after a header naming the command that writes it."""
+    from .arena import arena_yaml
+
+    header = (
+        f"A 6 m x 6 m office of rooms and doorways, drawn by sim.generate_office({seed}); written by\n"
+        f"  python -c \"import sim.generate as g; print(g.office_file({seed}), end='')\" > conf/env/office_{seed}.yaml"
+    )
+    return arena_yaml(generate_office(seed), header)
+
+
+def _all_pairs(rows: int, cols: int):
+    """Every pair of neighbouring rooms (row, col), each once."""
+    return [
+        ((r, c), (r + dr, c + dc))
+        for r in range(rows)
+        for c in range(cols)
+        for dr, dc in ((0, 1), (1, 0))
+        if r + dr < rows and c + dc < cols
+    ]

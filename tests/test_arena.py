@@ -168,3 +168,21 @@ def test_khepera3_geometry():
     us = [s for s in KHEPERA3.sensors if s.kind == "ultrasonic"]
     assert [s.heading_deg for s in us] == [90, 46.1, 0, -46.2, -90]
     assert all(s.max_range_cm == 400 and s.min_range_cm == 20 for s in us)
+
+
+@pytest.mark.parametrize("level", ["cluttered", "moving", "office"])
+def test_an_arena_written_as_a_file_reads_back_the_same(level):
+    from sim import arena_mapping, arena_yaml, generate_env, generate_office
+
+    drawn = generate_office(4) if level == "office" else generate_env(3, level=level)
+    back = parse_arena(yaml.safe_load(arena_yaml(drawn, "a header line")), source="written")
+    exact = parse_arena(arena_mapping(drawn, digits=12))
+    for read, tol in ((back, 0.01), (exact, 1e-9)):
+        assert (read.name, read.width, read.height) == (drawn.name, drawn.width, drawn.height)
+        assert read.max_time_s == drawn.max_time_s
+        assert np.allclose(read.start, drawn.start, atol=tol) and np.allclose(read.goal, drawn.goal, atol=tol)
+        assert np.allclose(read.circle_array(), drawn.circle_array(), atol=tol)
+        assert np.allclose(read.box_array(), drawn.box_array(), atol=tol)
+        assert len(read.moving) == len(drawn.moving)
+        for got, want in zip(read.moving, drawn.moving):
+            assert np.allclose(got.waypoints, want.waypoints, atol=tol) and abs(got.speed - want.speed) <= tol

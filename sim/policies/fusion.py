@@ -153,6 +153,7 @@ STATE = np.dtype(
         ("mover_x", "f8", (MOVERS,)),  # the movers remembered: where each was seen last (cm)
         ("mover_y", "f8", (MOVERS,)),
         ("mover_left", "f8", (MOVERS,)),  # the steps of evasion each has left
+        ("seen_mover", "f8"),  # 1 once a moving obstacle has been seen: the map forgets from then on
     ]
 )
 SCRATCH = STATE.itemsize // 8  # the memory row's float64 slots before the fuzzy system's part
@@ -341,6 +342,7 @@ def _watch_movers(p, s, c, ranges, x, y, heading, snaps, goal_dist):
     if reading < math.inf:
         if evasion_left(s) <= 0.0:
             s.evade_to = math.nan  # a new evasion: its heading is chosen by the scan
+        s.seen_mover = 1.0
         out_cm = g.radius + reading  # the echo from the robot's centre
         remember_mover(s, x + out_cm * math.cos(heading + angle), y + out_cm * math.sin(heading + angle), c[EVADE])
     take_snapshot(snaps[int(s.ticks) % LAG], ranges, x, y, heading, goal_dist)
@@ -355,8 +357,9 @@ def _map_goal(p, s, b, c, row, obs, ranges, bearing, goal_dist):
     goal_x, goal_y = goal_position(obs)
     if s.started == 0.0:
         start_map(row, p.map_frames[b if p.map_frames.shape[0] > 1 else 0], x, y, goal_x, goal_y)
+    forget_steps = c[FORGET] / DT_S if s.seen_mover > 0.0 else math.inf
     way_x, way_y, rest = map_waypoint(
-        row, p.ranging, p.map_rays, ranges, x, y, heading, goal_x, goal_y, c[INFLATE], c[FORGET] / DT_S
+        row, p.ranging, p.map_rays, ranges, x, y, heading, goal_x, goal_y, c[INFLATE], forget_steps
     )
     if math.isnan(way_x):
         return bearing, goal_dist
