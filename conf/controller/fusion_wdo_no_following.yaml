@@ -1,4 +1,5 @@
-# The ablation: fusion_wdo without boundary following, tuned on its own (its own tuning key).
+# The ablation: fusion_wdo without boundary following: the shipped values with one part taken away
+# (params=tuned tunes it on its own, by its own key).
 defaults:
   - fusion_wdo
   - _self_
@@ -6,4 +7,3 @@ name: fusion_wdo_no_following
 label: Fusion-WDO without boundary following
 colour: orchid
 boundary_following: false
-params: tuned

@@ -1,4 +1,5 @@
-# The ablation: fusion_wdo without its map (the rest of the memory kept), tuned on its own (its own key).
+# The ablation: fusion_wdo without its map (the rest of the memory kept): the shipped values with one part taken
+# away (params=tuned tunes it on its own, by its own key).
 defaults:
   - fusion_wdo
   - _self_
@@ -6,4 +7,3 @@ name: fusion_wdo_no_map
 label: Fusion-WDO without the map
 colour: plum
 mapping: false
-params: tuned
