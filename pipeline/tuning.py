@@ -190,6 +190,34 @@ class EvaluationLog:
         self.saved = len(self.xs)
 
 
+class _LogProgress:
+    """Progress for a log (stderr not a terminal): a line at each quarter of the ``total`` iterations."""
+
+    def __init__(self, total: int, what: str):
+        self.total, self.what, self.done, self.best = total, what, 0, ""
+
+    def set_postfix(self, best: str) -> None:
+        self.best = best
+
+    def update(self, n: int) -> None:
+        before, self.done = self.done, self.done + n
+        if 4 * self.done // self.total > 4 * before // self.total:
+            line = f"{self.what}: {self.done}/{self.total} iterations, best cost {self.best}"
+            print(line, file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        pass
+
+
+def _progress(total: int, what: str):
+    """A bar on a terminal, a line at each quarter in a log."""
+    if not sys.stderr.isatty():
+        return _LogProgress(total, what)
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=what, unit="it", leave=False)
+
+
 def run_tuner(
     fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, progress, checkpoint: Path | None = None
 ):
@@ -286,12 +314,8 @@ def tune(
     """
     x0, lower, upper = controller.search_space(tuning)
     rounds = tuning.dagger_rounds if tuning.fitness == Fitness.crmse else 0
-    from tqdm import tqdm
-
-    iterations = len(tuning.seeds) * (rounds + 1) * (tuning.max_iter + 1)  # a bar on a terminal, none in logs
-    progress = tqdm(
-        total=iterations, desc=f"tuning ({optimiser.name})", unit="it", leave=False, disable=not sys.stderr.isatty()
-    )
+    iterations = len(tuning.seeds) * (rounds + 1) * (tuning.max_iter + 1)
+    progress = _progress(iterations, f"tuning ({optimiser.name})")
     # every candidate is validated on the same rollout seed (the same sensor noise, if any): comparable costs
     check = None if validation is None else rollout_fitness(tuning, controller, sensors, validation, base_seed, threads)
     runs = []

@@ -382,6 +382,7 @@ def test_the_console_says_run_store_how_to_open_it_and_tuned_or_reused_and_the_l
     tuned, reused = runs(uri)
     assert f"run {tuned.info.run_id} (Fuzzy-PSO · walls · kinematic · seed 0)" in first.stdout
     assert "tuning Fuzzy-PSO (key " in first.stdout and "reusing" not in first.stdout
+    assert "tuning (pso): " in first.stderr and "iterations, best cost " in first.stderr  # progress in a log
     assert f"reusing the tuning of run {tuned.info.run_id}" in second.stdout and "tuning Fuzzy-PSO" not in second.stdout
     for done, run in ((first, tuned), (second, reused)):
         assert done.stdout.strip().splitlines()[-1] == (
