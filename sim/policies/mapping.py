@@ -130,16 +130,29 @@ def map_size(cells):
     return _grid_starts(cells * cells)[-1]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _cell(grid, x, y):
-    """The grid index of world point (x, y) cm, -1 outside the grid (a :class:`Grid`)."""
+@njit(cache=True, inline="always")
+def _place(grid):
+    """(x0, y0, cell_cm, cells) of a :class:`Grid`, as locals: a loop that writes the grids would reload them
+    from the head at every step (the head and the grids share the row)."""
     head = grid.head
-    n = int(head.cells)
-    i = int(math.floor((x - head.x0) / head.cell_cm))
-    j = int(math.floor((y - head.y0) / head.cell_cm))
+    return head.x0, head.y0, head.cell_cm, int(head.cells)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _cell_at(place, x, y):
+    """The grid index of world point (x, y) cm, -1 outside the grid at ``place`` (:func:`_place`)."""
+    x0, y0, cell_cm, n = place
+    i = int(math.floor((x - x0) / cell_cm))
+    j = int(math.floor((y - y0) / cell_cm))
     if i < 0 or j < 0 or i >= n or j >= n:
         return -1
     return i * n + j
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _cell(grid, x, y):
+    """The grid index of world point (x, y) cm, -1 outside the grid (a :class:`Grid`)."""
+    return _cell_at(_place(grid), x, y)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -198,8 +211,8 @@ def record(row, g, rays, ranges, x, y, heading):
     (:class:`MapRays`) of the sensors ``g`` (:class:`sim.policies.ranging.Ranging`); marks the plan out of
     date when a cell turns occupied or free."""
     grid = as_map(row)
-    head, evidence, stamp = grid.head, grid.evidence, grid.stamp
-    cell_cm = head.cell_cm
+    evidence, stamp, place = grid.evidence, grid.stamp, _place(grid)
+    cell_cm, now, turned = place[2], grid.head.steps, False
     low, high = EVIDENCE
     ch, sh = math.cos(heading), math.sin(heading)
     for r in range(rays.cos.shape[0]):
@@ -209,24 +222,26 @@ def record(row, g, rays, ranges, x, y, heading):
         ox, oy = x + g.radius * ux, y + g.radius * uy
         t, last, reach = 0.0, -1, min(reading, RANGE_CM) - cell_cm
         while t < reach:
-            c = _cell(grid, ox + t * ux, oy + t * uy)
+            c = _cell_at(place, ox + t * ux, oy + t * uy)
             if c >= 0 and c != last:
                 if evidence[c] >= OCCUPIED > evidence[c] - PASS:
-                    head.stale, stamp[c] = 1.0, 0.0
+                    turned, stamp[c] = True, 0.0
                 evidence[c] = max(evidence[c] - PASS, low)
                 last = c
             t += cell_cm
         if reading < g.max_range[s] and reading < RANGE_CM:
-            c = _cell(grid, ox + reading * ux, oy + reading * uy)
+            c = _cell_at(place, ox + reading * ux, oy + reading * uy)
             if c >= 0:
                 was = evidence[c]
                 evidence[c] = min(was + rays.hit[r], high)
                 if rays.infrared[r]:
                     stamp[c] = -1.0
                 elif stamp[c] >= 0.0:
-                    stamp[c] = head.steps
+                    stamp[c] = now
                 if was < OCCUPIED <= evidence[c]:
-                    head.stale = 1.0
+                    turned = True
+    if turned:
+        grid.head.stale = 1.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -362,24 +377,26 @@ def occupied_along(row, x, y, direction, start_cm, end_cm):
     """Whether a cell the evidence holds occupied lies on the segment from ``start_cm`` to ``end_cm`` out
     of (x, y) along world ``direction`` (rad), sampled every half cell; cells outside the grid are free."""
     grid = as_map(row)
+    place = _place(grid)
     ux, uy = math.cos(direction), math.sin(direction)
     t = start_cm
     while t <= end_cm:
-        c = _cell(grid, x + t * ux, y + t * uy)
+        c = _cell_at(place, x + t * ux, y + t * uy)
         if c >= 0 and grid.evidence[c] >= OCCUPIED:
             return True
-        t += 0.5 * grid.head.cell_cm
+        t += 0.5 * place[2]
     return False
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _in_sight(grid, x0, y0, x1, y1):
     """Whether the segment from (x0, y0) to (x1, y1) (cm) crosses no closed cell (cells outside the grid are open)."""
+    place = _place(grid)
     length = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
-    steps = int(length / (0.5 * grid.head.cell_cm)) + 1
+    steps = int(length / (0.5 * place[2])) + 1
     for k in range(steps + 1):
         t = k / steps
-        c = _cell(grid, x0 + t * (x1 - x0), y0 + t * (y1 - y0))
+        c = _cell_at(place, x0 + t * (x1 - x0), y0 + t * (y1 - y0))
         if c >= 0 and grid.mask[c] == CLOSED:
             return False
     return True
