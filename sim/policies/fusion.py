@@ -6,8 +6,8 @@ Each step (of ``DT_S``) the robot reads its 14 ranges and:
 - **maps** them (:mod:`sim.policies.mapping`): while the goal is out of sight on the map it builds, the
   farthest cell of its shortest known way that it can see in straight line stands in for the goal (its
   bearing, and the way's length for the goal distance) in everything below; ``inflate_cm`` the margin it
-  keeps off mapped obstacles, ``forget_s`` how long what only the ultrasonic sensors saw stays mapped (a
-  mover's track would stand as a wall);
+  keeps off mapped obstacles, ``forget_s`` how long what only the ultrasonic sensors saw stays mapped once a
+  mover has been seen (a mover's track would stand as a wall);
 - **scans** ``DIRECTIONS`` headings around the goal's bearing, each free as far as the robot's swept
   corridor (radius plus ``margin_cm``) is clear of echo points, at most ``look_cm``.  Goal seeking heads
   straight for the goal when its corridor is free, else for the free point O of least

@@ -6,7 +6,8 @@ round the same cluster, and in a cup it follows the walls it has already seen.  
 for the farthest cell of its shortest known way to the goal that it can still see in straight line, and
 replans as the map fills in (the free-space assumption of planners in unknown terrain).
 
-The grid is ``CELLS`` x ``CELLS`` cells of ``CELL_CM``, centred between the start and the goal.  Each step
+The grid covers the arena (:func:`map_frame`): on arenas up to 320 cm, ``CELLS`` x ``CELLS`` cells of ``CELL_CM``
+centred between the start and the goal; on larger ones a square over the whole arena.  Each step
 every sensor's cone is cast as a few rays (:data:`RAYS_ULTRASONIC`, :data:`RAYS_INFRARED` across it) up to
 its reading or :data:`RANGE_CM`: a cell a ray passes takes :data:`PASS` from its evidence, the cell where
 it ends at an echo gains :data:`HIT_INFRARED`, or :data:`HIT_ULTRASONIC` times the ray's share in
@@ -18,14 +19,15 @@ searches from the goal's cell to the robot's; the waypoint is chosen each step. 
 records nothing and gives no waypoint.
 
 Moving obstacles: an ultrasonic cone sees a mover from afar and marks an arc of cells at each of its
-positions, so a mover's track would stand in the map as a wall.  A cell only ultrasonic echoes have hit
-therefore counts for ``forget_steps`` after its last hit and is then forgotten (seen again, it counts
-again); a cell an infrared echo has hit counts until passing rays clear it.  Walls near the way are seen
-by the infrared sensors when the robot comes near, so a cup it has followed stays mapped.
+positions, so a mover's track would stand in the map as a wall.  Once the navigator has seen a mover, a cell
+only ultrasonic echoes have hit therefore counts for ``forget_steps`` after its last hit and is then forgotten
+(seen again, it counts again); a cell an infrared echo has hit counts until passing rays clear it.  Walls near
+the way are seen by the infrared sensors when the robot comes near, so a cup it has followed stays mapped.
 
-A map is one :data:`MAP` record (:func:`as_map` reads it from the :data:`MAP_SIZE` float64 slots of a
-navigator's memory row that hold it), its grids flat over ``CELLS**2`` cells.  Evidence (multiples of
-0.25) and stamps (whole steps) are exact in float32, the mask and parents are integers: 86 KB a robot.
+A map is a :data:`MAP_HEAD` record and its grids (:class:`Grid`, read by :func:`as_map`) in the
+:func:`map_size` float64 slots of a navigator's memory row that hold it.  Evidence (multiples of 0.25) and
+stamps (whole steps) are exact in float32, the mask and parents are integers: 86 KB a robot at 64 cells a
+side, 302 KB at 120.
 """
 
 from __future__ import annotations
