@@ -14,16 +14,6 @@ settings.register_profile("explore", derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
 
 
-# The longest modules (the experiments' store, about 7 min; the shipped values' tuning, 4) start first, each on
-# its own worker, while the others share the rest: last in the queue, they ended the suite minutes late.
-LONGEST_FIRST = ("test_experiments.py", "test_shipped.py")
-
-
-@pytest.hookimpl(tryfirst=True)
-def pytest_collection_modifyitems(items):
-    items.sort(key=lambda item: item.path.name not in LONGEST_FIRST)  # stable: the rest keep their order
-
-
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)
