@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from .arena import Arena, ArenaError, Box, Circle, MovingCircle, wall_box
+from .arena import Arena, ArenaError, Box, Circle, MovingCircle, arena_yaml, wall_box
 from .geometry import point_clearance
 from .planner import optimal_path
 from .robot import KHEPERA3
@@ -151,14 +151,21 @@ def generate_env(
             max_time_s=max_time_s,
             source=f"generate_env(seed={seed}, level={level!r})",
         )
-        if point_clearance(arena, sx, sy)[0] < margin or point_clearance(arena, gx, gy)[0] < margin:
-            continue
-        try:
-            optimal_path(arena)
-        except ArenaError:
-            continue
-        return arena
+        if _solvable(arena, margin):
+            return arena
     raise ArenaError(f"generate_env(seed={seed}, level={level!r}): no solvable arena in {max_tries} tries")
+
+
+def _solvable(arena: Arena, margin_cm: float) -> bool:
+    """Whether start and goal keep ``margin_cm`` clear of every obstacle and the planner finds a way."""
+    (sx, sy, _), (gx, gy, _) = arena.start, arena.goal
+    if point_clearance(arena, sx, sy)[0] < margin_cm or point_clearance(arena, gx, gy)[0] < margin_cm:
+        return False
+    try:
+        optimal_path(arena)
+    except ArenaError:
+        return False
+    return True
 
 
 def generate_suite(level: str, n: int, *, seed: int = 0, **kwargs) -> list[Arena]:
@@ -252,21 +259,14 @@ def generate_office(
             max_time_s=max_time_s,
             source=f"generate_office(seed={seed})",
         )
-        if point_clearance(arena, sx, sy)[0] < margin or point_clearance(arena, gx, gy)[0] < margin:
-            continue
-        try:
-            optimal_path(arena)
-        except ArenaError:
-            continue
-        return arena
+        if _solvable(arena, margin):
+            return arena
     raise ArenaError(f"generate_office(seed={seed}): no solvable office in 200 tries")
 
 
 def office_file(seed: int) -> str:
     """The text of the office arena file ``conf/env/office_{seed}.yaml``: the draw of :func:`generate_office`,
     after a header naming the command that writes it."""
-    from .arena import arena_yaml
-
     header = (
         f"A 6 m x 6 m office of rooms and doorways, drawn by sim.generate_office({seed}); written by\n"
         f"  python -c \"import sim.generate as g; print(g.office_file({seed}), end='')\" > conf/env/office_{seed}.yaml"
