@@ -23,17 +23,16 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from fuzzy.params import INPUT_BOUNDS, OUTPUT_BOUNDS
-from sim import LEVELS, SENSINGS, SENSOR_MODELS, SensorModel, sensor_model
+from sim import BENCHMARK_SIZE, LEVELS, SENSINGS, SENSOR_MODELS, SensorModel, sensor_model
 
-from .arenas import BENCHMARK_SIZE, LEVEL_SEED_OFFSETS
 from .errors import ConfigError
 
 Task = StrEnum("Task", ["run", "tune", "suite", "report", "sync"])
 Sensors = StrEnum("Sensors", list(SENSOR_MODELS))
 Sensing = StrEnum("Sensing", list(SENSINGS))
 Fitness = StrEnum("Fitness", ["rollout", "crmse"])
-Level = StrEnum("Level", sorted(LEVELS))
-LEVEL_NAMES = tuple(LEVEL_SEED_OFFSETS)  # the levels of the training and validation pools
+Level = StrEnum("Level", list(LEVELS))
+LEVEL_NAMES = tuple(LEVELS)  # the levels of the training and validation pools
 
 
 def positive(name: str, value, *, zero_ok: bool = False) -> None:
@@ -230,8 +229,8 @@ class SuiteConf:
     def __post_init__(self):
         at_least("suite.count", self.count, 1)
         at_least("suite.physics", self.physics, 0)
-        if (self.benchmark or self.level not in (Level.sparse, Level.dense)) and self.count > BENCHMARK_SIZE:
-            # the other levels' suites are the held-out benchmark's first arenas (pipeline.arenas.suite_arenas)
+        if (self.benchmark or LEVELS[self.level].suite_seed is None) and self.count > BENCHMARK_SIZE:
+            # the other levels' suites are the held-out benchmark's first arenas (sim.suite_arenas)
             raise ConfigError(f"suite.count must be <= {BENCHMARK_SIZE} for level {self.level}, got {self.count}")
 
 

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from sim import METRICS, run_episode
+from sim import METRICS, benchmark_arenas, drive_suite, jittered_starts, run_episode, suite_arenas, suite_outcomes
 
 from . import arenas as arena_pool
 from . import tracking, tuning
@@ -96,9 +96,9 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
         if s.dir:
             suite = arena_pool.folder_suite(s.dir)
         elif s.benchmark:
-            suite = arena_pool.benchmark(s.level, s.count)
+            suite = benchmark_arenas(s.level, s.count)
         else:
-            suite = arena_pool.suite_arenas(s.level, s.count)
+            suite = suite_arenas(s.level, s.count)
     uri = tracking.tracking_uri(conf.tracking.uri)
     tracking.check_store(uri)
     parent = None
@@ -341,7 +341,7 @@ def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool, a
     e = conf.episodes
     model = conf.sensor_model(noise_sd_cm=e.noise_sd_cm)
     rng = np.random.default_rng(conf.seed)
-    starts = arena_pool.jittered_starts(arena, e.count, e.jitter_cm, e.jitter_deg, rng)
+    starts = jittered_starts(arena, e.count, e.jitter_cm, e.jitter_deg, rng)
     policy = conf.controller.policy(arena, theta, conf.sim.dt_s)
     rows, episodes = [], []
     for i, start in enumerate(starts):
@@ -378,26 +378,18 @@ def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool, a
 
 def _held_out(conf: Config, theta, n: int) -> dict:
     """The controller over the held-out benchmark's first ``n`` sparse and ``n`` dense arenas (kinematic)."""
-    arenas = arena_pool.benchmark("sparse", n) + arena_pool.benchmark("dense", n)
+    arenas = benchmark_arenas("sparse", n) + benchmark_arenas("dense", n)
     table = _drive_all(conf, arenas, theta)
     return {f"held_out_{key}_rate": float(table[key].mean()) for key in ("reached", "collided")}
 
 
 def _drive_all(conf: Config, arenas, theta) -> pd.DataFrame:
-    """One kinematic episode per arena from its start: batched, or one by one for a policy that needs the map."""
-    from sim import rollout
-
+    """One kinematic episode per arena from its start (``sim.drive_suite``) at the job's step and sensors."""
     c, dt = conf.controller, conf.sim.dt_s
-    if c.needs_map:
-        rows = [
-            dict(arena=a.name, robot=i, **_kinematic_episode(conf, c.policy(a, theta, dt), a).metrics)
-            for i, a in enumerate(arenas)
-        ]
-        return pd.DataFrame(rows)
-    return rollout(
-        c.policy(None, theta, dt),
+    return drive_suite(
+        lambda arena: c.policy(arena, theta, dt),
         arenas,
-        np.arange(len(arenas)),
+        per_arena=c.needs_map,
         dt_s=dt,
         sensors=conf.sensor_model(),
         seed=conf.seed,
@@ -410,31 +402,14 @@ def _kinematic_episode(conf: Config, policy, arena):
     return run_episode(policy, arena, dt_s=conf.sim.dt_s, sensors=conf.sensor_model())
 
 
-def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """95 % Wilson score interval of a rate."""
-    if n == 0:
-        return math.nan, math.nan
-    p = successes / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return centre - half, centre + half
-
-
 def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
     """The controller over the suite's arenas (kinematic, batched)."""
     s, c = conf.suite, conf.controller
     table = _drive_all(conf, suite, theta)
     table.to_csv(out / "suite.csv", index=False)
     run.log_artifact(out / "suite.csv")
+    summary = suite_outcomes(table)
     n = len(table)
-    summary = {"arenas": float(n)}
-    for key in ("reached", "collided", "timeout", "trapped", "too_slow", "gave_up"):
-        k = int(table[key].sum())
-        lo, hi = wilson(k, n)
-        summary.update({f"{key}_rate": k / n, f"{key}_rate_lo": lo, f"{key}_rate_hi": hi})
-    reached = table[table["reached"] == 1]
-    summary["median_path_ratio"] = float(reached["path_ratio"].median()) if len(reached) else math.nan
-    summary["spl"] = float(table["spl"].mean())
     # the first arena's trajectory, for the report's figure of every controller in one arena per level
     first = _kinematic_episode(conf, c.policy(suite[0], theta, conf.sim.dt_s), suite[0])
     first.trajectory.to_csv(out / "trajectory_0.csv", index=False)

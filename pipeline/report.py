@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from fuzzy import theta_from_yaml
+from sim import LEVELS, wilson
 
 from . import tracking
 
@@ -276,14 +277,13 @@ def suite_table(suite: pd.DataFrame, uri: str, tmp: Path) -> pd.DataFrame | None
     return pd.DataFrame(rows)
 
 
-LEVEL_ORDER = ("sparse", "dense", "cluttered", "trap", "moving")
+LEVEL_ORDER = tuple(LEVELS)
 
 
 def leaderboard(benchmark: pd.DataFrame, uri: str, tmp: Path) -> tuple[pd.DataFrame, dict] | None:
     """Per level and controller, from the benchmark sweep's suite runs: success with its 95 % Wilson interval,
     collision, the outcome classes, SPL, median path / optimal and time on successes, median smoothness
     (total turning, rad) and the PyBullet check; best first.  Also each run's first-arena trajectory."""
-    from .jobs import wilson
 
     runs = benchmark[benchmark["kind"] == "suite"]
     if runs.empty:
@@ -342,9 +342,7 @@ def _leaderboard_figures(frame: pd.DataFrame, trajectories: dict, out: Path) -> 
     from matplotlib import colormaps
     from matplotlib.figure import Figure
 
-    from sim import plot_episodes
-
-    from .arenas import benchmark
+    from sim import benchmark_arenas, plot_episodes
 
     levels = [level for level in LEVEL_ORDER if level in set(frame["level"])]
     controllers = list(dict.fromkeys(frame["controller"]))
@@ -371,7 +369,7 @@ def _leaderboard_figures(frame: pd.DataFrame, trajectories: dict, out: Path) -> 
     for ax, level in zip(axes, levels):
         names = [name for name in controllers if (level, name) in trajectories]
         plot_episodes(
-            benchmark(level, 1)[0],
+            benchmark_arenas(level, 1)[0],
             [trajectories[(level, name)] for name in names],
             names,
             colours=[colour[name] for name in names],
@@ -391,15 +389,16 @@ def _leaderboard_figures(frame: pd.DataFrame, trajectories: dict, out: Path) -> 
 
 def _leaderboard_animations(frame: pd.DataFrame, trajectories: dict, out: Path) -> list[str]:
     """Per level, a GIF of the leader (the first row: most successes, then SPL) in the benchmark's first arena."""
+    from sim import benchmark_arenas
     from sim.animation import animate_episode
-
-    from .arenas import benchmark
 
     written = []
     for level in dict.fromkeys(frame["level"]):
         leader = frame[frame["level"] == level].iloc[0]["controller"]
         name = f"leaderboard_{level}.gif"
-        animate_episode(benchmark(level, 1)[0], trajectories[(level, leader)], out / name, title=f"{leader}, {level}")
+        animate_episode(
+            benchmark_arenas(level, 1)[0], trajectories[(level, leader)], out / name, title=f"{leader}, {level}"
+        )
         written.append(name)
     return written
 

@@ -27,6 +27,10 @@ from pathlib import Path
 
 import numpy as np
 
+from sim import LEVELS, jittered_starts
+from sim.benchmark import pool
+from sim.levels import TRAINING_SEED, VALIDATION_SEED
+
 from . import arenas as arena_pool
 from .config import Fitness, TrainingConf, TuningConf
 from .errors import ConfigError
@@ -90,7 +94,7 @@ def training_task(training: TrainingConf, seed: int, conf_dirs=(arena_pool.CONF_
     t = training
     arenas = [arena_pool.named_arena(n, conf_dirs) for n in t.arenas]
     arenas = [replace(a, max_time_s=min(a.max_time_s, t.max_time_s)) for a in arenas]
-    generated, levels = _generated(t, "", arena_pool.TRAINING_SEED, seed)
+    generated, levels = _generated(t, "", TRAINING_SEED, seed)
     arenas, levels = arenas + generated, ["named"] * len(arenas) + levels
     if not arenas:
         raise ConfigError("tuning.training has no arenas: name some or generate some")
@@ -106,7 +110,7 @@ def arena_task(arena, training: TrainingConf, seed: int) -> Task:
 
 def validation_task(training: TrainingConf, seed: int) -> Task | None:
     """Generated arenas of every level, each from its own start; None when there are none."""
-    arenas, levels = _generated(training, "validation_", arena_pool.VALIDATION_SEED, seed)
+    arenas, levels = _generated(training, "validation_", VALIDATION_SEED, seed)
     return _task(arenas, 1, 0.0, 0.0, seed, levels) if arenas else None
 
 
@@ -114,9 +118,9 @@ def _generated(training: TrainingConf, prefix: str, pool_seed: int, seed: int) -
     """Every level's generated arenas (``training.<prefix><level>`` of each, drawn from ``pool_seed``) and
     their level names."""
     arenas, levels = [], []
-    for level, offset in arena_pool.LEVEL_SEED_OFFSETS.items():
+    for level in LEVELS:
         count = getattr(training, prefix + level)
-        arenas += arena_pool.generated(level, count, pool_seed + offset + seed, training.max_time_s)
+        arenas += pool(level, count, pool_seed, seed, training.max_time_s)
         levels += [level] * count
     return arenas, levels
 
@@ -125,7 +129,7 @@ def _task(arenas, starts_per_arena, jitter_cm, jitter_deg, seed, levels=()) -> T
     rng = np.random.default_rng(seed)
     arena_of, starts = [], []
     for i, arena in enumerate(arenas):
-        for start in arena_pool.jittered_starts(arena, starts_per_arena, jitter_cm, jitter_deg, rng):
+        for start in jittered_starts(arena, starts_per_arena, jitter_cm, jitter_deg, rng):
             arena_of.append(i)
             starts.append(start)
     return Task(list(arenas), np.array(arena_of, dtype=np.int64), np.array(starts, dtype=np.float64), tuple(levels))

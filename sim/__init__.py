@@ -3,14 +3,16 @@
 Arenas, the robot model, the shortest-path planner, ray casting, the sensor
 models, the kinematic backend (batched, numba) and the PyBullet backend
 (``sim.physics``, imported only when asked for), episodes, batched rollouts and
-their metrics, robot profiles, random arena suites, episode plots and the
+their metrics, robot profiles, random arena suites, the benchmark's levels and held-out arenas, episode plots and the
 expert policy.  See docs/simulation.md.
 """
 
 from .arena import Arena, ArenaError, Box, Circle, MovingCircle, arena_mapping, arena_yaml, load_env, parse_arena
+from .benchmark import benchmark_arenas, drive_suite, suite_arenas, suite_outcomes, wilson
 from .episode import METRICS, Episode, open_loop, run_episode
-from .generate import LEVELS, generate_env, generate_office, generate_suite
+from .generate import generate_env, generate_office, generate_suite, jittered_starts
 from .kinematic import KinematicWorld
+from .levels import BENCHMARK_SIZE, LEVELS, Level
 from .planner import Path, free_space, optimal_path
 from .plots import plot_episodes
 from .policies import ExpertPolicy
@@ -44,6 +46,14 @@ __all__ = [
     "run_episode",
     "rollout",
     "LEVELS",
+    "Level",
+    "BENCHMARK_SIZE",
+    "benchmark_arenas",
+    "suite_arenas",
+    "drive_suite",
+    "suite_outcomes",
+    "wilson",
+    "jittered_starts",
     "generate_env",
     "generate_suite",
     "generate_office",

@@ -152,12 +152,20 @@ def wall_box(start, end, thickness: float) -> Box:
     return Box((x0 + x1) / 2, (y0 + y1) / 2, length, thickness, math.atan2(y1 - y0, x1 - x0))
 
 
+def box_polygon(b):
+    """A box (centre, width, height, angle) as its rotated shapely rectangle."""
+    import shapely
+    from shapely.geometry import box as shapely_box
+
+    rect = shapely_box(-b.w / 2, -b.h / 2, b.w / 2, b.h / 2)
+    rect = shapely.affinity.rotate(rect, b.angle, origin=(0, 0), use_radians=True)
+    return shapely.affinity.translate(rect, b.x, b.y)
+
+
 def _require_inside(where: str, width: float, height: float, obstacle) -> None:
     """Refuse an obstacle with no part inside the arena: it would load, and nothing would ever meet it."""
     from shapely.geometry import LineString, Point
     from shapely.geometry import box as shapely_box
-
-    from .planner import box_polygon
 
     if isinstance(obstacle, Circle):
         shape = Point(obstacle.x, obstacle.y).buffer(obstacle.r)

@@ -6,7 +6,7 @@ and goal lie in opposite corners' regions; obstacles keep clear of both;
 an arena the planner cannot solve (for the robot's radius) is redrawn, from
 the same generator.
 
-Levels:
+Levels (their definitions, with their seeds, are ``sim.levels.LEVELS``):
 
 ``sparse``, ``dense``
     3-5 or 8-12 circles (60 %) and boxes.
@@ -28,23 +28,10 @@ import numpy as np
 
 from .arena import Arena, ArenaError, Box, Circle, MovingCircle, arena_yaml, wall_box
 from .geometry import point_clearance
+from .levels import level as level_named
 from .planner import optimal_path
 from .robot import KHEPERA3
 
-LEVELS = {
-    # n_static range; circle radius and box side ranges (cm); the shapes drawn, each with its weight;
-    # moving circles' count range; whether a cup lies across the way
-    "sparse": {"n_static": (3, 5), "radius": (6.0, 15.0), "side": (10.0, 30.0)},
-    "dense": {"n_static": (8, 12), "radius": (6.0, 15.0), "side": (10.0, 30.0)},
-    "cluttered": {
-        "n_static": (8, 12),
-        "radius": (6.0, 15.0),
-        "side": (10.0, 30.0),
-        "shapes": {"circle": 0.35, "box": 0.25, "wall": 0.25, "ell": 0.15},
-    },
-    "trap": {"n_static": (2, 4), "radius": (6.0, 15.0), "side": (10.0, 30.0), "cup": True},
-    "moving": {"n_static": (8, 12), "radius": (6.0, 15.0), "side": (10.0, 30.0), "moving": (2, 4)},
-}
 WALL_THICKNESS_CM = 3.0
 
 
@@ -52,9 +39,9 @@ def _shape(rng, spec, kind, x, y, circles, boxes):
     """Draw one obstacle of ``kind`` near (x, y) into ``circles`` or ``boxes``."""
     t = WALL_THICKNESS_CM
     if kind == "circle":
-        circles.append(Circle(x, y, rng.uniform(*spec["radius"])))
+        circles.append(Circle(x, y, rng.uniform(*spec.radius)))
     elif kind == "box":
-        boxes.append(Box(x, y, rng.uniform(*spec["side"]), rng.uniform(*spec["side"]), rng.uniform(0, math.pi)))
+        boxes.append(Box(x, y, rng.uniform(*spec.side), rng.uniform(*spec.side), rng.uniform(0, math.pi)))
     elif kind == "wall":
         boxes.append(Box(x, y, rng.uniform(25.0, 70.0), t, rng.uniform(0, math.pi)))
     else:  # an L: two walls from one corner, at right angles
@@ -97,15 +84,13 @@ def generate_env(
     Parameters
     ----------
     seed : int
-    level : one of :data:`LEVELS` (the module docstring)
+    level : a name in ``sim.levels.LEVELS`` (the module docstring)
         Sets the obstacles; ``n_static`` overrides their number.
     n_moving : int
         Moving circles crossing the arena on straight ping-pong tracks (the ``moving`` level draws
         2-4, at least this many).
     """
-    if level not in LEVELS:
-        raise ValueError(f"level must be one of {sorted(LEVELS)}, got {level!r}")
-    spec = LEVELS[level]
+    spec = level_named(level)
     rng = np.random.default_rng(seed)
     margin = KHEPERA3.radius_cm + 10.0
     for _ in range(max_tries):
@@ -117,9 +102,9 @@ def generate_env(
         if corner & 2:
             sy, gy = height - sy, height - gy
         heading = rng.uniform(-math.pi, math.pi)
-        count = n_static if n_static is not None else int(rng.integers(spec["n_static"][0], spec["n_static"][1] + 1))
+        count = n_static if n_static is not None else int(rng.integers(spec.n_static[0], spec.n_static[1] + 1))
         circles, boxes = [], []
-        shapes = spec.get("shapes")
+        shapes = spec.shapes
         for _k in range(count):
             x, y = rng.uniform(25, width - 25), rng.uniform(25, height - 25)
             if shapes is None:  # sparse and dense draw exactly as they always have
@@ -127,10 +112,10 @@ def generate_env(
             else:
                 kind = str(rng.choice(list(shapes), p=list(shapes.values())))
             _shape(rng, spec, kind, x, y, circles, boxes)
-        if spec.get("cup"):
+        if spec.cup:
             boxes.extend(_cup(rng, (sx, sy), (gx, gy)))
-        if "moving" in spec:
-            n_moving = max(n_moving, int(rng.integers(spec["moving"][0], spec["moving"][1] + 1)))
+        if spec.moving is not None:
+            n_moving = max(n_moving, int(rng.integers(spec.moving[0], spec.moving[1] + 1)))
         moving = []
         for _k in range(n_moving):
             along_x = rng.random() < 0.5
@@ -171,6 +156,24 @@ def _solvable(arena: Arena, margin_cm: float) -> bool:
 def generate_suite(level: str, n: int, *, seed: int = 0, **kwargs) -> list[Arena]:
     """``n`` arenas of one level from seeds ``seed * 100_003 + i`` (disjoint suites for disjoint seeds)."""
     return [generate_env(seed * 100_003 + i, level=level, **kwargs) for i in range(n)]
+
+
+def jittered_starts(arena: Arena, count: int, jitter_cm: float, jitter_deg: float, rng: np.random.Generator):
+    """``count`` starts (x, y, heading_rad) around the arena's, each clear of obstacles; the first is the arena's."""
+    starts = [tuple(arena.start)]
+    r = KHEPERA3.radius_cm
+    while len(starts) < count:
+        for _ in range(100):
+            x = arena.start[0] + rng.uniform(-jitter_cm, jitter_cm)
+            y = arena.start[1] + rng.uniform(-jitter_cm, jitter_cm)
+            heading = arena.start[2] + math.radians(rng.uniform(-jitter_deg, jitter_deg))
+            inside = r < x < arena.width - r and r < y < arena.height - r
+            if inside and point_clearance(arena, x, y)[0] > r + 1.0:
+                starts.append((x, y, heading))
+                break
+        else:
+            starts.append(tuple(arena.start))
+    return starts
 
 
 #: The office generator's ranges: doorway width, furniture per room, desk sides and post radius (cm).

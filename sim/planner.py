@@ -22,7 +22,7 @@ from shapely.geometry import Point
 from shapely.geometry import box as shapely_box
 from shapely.ops import nearest_points, unary_union
 
-from .arena import Arena, ArenaError
+from .arena import Arena, ArenaError, box_polygon
 from .robot import KHEPERA3
 
 QUAD_SEGS = 8  # segments per quarter circle in the inflated shapes
@@ -35,13 +35,6 @@ class Path:
 
     length_cm: float
     points: np.ndarray
-
-
-def box_polygon(b) -> shapely.Polygon:
-    """A box (centre, width, height, angle) as its rotated rectangle."""
-    rect = shapely_box(-b.w / 2, -b.h / 2, b.w / 2, b.h / 2)
-    rect = shapely.affinity.rotate(rect, b.angle, origin=(0, 0), use_radians=True)
-    return shapely.affinity.translate(rect, b.x, b.y)
 
 
 def inflated_obstacles(arena: Arena, radius_cm: float):

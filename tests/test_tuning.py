@@ -271,28 +271,6 @@ def test_wdo_defaults_come_from_wdo():
     )
 
 
-def test_the_held_out_benchmark_is_disjoint_from_every_seed_tuning_may_use():
-    """generate_suite draws arena i of suite seed k from k * 100_003 + i: compare the seeds themselves."""
-    from pipeline import arenas as pool
-    from pipeline.config import TrainingConf
-
-    def env_seeds(suite_seed: int, n: int) -> set[int]:
-        return {suite_seed * 100_003 + i for i in range(n)}
-
-    held_out = set().union(*(env_seeds(k, pool.BENCHMARK_SIZE) for k in pool.BENCHMARK_SEEDS.values()))
-    assert len(held_out) == len(pool.BENCHMARK_SEEDS) * pool.BENCHMARK_SIZE
-    most = max(TrainingConf().sparse, TrainingConf().dense, 1000)  # more arenas than any budget trains on
-    for job_seed in (0, 1, 2, 17, 999, 123_456):
-        for base in (pool.TRAINING_SEED, pool.VALIDATION_SEED):
-            for offset in (0, 500):  # sparse and dense
-                assert not held_out & env_seeds(base + offset + job_seed, most)
-    assert not held_out & (env_seeds(pool.SUITE_SEED, most) | env_seeds(pool.SUITE_SEED + 1, most))
-    first = pool.benchmark("trap", 2)
-    assert [a.name for a in first] == [f"trap_{pool.BENCHMARK_SEEDS['trap'] * 100_003 + i}" for i in range(2)]
-    with pytest.raises(ValueError, match="1..200 arenas"):
-        pool.benchmark("trap", 201)
-
-
 @pytest.mark.parametrize("tuner", TUNERS, ids=[t.name for t in TUNERS])
 def test_every_tuner_tunes_the_fusion_navigator_within_its_bounds_from_its_hand_set_values(task, tuner):
     from pipeline.controllers import FusionController

@@ -1,0 +1,106 @@
+"""The held-out benchmark: its arenas per level, a policy driven over a suite, and the outcome statistics.
+
+The levels and their seeds are ``sim.levels.LEVELS``.  ``benchmark_arenas(level, n)`` is the first ``n`` of a
+level's ``BENCHMARK_SIZE`` held-out arenas; ``pool(level, n, seed)`` a tuning pool; ``drive_suite`` one
+kinematic episode per arena; ``suite_outcomes`` its rates with 95 % Wilson intervals.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+
+from .arena import Arena
+from .episode import run_episode
+from .generate import generate_suite
+from .levels import BENCHMARK_SIZE
+from .levels import level as level_named
+from .rollout import rollout
+
+OUTCOMES = ("reached", "collided", "timeout", "trapped", "too_slow", "gave_up")
+
+
+def generated(level: str, n: int, seed: int, max_time_s: float | None = None) -> list[Arena]:
+    """``n`` arenas of ``level`` from suite seed ``seed``, each with ``max_time_s`` when given."""
+    if n <= 0:
+        return []
+    suite = generate_suite(str(level), n, seed=seed)
+    return suite if max_time_s is None else [replace(a, max_time_s=max_time_s) for a in suite]
+
+
+def pool(level: str, n: int, base_seed: int, job_seed: int, max_time_s: float | None = None) -> list[Arena]:
+    """A tuning pool of ``level``: ``n`` arenas from ``base_seed`` (``TRAINING_SEED`` or ``VALIDATION_SEED``)
+    plus the level's pool offset plus the job's seed."""
+    return generated(level, n, base_seed + level_named(level).pool_offset + job_seed, max_time_s)
+
+
+def benchmark_arenas(level: str, n: int = BENCHMARK_SIZE) -> list[Arena]:
+    """The first ``n`` arenas of the held-out benchmark's ``level``."""
+    level_named(level)
+    if not 0 < n <= BENCHMARK_SIZE:
+        raise ValueError(f"the benchmark has 1..{BENCHMARK_SIZE} arenas per level, got {n}")
+    return list(_held_out_arenas(str(level), n))
+
+
+@functools.cache
+def _held_out_arenas(level: str, n: int) -> tuple[Arena, ...]:
+    # Generating a level's 200 arenas takes about 25 s (the planner proves each solvable); a sweep's worker
+    # process runs many jobs on the same levels, so it keeps them (arenas are frozen: nothing can change them).
+    return tuple(generated(level, n, level_named(level).held_out_seed))
+
+
+def suite_arenas(level: str, n: int) -> list[Arena]:
+    """``task=suite``'s held-out suite of ``level``: from the level's own suite seed where it has one
+    (``sparse`` and ``dense``, as the results in the docs were measured), else the benchmark's first ``n``."""
+    seed = level_named(level).suite_seed
+    return benchmark_arenas(level, n) if seed is None else generated(level, n, seed)
+
+
+def drive_suite(make_policy, arenas, *, per_arena: bool, dt_s: float, sensors, seed: int, threads=None):
+    """One kinematic episode per arena from its start, as a table (one row per arena).
+
+    Parameters
+    ----------
+    make_policy : callable(arena or None) -> policy
+    per_arena : bool
+        The policy needs its arena (a map): episodes one by one; else one batched rollout.
+    dt_s : float, s
+    """
+    if per_arena:
+        rows = [
+            dict(arena=a.name, robot=i, **run_episode(make_policy(a), a, dt_s=dt_s, sensors=sensors).metrics)
+            for i, a in enumerate(arenas)
+        ]
+        return pd.DataFrame(rows)
+    return rollout(
+        make_policy(None), arenas, np.arange(len(arenas)), dt_s=dt_s, sensors=sensors, seed=seed, threads=threads
+    )
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a rate of ``successes`` in ``n``."""
+    if n == 0:
+        return math.nan, math.nan
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
+def suite_outcomes(table: pd.DataFrame) -> dict:
+    """A suite's statistics: each outcome's rate with its Wilson interval (``reached_rate``, ``_lo``, ``_hi``),
+    the median path / optimal over the arenas reached, and the mean SPL."""
+    n = len(table)
+    summary = {"arenas": float(n)}
+    for key in OUTCOMES:
+        k = int(table[key].sum())
+        lo, hi = wilson(k, n)
+        summary.update({f"{key}_rate": k / n, f"{key}_rate_lo": lo, f"{key}_rate_hi": hi})
+    reached = table[table["reached"] == 1]
+    summary["median_path_ratio"] = float(reached["path_ratio"].median()) if len(reached) else math.nan
+    summary["spl"] = float(table["spl"].mean())
+    return summary
