@@ -30,7 +30,8 @@ ROOT = Path(__file__).parents[1]
 
 
 def config(*overrides):
-    from pipeline.config import load, register
+    from pipeline.config import load
+    from pipeline.schemas import register
 
     register()
     GlobalHydra.instance().clear()

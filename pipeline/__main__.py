@@ -9,8 +9,8 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig
 
-from .config import register
 from .errors import Terminated
+from .schemas import register
 
 register()
 

@@ -13,7 +13,6 @@ Every check raises :class:`ConfigError` with one line naming the setting.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields, is_dataclass
 from enum import StrEnum
 from typing import Any, List, Optional
@@ -25,26 +24,13 @@ from omegaconf.errors import OmegaConfBaseException
 from fuzzy.params import INPUT_BOUNDS, OUTPUT_BOUNDS
 from sim import BENCHMARK_SIZE, LEVELS, SENSINGS, SENSOR_MODELS, SensorModel, sensor_model
 
-from .errors import ConfigError
+from .errors import ConfigError, at_least, positive
 
 Task = StrEnum("Task", ["run", "tune", "suite", "report", "sync"])
 Sensors = StrEnum("Sensors", list(SENSOR_MODELS))
 Sensing = StrEnum("Sensing", list(SENSINGS))
 Fitness = StrEnum("Fitness", ["rollout", "crmse"])
 Level = StrEnum("Level", list(LEVELS))
-LEVEL_NAMES = tuple(LEVELS)  # the levels of the training and validation pools
-
-
-def positive(name: str, value, *, zero_ok: bool = False) -> None:
-    """Raise ConfigError unless ``value`` is a finite number > 0 (>= 0 with ``zero_ok``)."""
-    ok = isinstance(value, (int, float)) and math.isfinite(value) and (value >= 0 if zero_ok else value > 0)
-    if not ok:
-        raise ConfigError(f"{name} must be {'>= 0' if zero_ok else '> 0'} and finite, got {value!r}")
-
-
-def at_least(name: str, value: int, low: int) -> None:
-    if value < low:
-        raise ConfigError(f"{name} must be >= {low}, got {value}")
 
 
 @dataclass
@@ -103,7 +89,7 @@ class TrainingConf:
     validation_moving: int = 0
 
     def __post_init__(self):
-        for key in (*LEVEL_NAMES, *(f"validation_{level}" for level in LEVEL_NAMES)):
+        for key in (*LEVELS, *(f"validation_{level}" for level in LEVELS)):
             at_least(f"tuning.training.{key}", getattr(self, key), 0)
         at_least("tuning.training.starts_per_arena", self.starts_per_arena, 1)
         for key in ("jitter_cm", "jitter_deg"):
@@ -275,30 +261,6 @@ class Config:
     def sensing_key(self) -> str:
         """The sensors as a tuning's cache key names them."""
         return f"{self.sensors}, {self.sensing}"
-
-
-def register() -> None:
-    """Put the schemas in Hydra's ConfigStore (idempotent): the root's, and each component class's.
-
-    A component class ``C`` of group ``G`` (a dataclass in ``pipeline.controllers``, ``pipeline.simulators`` or
-    ``pipeline.optimisers`` deriving from that module's base) is ``/schema/G: C``; an option's file starts
-    from it (``defaults: [/schema/G@_here_: C, _self_]``), so every field of the class is in the composed
-    config, typed, with its default, and overridable.
-    """
-    from hydra.core.config_store import ConfigStore
-
-    from . import controllers, optimisers, simulators
-
-    store = ConfigStore.instance()
-    store.store(name="schema", node=Config)
-    for group, module, base in (
-        ("controller", controllers, controllers.Controller),
-        ("sim", simulators, simulators.Kinematic),
-        ("optimiser", optimisers, optimisers.Optimiser),
-    ):
-        for cls in vars(module).values():
-            if isinstance(cls, type) and issubclass(cls, base):
-                store.store(group=f"schema/{group}", name=cls.__name__, node=cls)
 
 
 def _one_line(error: OmegaConfBaseException, where: str) -> str:

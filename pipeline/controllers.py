@@ -31,9 +31,9 @@ from fuzzy import (
     theta_to_yaml,
 )
 from fuzzy.engine import AND_OPS, DEFUZZ_MODES
+from sim import LEVELS
 
-from .config import LEVEL_NAMES, positive
-from .errors import ConfigError
+from .errors import ConfigError, positive
 
 Defuzz = StrEnum("Defuzz", list(DEFUZZ_MODES))
 AndOp = StrEnum("AndOp", list(AND_OPS))
@@ -390,7 +390,7 @@ class FusionController(Tunable):
             )
         f = tuning.fusion
         n, v = f.training_per_level, f.validation_per_level
-        levels = {level: n for level in LEVEL_NAMES} | {f"validation_{level}": v for level in LEVEL_NAMES}
+        levels = {level: n for level in LEVELS} | {f"validation_{level}": v for level in LEVELS}
         training = replace(tuning.training, starts_per_arena=1, max_time_s=f.max_time_s, **levels)
         return replace(
             tuning,

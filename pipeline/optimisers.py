@@ -15,7 +15,7 @@ from omegaconf import MISSING
 
 from wdo import WDOSettings
 
-from .config import positive
+from .errors import positive
 
 LABELS = {"wdo": "WDO", "pso": "PSO", "ga": "GA", "de": "DE", "cmaes": "CMA-ES"}
 

@@ -9,8 +9,7 @@ from typing import ClassVar
 from sim import PROFILES, run_episode
 from sim.physics import PhysicsSettings
 
-from .config import positive
-from .errors import ConfigError
+from .errors import ConfigError, positive
 
 Profile = StrEnum("Profile", list(PROFILES))
 

@@ -7,12 +7,13 @@ their metrics, robot profiles, random arena suites, the benchmark's levels and h
 expert policy.  See docs/simulation.md.
 """
 
-from .arena import Arena, ArenaError, Box, Circle, MovingCircle, arena_mapping, arena_yaml, load_env, parse_arena
+from .arena import Arena, ArenaError, Box, Circle, MovingCircle, arena_mapping, arena_yaml, parse_arena
 from .benchmark import benchmark_arenas, drive_suite, suite_arenas, suite_outcomes, wilson
 from .episode import METRICS, Episode, open_loop, run_episode
 from .generate import generate_env, generate_office, generate_suite, jittered_starts
 from .kinematic import KinematicWorld
 from .levels import BENCHMARK_SIZE, LEVELS, Level
+from .loading import load_env
 from .planner import Path, free_space, optimal_path
 from .plots import plot_episodes
 from .policies import ExpertPolicy

@@ -47,3 +47,16 @@ def test_sim_uses_only_the_public_api_of_fuzzy():
                 modules = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
             private += [f"{path.name}: {m}" for m in modules if m.startswith("fuzzy.") and "._" in f".{m[6:]}"]
     assert not private, private
+
+
+def test_no_module_imports_itself_through_others():
+    """No import circle anywhere: every import of the four packages, function-level ones included."""
+    import grimp
+    import networkx as nx
+
+    graph = grimp.build_graph(*PACKAGES, "pipeline")
+    edges = nx.DiGraph(
+        (module, imported) for module in graph.modules for imported in graph.find_modules_directly_imported_by(module)
+    )
+    circles = [sorted(group) for group in nx.strongly_connected_components(edges) if len(group) > 1]
+    assert not circles, circles

@@ -12,9 +12,10 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import ConfigCompositionException
 
 from pipeline import controllers, optimisers, simulators
-from pipeline.config import build, load, register
+from pipeline.config import build, load
 from pipeline.controllers import SHIPPED_DIR, FusionController
 from pipeline.errors import ConfigError
+from pipeline.schemas import register
 from sim.policies.fusion import CRISP
 
 CONF = Path(__file__).parents[1] / "conf"

@@ -1,0 +1,72 @@
+"""An arena from a file or a mapping, checked to be drivable: start and goal clear, the goal reachable.
+
+Whether the goal can be reached by a robot of the given radius is checked by ``sim.planner.optimal_path``
+when ``check_reachable`` is on (the default).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+
+import yaml
+
+from .arena import Arena, ArenaError, parse_arena
+from .geometry import point_clearance
+from .planner import optimal_path
+from .robot import KHEPERA3
+
+
+def load_env(
+    source, *, robot_radius_cm: float | None = None, check_reachable: bool = True, source_name: str = "<mapping>"
+) -> Arena:
+    """Load an arena from a YAML file path or a mapping, and check it.
+
+    ``source_name`` names a mapping in error messages (a file names itself).
+
+    Checks: the format (unknown keys, missing fields, sizes > 0), start and
+    goal inside the arena and clear of every static obstacle for a robot of
+    ``robot_radius_cm`` (default: the Khepera III's), and, with
+    ``check_reachable``, that a collision-free path to the goal exists.
+
+    Raises
+    ------
+    ArenaError
+        One line: file, entry, fault.
+    """
+    radius = KHEPERA3.radius_cm if robot_radius_cm is None else float(robot_radius_cm)
+    if isinstance(source, Mapping):
+        arena = parse_arena(source, source_name)
+    else:
+        path = os.fspath(source)
+        try:
+            with open(path, encoding="utf-8") as fh:
+                data = yaml.safe_load(fh)
+        except OSError as exc:
+            raise ArenaError(f"{path}: cannot read: {exc.strerror}") from None
+        except UnicodeDecodeError as exc:
+            raise ArenaError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+        except yaml.YAMLError as exc:
+            first = str(exc).strip().splitlines()
+            raise ArenaError(f"{path}: not valid YAML: {first[0] if first else type(exc).__name__}") from None
+        if not isinstance(data, Mapping):
+            raise ArenaError(f"{path}: expected a mapping at the top level")
+        arena = parse_arena(data, path)
+    for label, (x, y) in (("start", arena.start[:2]), ("goal", arena.goal[:2])):
+        if not (0 < x < arena.width and 0 < y < arena.height):
+            raise ArenaError(
+                f"{arena.source}: {label} ({x:g}, {y:g}) is outside the arena "
+                f"[0, {arena.width:g}] x [0, {arena.height:g}]"
+            )
+    clearance, which = point_clearance(arena, *arena.start[:2])
+    if clearance < radius:
+        raise ArenaError(
+            f"{arena.source}: start ({arena.start[0]:g}, {arena.start[1]:g}) is inside or within the robot's "
+            f"radius ({radius:g} cm) of {which}"
+        )
+    clearance, which = point_clearance(arena, *arena.goal[:2])
+    if clearance < 0:
+        raise ArenaError(f"{arena.source}: goal ({arena.goal[0]:g}, {arena.goal[1]:g}) is inside {which}")
+    if check_reachable:
+        optimal_path(arena, robot_radius_cm=radius)  # raises ArenaError when unreachable
+    return arena
