@@ -34,6 +34,7 @@ class Task:
     arena_of: np.ndarray  # (R,)
     starts: np.ndarray  # (R, 3) x, y, heading_rad
     levels: tuple = ()  # each arena's level name, when the task is drawn from benchmark levels
+    dt_s: float = 0.1  # the control step its episodes run at (s)
 
     @property
     def size(self) -> int:
@@ -91,6 +92,7 @@ class RolloutFitness:
             self.task.arenas,
             np.tile(self.task.arena_of, P),
             starts=np.tile(self.task.starts, (P, 1)),
+            dt_s=self.task.dt_s,
             sensors=self.sensors,
             seed=self.seed,
             threads=self.threads,
@@ -152,6 +154,7 @@ class CrmseFitness:
             self.task.arenas,
             [a],
             starts=self.task.starts[r : r + 1],
+            dt_s=self.task.dt_s,
             sensors=self.sensors,
             keep_trajectories=True,
         )[1][:, 0]

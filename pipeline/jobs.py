@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import fcntl
-import json
 import math
-import subprocess
 import tempfile
 from contextlib import ExitStack, contextmanager
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +16,7 @@ import yaml
 from sim import METRICS, benchmark_arenas, drive_suite, jittered_starts, run_episode, suite_arenas, suite_outcomes
 
 from . import arenas as arena_pool
-from . import tracking, tuning
+from . import labels, tracking, tuning
 from .callbacks import SIZE_FILE, job_overrides
 from .config import Config, Task
 from .errors import ConfigError
@@ -49,18 +47,14 @@ class Source:
     key: str | None = None
 
 
-def git_commit() -> str:
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            cwd=tracking.PROJECT_ROOT,
-            capture_output=True,
-            text=True,
-            timeout=5,
-        )
-        return out.stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
+@dataclass(frozen=True)
+class Plan:
+    """What a job will do, settled before any run exists (a bad setting is a ConfigError here)."""
+
+    tunable: bool
+    tuning_conf: object  # the TuningConf its controller tunes with
+    task: object = None  # the tuning's training task, when the job tunes or may
+    suite: list | None = None  # task=suite: its arenas
 
 
 def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
@@ -75,30 +69,7 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
         from .report import build_report
 
         return build_report(conf)
-    controller = conf.controller
-    controller.check_step(conf.sim.dt_s)
-    if conf.task == Task.suite and conf.suite.physics:  # its physics check runs PyBullet at the job's step
-        PyBullet(dt_s=conf.sim.dt_s)
-    tunable = hasattr(controller, "search_space")
-    if conf.task == Task.tune and not tunable:
-        raise ConfigError(f"task=tune needs a tunable controller; controller {controller.name!r} has no parameters")
-    tunes = conf.task == Task.tune or (tunable and controller.tuned)
-    tuning_conf = controller.tuning_for(conf.tuning) if tunable else conf.tuning
-    if not tunes:
-        task = None
-    elif controller.in_arena:
-        task = tuning.arena_task(arena, tuning_conf.training, conf.seed)
-    else:
-        task = tuning.training_task(tuning_conf.training, conf.seed, ctx.conf_dirs)
-    suite = None
-    if conf.task == Task.suite:  # loaded before any run exists: a bad arena file is a config error
-        s = conf.suite
-        if s.dir:
-            suite = arena_pool.folder_suite(s.dir)
-        elif s.benchmark:
-            suite = benchmark_arenas(s.level, s.count)
-        else:
-            suite = suite_arenas(s.level, s.count)
+    plan = _plan(conf, arena, ctx)
     uri = tracking.tracking_uri(conf.tracking.uri)
     tracking.check_store(uri)
     parent = None
@@ -114,76 +85,77 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     out = ctx.output_dir or Path(tempfile.mkdtemp(prefix="pipeline-"))
     out.mkdir(parents=True, exist_ok=True)
     with tracking.reaching(uri):
-        source = _source(conf, tuning_conf, task, uri, out) if tunable else Source()
+        source = _source(conf, plan.tuning_conf, plan.task, uri, out) if plan.tunable else Source()
     held = ExitStack()  # a job that tunes holds its key's lock until its winner is logged
     source = held.enter_context(_turn_to_tune(conf, source, uri, out))
     if source.key is None:
         held.close()
-    if tunable:  # labelled with the tuner that made its parameters: Fuzzy-PSO, ...
+    if plan.tunable:  # labelled with the tuner that made its parameters: Fuzzy-PSO, ...
         tuner = conf.optimiser.label if source.key else (source.tags or {}).get("tuner_label")
-        controller = controller.labelled_for(tuner)
-        conf = replace(conf, controller=controller)
-    where = f"{conf.suite.dir or conf.suite.level} suite" if conf.task == Task.suite else arena.name
-    parts = [controller.label, where, conf.sim.backend, f"seed {conf.seed}"]
-    if conf.task != Task.run:
-        parts.insert(0, str(conf.task))
-    if ctx.job_num is not None:
-        parts.append(f"#{ctx.job_num}")
-    name = " · ".join(parts)
-    kind = {Task.tune: "tuning", Task.suite: "suite"}.get(conf.task, "episodes")
-    tags = {
-        "kind": kind,
-        "controller": controller.name,
-        "controller_label": controller.label,
-        "env": arena.name,
-        "sim": conf.sim.backend,
-        "profile": str(conf.sim.profile),
-        "sensors": str(conf.sensors),
-        "sensing": str(conf.sensing),
-        "suite_level": ("dir" if conf.suite.dir else str(conf.suite.level)) if kind == "suite" else "",
-        "git_commit": git_commit(),
-        "figure": arena.figure or "",
-        "experiment": ctx.experiment or "",
-        "sweep_id": conf.resume or (ctx.sweep_dir.name if ctx.sweep_dir else ""),
-        "overrides": overrides,
-    }
-    settings = plain(
-        {
-            **asdict(conf),
-            "controller": _described(controller),
-            "sim": _described(conf.sim),
-            "optimiser": _described(conf.optimiser),
-        }
-    )
-    with (
-        held,
-        tracking.JobRun(
-            uri, conf.tracking.experiment, run_name=name, tags=tags, folder=out, parent_run_id=parent
-        ) as run,
-    ):
+        conf = replace(conf, controller=conf.controller.labelled_for(tuner))
+    name = labels.run_name(conf, arena, ctx.job_num)
+    sweep_id = conf.resume or (ctx.sweep_dir.name if ctx.sweep_dir else "")
+    tags = labels.run_tags(conf, arena, experiment=ctx.experiment or "", sweep_id=sweep_id, overrides=overrides)
+    run_kw = dict(run_name=name, tags=tags, folder=out, parent_run_id=parent)
+    with held, tracking.JobRun(uri, conf.tracking.experiment, **run_kw) as run:
         print(f"{_place(ctx)}run {run.run_id} ({name}), its files in {out}")
-        run.log_params(tracking.flatten(settings))
-        (out / "config.yaml").write_text(yaml.safe_dump(settings, sort_keys=False))
-        run.log_artifact(out / "config.yaml")
-        if source.key is not None:
-            print(f"tuning {controller.label} (key {source.key}; none with this key in the store yet)")
-            theta = _tune_here(conf, tuning_conf, task, source.key, run, out)
-            held.close()
-        else:
-            theta = source.theta
-            run.set_tags(source.tags or {})
-        if theta is not None:  # as params too, so that MLflow's compare view can set runs side by side
-            run.log_params({f"theta.{k}": repr(float(v)) for k, v in zip(controller.theta_names(), theta)})
-        if conf.task == Task.tune:
-            summary = {"tuned": 1.0}
-        elif conf.task == Task.suite:
-            summary = _suite(conf, suite, theta, run, out)
-        else:
-            # the membership figure belongs to the run that made the parameters (a reused run links it)
-            animate = conf.animation if conf.animation is not None else ctx.sweep_dir is None
-            summary = _episodes(conf, arena, theta, run, out, membership=not source.tags, animate=animate)
+        summary = _in_run(conf, plan, source, held, arena, run, out, animate_default=ctx.sweep_dir is None)
     print(f"run {run.run_id} FINISHED in {uri}; to see it: {tracking.how_to_open(uri, run.experiment_id, run.run_id)}")
     return summary
+
+
+def _plan(conf: Config, arena, ctx: JobContext) -> Plan:
+    """Check the job's settings and load what it needs before any run exists."""
+    controller = conf.controller
+    controller.check_step(conf.sim.dt_s)
+    if conf.task == Task.suite and conf.suite.physics:  # its physics check runs PyBullet at the job's step
+        PyBullet(dt_s=conf.sim.dt_s)
+    tunable = hasattr(controller, "search_space")
+    if conf.task == Task.tune and not tunable:
+        raise ConfigError(f"task=tune needs a tunable controller; controller {controller.name!r} has no parameters")
+    tuning_conf = controller.tuning_for(conf.tuning) if tunable else conf.tuning
+    task = None
+    if conf.task == Task.tune or (tunable and controller.tuned):
+        dt_s = conf.sim.dt_s
+        if controller.in_arena:
+            task = tuning.arena_task(arena, tuning_conf.training, conf.seed, dt_s=dt_s)
+        else:
+            task = tuning.training_task(tuning_conf.training, conf.seed, ctx.conf_dirs, dt_s=dt_s)
+    suite = None
+    if conf.task == Task.suite:  # loaded before any run exists: a bad arena file is a config error
+        s = conf.suite
+        if s.dir:
+            suite = arena_pool.folder_suite(s.dir)
+        elif s.benchmark:
+            suite = benchmark_arenas(s.level, s.count)
+        else:
+            suite = suite_arenas(s.level, s.count)
+    return Plan(tunable, tuning_conf, task, suite)
+
+
+def _in_run(conf: Config, plan: Plan, source: Source, held: ExitStack, arena, run, out: Path, *, animate_default):
+    """Inside the job's open run: its settings, its parameters (tuned here or not), then what the task does."""
+    settings = labels.run_settings(conf)
+    run.log_params(tracking.flatten(settings))
+    (out / "config.yaml").write_text(yaml.safe_dump(settings, sort_keys=False))
+    run.log_artifact(out / "config.yaml")
+    controller = conf.controller
+    if source.key is not None:
+        print(f"tuning {controller.label} (key {source.key}; none with this key in the store yet)")
+        theta = _tune_here(conf, plan.tuning_conf, plan.task, source.key, run, out)
+        held.close()
+    else:
+        theta = source.theta
+        run.set_tags(source.tags or {})
+    if theta is not None:  # as params too, so that MLflow's compare view can set runs side by side
+        run.log_params({f"theta.{k}": repr(float(v)) for k, v in zip(controller.theta_names(), theta)})
+    if conf.task == Task.tune:
+        return {"tuned": 1.0}
+    if conf.task == Task.suite:
+        return _suite(conf, plan.suite, theta, run, out)
+    # the membership figure belongs to the run that made the parameters (a reused run links it)
+    animate = conf.animation if conf.animation is not None else animate_default
+    return _episodes(conf, arena, theta, run, out, membership=not source.tags, animate=animate)
 
 
 def _place(ctx: JobContext) -> str:
@@ -215,17 +187,6 @@ def _sync(conf: Config) -> dict:
     how = tracking.how_to_open(uri, experiment, run_id)
     print(f"synced {sent} entries of run {run_id} into {uri}; to see it: {how}")
     return {"synced": float(sent)}
-
-
-def plain(settings: dict) -> dict:
-    """Settings as plain JSON values (choices as their strings), for params and YAML."""
-    return json.loads(json.dumps(settings))
-
-
-def _described(component) -> dict:
-    """A built component's settings for params and config.yaml, with the class it was built from."""
-    cls = type(component)
-    return {"_target_": f"{cls.__module__}.{cls.__qualname__}", **asdict(component)}
 
 
 def _load_theta(controller, path: Path) -> np.ndarray:
@@ -295,7 +256,8 @@ def _turn_to_tune(conf: Config, source: Source, uri: str, out: Path):
 
 def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.ndarray:
     """Tune in this job's run: best cost per iteration as a metric history, the winner as an artifact."""
-    validation = None if conf.controller.in_arena else tuning.validation_task(tuning_conf.training, conf.seed)
+    training = tuning_conf.training
+    validation = None if conf.controller.in_arena else tuning.validation_task(training, conf.seed, dt_s=task.dt_s)
     result = tuning.tune(
         tuning_conf,
         conf.optimiser,
@@ -379,13 +341,15 @@ def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool, a
 def _held_out(conf: Config, theta, n: int) -> dict:
     """The controller over the held-out benchmark's first ``n`` sparse and ``n`` dense arenas (kinematic)."""
     arenas = benchmark_arenas("sparse", n) + benchmark_arenas("dense", n)
-    table = _drive_all(conf, arenas, theta)
+    table = _drive_all(conf, arenas, theta, backend=False)
     return {f"held_out_{key}_rate": float(table[key].mean()) for key in ("reached", "collided")}
 
 
-def _drive_all(conf: Config, arenas, theta) -> pd.DataFrame:
-    """One kinematic episode per arena from its start (``sim.drive_suite``) at the job's step and sensors."""
-    c, dt = conf.controller, conf.sim.dt_s
+def _drive_all(conf: Config, arenas, theta, *, backend: bool = True) -> pd.DataFrame:
+    """One episode per arena from its start (``sim.drive_suite``) at the job's step and sensors, on the job's
+    backend and profile (``backend=False``: kinematic and ideal)."""
+    c, dt, sim = conf.controller, conf.sim.dt_s, conf.sim
+    on = dict(backend=sim.backend, profile=str(sim.profile), physics=sim.physics()) if backend else {}
     return drive_suite(
         lambda arena: c.policy(arena, theta, dt),
         arenas,
@@ -394,16 +358,12 @@ def _drive_all(conf: Config, arenas, theta) -> pd.DataFrame:
         sensors=conf.sensor_model(),
         seed=conf.seed,
         threads=conf.threads,
+        **on,
     )
 
 
-def _kinematic_episode(conf: Config, policy, arena):
-    """One kinematic episode of ``policy`` from ``arena``'s start at the job's step, sensors and seed 0."""
-    return run_episode(policy, arena, dt_s=conf.sim.dt_s, sensors=conf.sensor_model())
-
-
 def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
-    """The controller over the suite's arenas (kinematic, batched)."""
+    """The controller over the suite's arenas on the job's backend (kinematic: batched)."""
     s, c = conf.suite, conf.controller
     table = _drive_all(conf, suite, theta)
     table.to_csv(out / "suite.csv", index=False)
@@ -411,14 +371,16 @@ def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
     summary = suite_outcomes(table)
     n = len(table)
     # the first arena's trajectory, for the report's figure of every controller in one arena per level
-    first = _kinematic_episode(conf, c.policy(suite[0], theta, conf.sim.dt_s), suite[0])
+    first = conf.sim.episode(
+        c.policy(suite[0], theta, conf.sim.dt_s), suite[0], seed=conf.seed, start=None, sensors=conf.sensor_model()
+    )
     first.trajectory.to_csv(out / "trajectory_0.csv", index=False)
     run.log_artifact(out / "trajectory_0.csv")
     if s.physics:
         summary.update(_physics_check(conf, suite[: s.physics], theta, run, out))
     run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
     print(
-        f"{c.label} on {n} {s.dir or s.level} arenas ({conf.sensors}): reached {summary['reached_rate']:.0%}, "
+        f"{c.label} on {n} {s.dir or s.level} arenas ({conf.sim.backend}, {conf.sensors}): reached {summary['reached_rate']:.0%}, "
         f"collided {summary['collided_rate']:.0%}, timeout {summary['timeout_rate']:.0%} "
         f"(trapped {summary['trapped_rate']:.0%}), gave up {summary['gave_up_rate']:.0%}, "
         f"median path/optimal {summary['median_path_ratio']:.3f}, SPL {summary['spl']:.3f}"

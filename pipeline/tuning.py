@@ -88,7 +88,7 @@ def drop_stale_kernel_caches(root: Path | None = None, packages=CODE_PACKAGES) -
     return len(caches)
 
 
-def training_task(training: TrainingConf, seed: int, conf_dirs=(arena_pool.CONF_DIR,)) -> Task:
+def training_task(training: TrainingConf, seed: int, conf_dirs=(arena_pool.CONF_DIR,), *, dt_s: float = 0.1) -> Task:
     """Named arenas (level ``named``) plus generated ones of every level, each from ``starts_per_arena``
     jittered starts."""
     t = training
@@ -98,20 +98,20 @@ def training_task(training: TrainingConf, seed: int, conf_dirs=(arena_pool.CONF_
     arenas, levels = arenas + generated, ["named"] * len(arenas) + levels
     if not arenas:
         raise ConfigError("tuning.training has no arenas: name some or generate some")
-    return _task(arenas, t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed, levels)
+    return _task(arenas, t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed, levels, dt_s)
 
 
-def arena_task(arena, training: TrainingConf, seed: int) -> Task:
+def arena_task(arena, training: TrainingConf, seed: int, *, dt_s: float = 0.1) -> Task:
     """The paper's protocol: the one arena a job drives, from ``starts_per_arena`` jittered starts."""
     t = training
     arena = replace(arena, max_time_s=min(arena.max_time_s, t.max_time_s))
-    return _task([arena], t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed)
+    return _task([arena], t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed, dt_s=dt_s)
 
 
-def validation_task(training: TrainingConf, seed: int) -> Task | None:
+def validation_task(training: TrainingConf, seed: int, *, dt_s: float = 0.1) -> Task | None:
     """Generated arenas of every level, each from its own start; None when there are none."""
     arenas, levels = _generated(training, "validation_", VALIDATION_SEED, seed)
-    return _task(arenas, 1, 0.0, 0.0, seed, levels) if arenas else None
+    return _task(arenas, 1, 0.0, 0.0, seed, levels, dt_s) if arenas else None
 
 
 def _generated(training: TrainingConf, prefix: str, pool_seed: int, seed: int) -> tuple[list, list]:
@@ -125,14 +125,15 @@ def _generated(training: TrainingConf, prefix: str, pool_seed: int, seed: int) -
     return arenas, levels
 
 
-def _task(arenas, starts_per_arena, jitter_cm, jitter_deg, seed, levels=()) -> Task:
+def _task(arenas, starts_per_arena, jitter_cm, jitter_deg, seed, levels=(), dt_s=0.1) -> Task:
     rng = np.random.default_rng(seed)
     arena_of, starts = [], []
     for i, arena in enumerate(arenas):
         for start in jittered_starts(arena, starts_per_arena, jitter_cm, jitter_deg, rng):
             arena_of.append(i)
             starts.append(start)
-    return Task(list(arenas), np.array(arena_of, dtype=np.int64), np.array(starts, dtype=np.float64), tuple(levels))
+    starts = np.array(starts, dtype=np.float64)
+    return Task(list(arenas), np.array(arena_of, dtype=np.int64), starts, tuple(levels), float(dt_s))
 
 
 def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed: int, task: Task) -> str:
@@ -148,6 +149,7 @@ def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed:
         "navigator": navigator,
         "training": [arena_pool.arena_description(a) for a in task.arenas],
         "starts": np.round(task.starts, 9).tolist(),
+        "dt_s": task.dt_s,
         "code": IMPORTED_CODE_VERSION,
     }
     return hashlib.sha256(json.dumps(described, sort_keys=True, default=str).encode()).hexdigest()[:24]

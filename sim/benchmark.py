@@ -60,25 +60,39 @@ def suite_arenas(level: str, n: int) -> list[Arena]:
     return benchmark_arenas(level, n) if seed is None else generated(level, n, seed)
 
 
-def drive_suite(make_policy, arenas, *, per_arena: bool, dt_s: float, sensors, seed: int, threads=None):
-    """One kinematic episode per arena from its start, as a table (one row per arena).
+def drive_suite(
+    make_policy,
+    arenas,
+    *,
+    per_arena: bool,
+    dt_s: float,
+    sensors,
+    seed: int,
+    threads=None,
+    backend: str = "kinematic",
+    profile="ideal",
+    physics=None,
+):
+    """One episode per arena from its start, as a table (one row per arena).
 
     Parameters
     ----------
     make_policy : callable(arena or None) -> policy
     per_arena : bool
-        The policy needs its arena (a map): episodes one by one; else one batched rollout.
+        The policy needs its arena (a map): episodes one by one; else, kinematic, one batched rollout.
     dt_s : float, s
+    backend, profile, physics : as ``run_episode``'s; another backend than kinematic drives one by one.
     """
-    if per_arena:
+    if per_arena or backend != "kinematic":
+        episode = dict(backend=backend, seed=seed, dt_s=dt_s, sensors=sensors, profile=profile, physics=physics)
         rows = [
-            dict(arena=a.name, robot=i, **run_episode(make_policy(a), a, dt_s=dt_s, sensors=sensors).metrics)
+            dict(arena=a.name, robot=i, **run_episode(make_policy(a), a, **episode).metrics)
             for i, a in enumerate(arenas)
         ]
         return pd.DataFrame(rows)
-    return rollout(
-        make_policy(None), arenas, np.arange(len(arenas)), dt_s=dt_s, sensors=sensors, seed=seed, threads=threads
-    )
+    robots = np.arange(len(arenas))
+    policy = make_policy(None)
+    return rollout(policy, arenas, robots, dt_s=dt_s, sensors=sensors, seed=seed, threads=threads, profile=profile)
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
