@@ -380,7 +380,8 @@ def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
         summary.update(_physics_check(conf, suite[: s.physics], theta, run, out))
     run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
     print(
-        f"{c.label} on {n} {s.dir or s.level} arenas ({conf.sim.backend}, {conf.sensors}): reached {summary['reached_rate']:.0%}, "
+        f"{c.label} on {n} {s.dir or s.level} arenas ({conf.sim.backend}, {conf.sensors}): "
+        f"reached {summary['reached_rate']:.0%}, "
         f"collided {summary['collided_rate']:.0%}, timeout {summary['timeout_rate']:.0%} "
         f"(trapped {summary['trapped_rate']:.0%}), gave up {summary['gave_up_rate']:.0%}, "
         f"median path/optimal {summary['median_path_ratio']:.3f}, SPL {summary['spl']:.3f}"

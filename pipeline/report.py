@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -502,6 +503,42 @@ def _tuning_figures(runs: Runs, run_id: str, theta: np.ndarray, out: Path) -> li
     return ["membership_before_after.png", "wdo_convergence.png"]
 
 
+@dataclass
+class _Sections:
+    """The report being written: its markdown parts, its figures and how many tables it has."""
+
+    runs: Runs
+    out: Path
+    parts: list
+    figures: list = field(default_factory=list)
+    written: int = 0
+
+    def add(self, name: str, frame: pd.DataFrame, title: str, note: str = "") -> None:
+        """A table: its CSV, and its markdown under ``title`` naming the sweep it comes from."""
+        frame.to_csv(self.out / f"{name}.csv", index=False)
+        source = self.runs.source(name).data.tags
+        where = f"Sweep `{source.get('sweep_id')}` (experiment={source.get('experiment') or '?'})."
+        self.parts.append(_markdown(title, frame, f"{where} {note}".strip()))
+        self.written += 1
+
+
+INTRO = (
+    "# Report\n",
+    "Runs from `{uri}`. Each table comes from one sweep (named under it): the newest "
+    "finished sweep of an experiment that makes it. Each cell is the mean over its run's episodes (jittered "
+    "starts, sensor noise) ± the standard deviation. The paper's numbers are single runs on its own layouts "
+    "(ours are published as YAML in conf/env); compare ratios, not absolutes.\n",
+)
+LEADERBOARD_NOTE = (
+    "## Leaderboard — the held-out benchmark\n\nSweep `{sweep}` "
+    "(experiment=benchmark), kinematic; `physics_*` on the first 20 arenas under PyBullet "
+    "(khepera_real), `kinematic_on_physics_arenas` the kinematic success on those. success_ci95: 95 % "
+    "Wilson interval. trapped: timed out while revisiting the "
+    "same places; too_slow: timed out while progressing. path_over_optimal, time_s and smoothness_rad "
+    "(total turning): medians on successes.\n"
+)
+
+
 def build_report(conf) -> dict:
     """Write the report; returns {"tables": number written}."""
     uri = tracking.tracking_uri(conf.tracking.uri)
@@ -517,93 +554,74 @@ def build_report(conf) -> dict:
             "e.g. python -m pipeline experiment=paper"
         )
         return {"tables": 0}
-    parts = [
-        "# Report\n",
-        f"Runs from `{uri}`. Each table comes from one sweep (named under it): the newest "
-        "finished sweep of an experiment that makes it. Each cell is the mean over its run's episodes (jittered "
-        "starts, sensor noise) ± the standard deviation. The paper's numbers are single runs on its own layouts "
-        "(ours are published as YAML in conf/env); compare ratios, not absolutes.\n",
-    ]
-
-    def add(name: str, frame: pd.DataFrame, title: str, note: str = "") -> None:
-        frame.to_csv(out / f"{name}.csv", index=False)
-        source = runs.source(name).data.tags
-        where = f"Sweep `{source.get('sweep_id')}` (experiment={source.get('experiment') or '?'})."
-        parts.append(_markdown(title, frame, f"{where} {note}".strip()))
-
-    written = 0
-    figures = []
+    report = _Sections(runs, out, [INTRO[0], INTRO[1].format(uri=uri)])
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
-        tuned = wdo_tuning(runs, tmp)
-        if tuned is not None:
-            add(
-                "tables4_5",
-                parameters_table(tuned[1]),
-                "Tables 4-5 — parameters tuned here by WDO beside the published and untuned ones",
-                f"Tuning run `{tuned[0]}`. In weighted-average mode the outputs' a and "
-                "b do not change the output. Published m_r/m_l Low c lie outside their own bounds.",
-            )
-            figures += _tuning_figures(runs, *tuned, out)
-            written += 1
-        for table in TABLES:
-            frame = comparison_table(runs.of(table), table)
-            if frame["path_cm"].notna().any():
-                add(table, frame, TITLES[table])
-                written += 1
-        gaps = gap_table(runs.of("tables10_11"))
-        if gaps[["sim_path", "real_path"]].notna().all(axis=1).any():
-            add(
-                "tables10_11",
-                gaps,
-                "Tables 10-11 — simulation (kinematic ideal) against 'experiment' (PyBullet khepera_real)",
-                "Paper: 4.86-6.82 % in path length, 5.43-6.49 % in time.",
-            )
-            written += 1
-        for name, frame, title in (
-            ("tuners", tuners_table(runs.of("tuners")), "Tuners at equal budgets"),
-            ("suite", suite_table(runs.of("suite"), uri, tmp), "Suite — generated arenas held out"),
-        ):
-            if frame is not None:
-                add(name, frame, title)
-                written += 1
-        board = leaderboard(runs.of("benchmark"), uri, tmp)
-        if board is not None:
-            frame, trajectories = board
-            frame.to_csv(out / "leaderboard.csv", index=False)
-            source = runs.source("benchmark").data.tags
-            parts.append(
-                f"## Leaderboard — the held-out benchmark\n\nSweep `{source.get('sweep_id')}` "
-                "(experiment=benchmark), kinematic; `physics_*` on the first 20 arenas under PyBullet "
-                "(khepera_real), `kinematic_on_physics_arenas` the kinematic success on those. success_ci95: 95 % "
-                "Wilson interval. trapped: timed out while revisiting the "
-                "same places; too_slow: timed out while progressing. path_over_optimal, time_s and smoothness_rad "
-                "(total turning): medians on successes.\n"
-            )
-            for level in dict.fromkeys(frame["level"]):
-                shown = frame[frame["level"] == level].drop(columns="level")
-                parts.append(_markdown(f"Leaderboard — {level}", shown))
-            ablation = ablation_table(frame)
-            if ablation is not None:
-                ablation.to_csv(out / "ablation.csv", index=False)
-                parts.append(
-                    _markdown(
-                        "Ablation — the fusion navigator without each part",
-                        ablation,
-                        "Each variant tuned on its own (its own tuning key); Fusion (hand-set) is the untuned one.",
-                    )
-                )
-            figures += _leaderboard_figures(frame, trajectories, out)
-            figures += _leaderboard_animations(frame, trajectories, out)
-            written += 1
+        _paper_sections(report, tmp)
+        _benchmark_sections(report, uri, tmp)
         if _trajectory_figure(runs, tmp, out):
-            figures.insert(0, "trajectories.png")
-    parts += [f"![{f}]({f})\n" for f in figures]
+            report.figures.insert(0, "trajectories.png")
+    parts = report.parts + [f"![{f}]({f})\n" for f in report.figures]
     (out / "report.md").write_text("\n".join(parts))
     with tracking.JobRun(uri, conf.tracking.experiment, run_name="report", tags={"kind": "report"}, folder=out) as run:
         for path in sorted(out.iterdir()):
             if path.name not in (tracking.JOURNAL, tracking.SYNCED):
                 run.log_artifact(path, "report")
-        run.log_metrics({"tables": written})
-    print(f"report: {written} tables in {out / 'report.md'}")
-    return {"tables": written}
+        run.log_metrics({"tables": report.written})
+    print(f"report: {report.written} tables in {out / 'report.md'}")
+    return {"tables": report.written}
+
+
+def _paper_sections(report: _Sections, tmp: Path) -> None:
+    """The paper's tables (4-11) and the tuners' table, each from the newest sweep that makes it."""
+    runs = report.runs
+    tuned = wdo_tuning(runs, tmp)
+    if tuned is not None:
+        report.add(
+            "tables4_5",
+            parameters_table(tuned[1]),
+            "Tables 4-5 — parameters tuned here by WDO beside the published and untuned ones",
+            f"Tuning run `{tuned[0]}`. In weighted-average mode the outputs' a and "
+            "b do not change the output. Published m_r/m_l Low c lie outside their own bounds.",
+        )
+        report.figures.extend(_tuning_figures(runs, *tuned, report.out))
+    for table in TABLES:
+        frame = comparison_table(runs.of(table), table)
+        if frame["path_cm"].notna().any():
+            report.add(table, frame, TITLES[table])
+    gaps = gap_table(runs.of("tables10_11"))
+    if gaps[["sim_path", "real_path"]].notna().all(axis=1).any():
+        report.add(
+            "tables10_11",
+            gaps,
+            "Tables 10-11 — simulation (kinematic ideal) against 'experiment' (PyBullet khepera_real)",
+            "Paper: 4.86-6.82 % in path length, 5.43-6.49 % in time.",
+        )
+    frame = tuners_table(runs.of("tuners"))
+    if frame is not None:
+        report.add("tuners", frame, "Tuners at equal budgets")
+
+
+def _benchmark_sections(report: _Sections, uri: str, tmp: Path) -> None:
+    """The held-out suite's table, and the benchmark's leaderboard per level with its ablation and figures."""
+    runs, out = report.runs, report.out
+    frame = suite_table(runs.of("suite"), uri, tmp)
+    if frame is not None:
+        report.add("suite", frame, "Suite — generated arenas held out")
+    board = leaderboard(runs.of("benchmark"), uri, tmp)
+    if board is None:
+        return
+    frame, trajectories = board
+    frame.to_csv(out / "leaderboard.csv", index=False)
+    report.parts.append(LEADERBOARD_NOTE.format(sweep=runs.source("benchmark").data.tags.get("sweep_id")))
+    for level in dict.fromkeys(frame["level"]):
+        shown = frame[frame["level"] == level].drop(columns="level")
+        report.parts.append(_markdown(f"Leaderboard — {level}", shown))
+    ablation = ablation_table(frame)
+    if ablation is not None:
+        ablation.to_csv(out / "ablation.csv", index=False)
+        note = "Each variant drives the shipped tuned values with one part off; Fusion (hand-set) is the untuned one."
+        report.parts.append(_markdown("Ablation — the fusion navigator without each part", ablation, note))
+    report.figures.extend(_leaderboard_figures(frame, trajectories, out))
+    report.figures.extend(_leaderboard_animations(frame, trajectories, out))
+    report.written += 1

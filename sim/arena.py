@@ -179,7 +179,6 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
     """Build an :class:`Arena` from a mapping in the file format; geometry checked."""
     src = source
     top = _mapping(src, data, _TOP_KEYS, {"name", "arena", "start", "goal"})
-    name = str(top["name"])
     size = _mapping(f"{src}: arena", top["arena"], {"width", "height"}, {"width", "height"})
     width = _number(f"{src}: arena.width", size["width"], positive=True)
     height = _number(f"{src}: arena.height", size["height"], positive=True)
@@ -196,66 +195,17 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
         _number(f"{src}: goal.radius", gl.get("radius", 5.0), positive=True),
     )
     circles, boxes, moving = [], [], []
-    obstacles = top.get("obstacles") or []
-    if not isinstance(obstacles, list):
-        raise ArenaError(f"{src}: obstacles: expected a list, got {obstacles!r}")
-    for i, ob in enumerate(obstacles):
+    for i, ob in enumerate(_list(src, top, "obstacles")):
         where = f"{src}: obstacles[{i}]"
-        if not isinstance(ob, Mapping) or not isinstance(ob.get("type"), str) or ob["type"] not in _OBSTACLE_KEYS:
-            raise ArenaError(f"{where}: 'type' must be one of {sorted(_OBSTACLE_KEYS)}, got {ob!r}")
-        keys = _OBSTACLE_KEYS[ob["type"]]
-        _mapping(where, ob, keys, keys - _OPTIONAL)
-        if ob["type"] == "circle":
-            circles.append(
-                Circle(
-                    _number(f"{where}.x", ob["x"]),
-                    _number(f"{where}.y", ob["y"]),
-                    _number(f"{where}.r", ob["r"], positive=True),
-                )
-            )
-        elif ob["type"] == "box":
-            boxes.append(
-                Box(
-                    _number(f"{where}.x", ob["x"]),
-                    _number(f"{where}.y", ob["y"]),
-                    _number(f"{where}.w", ob["w"], positive=True),
-                    _number(f"{where}.h", ob["h"], positive=True),
-                    math.radians(_number(f"{where}.angle_deg", ob.get("angle_deg", 0.0))),
-                )
-            )
-        else:
-            a, b = _point(f"{where}.from", ob["from"]), _point(f"{where}.to", ob["to"])
-            thickness = _number(f"{where}.thickness", ob.get("thickness", 2.0), positive=True)
-            if a == b:
-                raise ArenaError(f"{where}: a wall needs two different end points")
-            boxes.append(wall_box(a, b, thickness))
-        _require_inside(where, width, height, circles[-1] if ob["type"] == "circle" else boxes[-1])
-    movers = top.get("moving") or []
-    if not isinstance(movers, list):
-        raise ArenaError(f"{src}: moving: expected a list, got {movers!r}")
-    for i, mv in enumerate(movers):
+        shape = _obstacle(where, ob)
+        (circles if isinstance(shape, Circle) else boxes).append(shape)
+        _require_inside(where, width, height, shape)
+    for i, mv in enumerate(_list(src, top, "moving")):
         where = f"{src}: moving[{i}]"
-        _mapping(where, mv, _MOVING_KEYS, _MOVING_KEYS - {"mode", "type"})
-        if mv.get("type", "circle") != "circle":
-            raise ArenaError(f"{where}: only moving circles are supported, got type {mv.get('type')!r}")
-        mode = mv.get("mode", "pingpong")
-        if mode not in ("pingpong", "loop"):
-            raise ArenaError(f"{where}.mode: must be 'pingpong' or 'loop', got {mode!r}")
-        pts = mv["waypoints"]
-        if not isinstance(pts, list) or len(pts) < 2:
-            raise ArenaError(f"{where}.waypoints: need at least two points")
-        waypoints = tuple(_point(f"{where}.waypoints[{k}]", p) for k, p in enumerate(pts))
-        moving.append(
-            MovingCircle(
-                _number(f"{where}.r", mv["r"], positive=True),
-                waypoints,
-                _number(f"{where}.speed", mv["speed"], nonnegative=True),
-                mode,
-            )
-        )
+        moving.append(_mover(where, mv))
         _require_inside(where, width, height, moving[-1])
-    arena = Arena(
-        name=name,
+    return Arena(
+        name=str(top["name"]),
         width=width,
         height=height,
         start=start,
@@ -268,7 +218,57 @@ def parse_arena(data: Mapping[str, Any], source: str = "<mapping>") -> Arena:
         figure=str(top.get("figure", "")),
         notes=str(top.get("notes", "")),
     )
-    return arena
+
+
+def _list(src: str, top: Mapping, key: str) -> list:
+    """The entries under ``key`` (none when it is missing or empty)."""
+    entries = top.get(key) or []
+    if not isinstance(entries, list):
+        raise ArenaError(f"{src}: {key}: expected a list, got {entries!r}")
+    return entries
+
+
+def _obstacle(where: str, ob) -> Circle | Box:
+    """One entry of ``obstacles``: a circle, a box, or a wall (as its box)."""
+    if not isinstance(ob, Mapping) or not isinstance(ob.get("type"), str) or ob["type"] not in _OBSTACLE_KEYS:
+        raise ArenaError(f"{where}: 'type' must be one of {sorted(_OBSTACLE_KEYS)}, got {ob!r}")
+    keys = _OBSTACLE_KEYS[ob["type"]]
+    _mapping(where, ob, keys, keys - _OPTIONAL)
+    if ob["type"] == "circle":
+        return Circle(
+            _number(f"{where}.x", ob["x"]),
+            _number(f"{where}.y", ob["y"]),
+            _number(f"{where}.r", ob["r"], positive=True),
+        )
+    if ob["type"] == "box":
+        return Box(
+            _number(f"{where}.x", ob["x"]),
+            _number(f"{where}.y", ob["y"]),
+            _number(f"{where}.w", ob["w"], positive=True),
+            _number(f"{where}.h", ob["h"], positive=True),
+            math.radians(_number(f"{where}.angle_deg", ob.get("angle_deg", 0.0))),
+        )
+    a, b = _point(f"{where}.from", ob["from"]), _point(f"{where}.to", ob["to"])
+    thickness = _number(f"{where}.thickness", ob.get("thickness", 2.0), positive=True)
+    if a == b:
+        raise ArenaError(f"{where}: a wall needs two different end points")
+    return wall_box(a, b, thickness)
+
+
+def _mover(where: str, mv) -> MovingCircle:
+    """One entry of ``moving``: a circle on its waypoints."""
+    _mapping(where, mv, _MOVING_KEYS, _MOVING_KEYS - {"mode", "type"})
+    if mv.get("type", "circle") != "circle":
+        raise ArenaError(f"{where}: only moving circles are supported, got type {mv.get('type')!r}")
+    mode = mv.get("mode", "pingpong")
+    if mode not in ("pingpong", "loop"):
+        raise ArenaError(f"{where}.mode: must be 'pingpong' or 'loop', got {mode!r}")
+    pts = mv["waypoints"]
+    if not isinstance(pts, list) or len(pts) < 2:
+        raise ArenaError(f"{where}.waypoints: need at least two points")
+    waypoints = tuple(_point(f"{where}.waypoints[{k}]", p) for k, p in enumerate(pts))
+    speed = _number(f"{where}.speed", mv["speed"], nonnegative=True)
+    return MovingCircle(_number(f"{where}.r", mv["r"], positive=True), waypoints, speed, mode)
 
 
 def arena_mapping(arena: Arena, digits: int = 2) -> dict:

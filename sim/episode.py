@@ -210,11 +210,7 @@ def run_episode(
             reached = dist <= gr
             collided = not reached and (touched or clear < 0.0)
             command = None if reached or collided or step == n_steps else policy(obs)
-            gave_up = command is not None and len(command) > 2 and bool(np.asarray(command[2]).reshape(-1)[0])
-            done = command is None or gave_up
-            v_r, v_l = (np.array([np.nan]), np.array([np.nan])) if done else command[:2]
-            v_r = float(np.clip(np.asarray(v_r, dtype=np.float64).reshape(1)[0], low, high))
-            v_l = float(np.clip(np.asarray(v_l, dtype=np.float64).reshape(1)[0], low, high))
+            v_r, v_l, gave_up, done = _wheel_command(command, low, high)
             x, y, heading = obs["x_cm"][0], obs["y_cm"][0], obs["heading_rad"][0]
             rows.append((t, x, y, heading, v_r, v_l, obs["d_f"][0], obs["d_l"][0], obs["d_r"][0], dist))
             if done:
@@ -229,6 +225,17 @@ def run_episode(
         traj, env, reached=reached, collided=collided, min_clearance=min_clear, robot=robot, gave_up=gave_up, dt_s=dt_s
     )
     return Episode(traj, metrics)
+
+
+def _wheel_command(command, low: float, high: float):
+    """``(v_r, v_l, gave_up, done)`` from a policy's answer (None: the episode ends here), clipped to the
+    wheel limits (cm/s); NaN speeds once done."""
+    gave_up = command is not None and len(command) > 2 and bool(np.asarray(command[2]).reshape(-1)[0])
+    done = command is None or gave_up
+    v_r, v_l = (np.array([np.nan]), np.array([np.nan])) if done else command[:2]
+    v_r = float(np.clip(np.asarray(v_r, dtype=np.float64).reshape(1)[0], low, high))
+    v_l = float(np.clip(np.asarray(v_l, dtype=np.float64).reshape(1)[0], low, high))
+    return v_r, v_l, gave_up, done
 
 
 def open_loop(

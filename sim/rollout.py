@@ -86,8 +86,14 @@ def rollout(
         totals, poses = _run_python(
             policy, world, model, prof, robot, limits, state, local, n_steps, dt_s, seed, keep_trajectories
         )
+    table = _results(totals, arenas, arena_of, dt_s, robot)
+    return (table, np.stack(poses)) if keep_trajectories else table
+
+
+def _results(totals, arenas, arena_of, dt_s: float, robot: Robot) -> pd.DataFrame:
+    """One row per robot from the episodes' :class:`Totals`: arena, robot, outcome, metrics, distance left."""
     rows = []
-    for b in range(B):
+    for b in range(arena_of.shape[0]):
         arena = arenas[arena_of[b]]
         how = outcome(
             reached=bool(totals.reached[b]),
@@ -109,8 +115,7 @@ def rollout(
             how=how,
         )
         rows.append([arena.name, b, how, *(m[k] for k in METRICS), float(totals.goal_left[b])])
-    table = pd.DataFrame(rows, columns=["arena", "robot", "outcome", *METRICS, "goal_distance_cm"])
-    return (table, np.stack(poses)) if keep_trajectories else table
+    return pd.DataFrame(rows, columns=["arena", "robot", "outcome", *METRICS, "goal_distance_cm"])
 
 
 class Totals(NamedTuple):

@@ -365,21 +365,11 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
     circles, n_circles, boxes, n_boxes = world.circles[a], world.n_circles[a], world.boxes[a], world.n_boxes[a]
     width, height = world.sizes[a, 0], world.sizes[a, 1]
     goal_x, goal_y, goal_r = world.goals[a, 0], world.goals[a, 1], world.goals[a, 2]
-    origin_dir, ray_dir, cone = sensors.origin_dir, sensors.ray_dir, sensors.cone
+    origin_dir = sensors.origin_dir
     ch = math.cos(heading)
     sh = math.sin(heading)
     goal_dist, gux, guy = _goal_direction(x, y, goal_x, goal_y)
-    # the goal-aware part of the exact cones: the goal's direction turned by -/+ the goal angle (once per robot)
-    cg, sg = sensors.cos_goal_angle, sensors.sin_goal_angle
-    goal = (math.inf, 0.0, 0.0, 0.0, 0.0)
-    if sensors.exact and sensors.goal_aware:
-        goal = (
-            goal_dist - goal_r - radius,
-            gux * cg + guy * sg,
-            -gux * sg + guy * cg,
-            gux * cg - guy * sg,
-            gux * sg + guy * cg,
-        )
+    goal = _goal_cone(sensors, goal_dist, gux, guy, goal_r, radius)
     for j in range(3):
         d[j] = math.inf
     order, keys, n_near = scratch.order, scratch.keys, 0
@@ -400,7 +390,6 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
         if sensors.exact:
             nearest = math.inf
             if not math.isnan(noise[s]):
-                bound = _bound(s, sensors.max_range, noise, inputs_only)
                 e = sensors.edges[s]
                 nearest = _cone_reading(
                     ox,
@@ -411,7 +400,7 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
                     sh * e[1, 0] + ch * e[1, 1],
                     ax * gux + ay * guy > sensors.cos_goal_meet[s],
                     goal,
-                    bound,
+                    _bound(s, sensors.max_range, noise, inputs_only),
                     radius,
                     circles,
                     n_circles,
@@ -420,38 +409,65 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
                     width,
                     height,
                 )
-            _record(s, nearest, noise, sensors.min_range, sensors.max_range, sensors.group, ranges, d)
-            continue
-        n_ci, n_bi = in_cone(
-            ox,
-            oy,
-            ax,
-            ay,
-            cone[s, 0],
-            cone[s, 1],
-            sensors.max_range[s],
-            circles,
-            n_circles,
-            boxes,
-            n_boxes,
-            scratch.circle_idx,
-            scratch.box_idx,
-        )
-        nearest = math.inf
-        for k in range(sensors.n_rays[s]):
-            dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]
-            dy = sh * ray_dir[s, k, 0] + ch * ray_dir[s, k, 1]
-            t = cast_subset(
-                ox, oy, dx, dy, circles, scratch.circle_idx, n_ci, boxes, scratch.box_idx, n_bi, width, height
-            )
-            nearest = min(
-                nearest,
-                _goal_masked(
-                    t, dx, dy, gux, guy, goal_dist, goal_r, radius, sensors.goal_aware, sensors.cos_goal_angle
-                ),
+        else:
+            world_a = (circles, n_circles, boxes, n_boxes, width, height)
+            nearest = _fan_reading(
+                s, ox, oy, ax, ay, ch, sh, (gux, guy, goal_dist, goal_r), radius, sensors, world_a, scratch
             )
         _record(s, nearest, noise, sensors.min_range, sensors.max_range, sensors.group, ranges, d)
     _clip_inputs(d)
+
+
+@njit(cache=True, error_model="numpy")
+def _goal_cone(sensors, goal_dist, gux, guy, goal_r, radius):
+    """The goal-aware part of the exact cones: the goal's clearance and its direction turned by -/+ the goal
+    angle (once per robot); infinitely far when the cones do not know the goal."""
+    cg, sg = sensors.cos_goal_angle, sensors.sin_goal_angle
+    if sensors.exact and sensors.goal_aware:
+        return (
+            goal_dist - goal_r - radius,
+            gux * cg + guy * sg,
+            -gux * sg + guy * cg,
+            gux * cg - guy * sg,
+            gux * sg + guy * cg,
+        )
+    return (math.inf, 0.0, 0.0, 0.0, 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _fan_reading(s, ox, oy, ax, ay, ch, sh, goal, radius, sensors, world_a, scratch):
+    """Sensor ``s``'s nearest echo by its fan of rays, cast only at the obstacles that meet its cone (cm).
+
+    ``goal``: (direction x, y, distance, radius) of the goal; ``world_a``: the arena's circles, their count,
+    boxes, their count, width and height."""
+    gux, guy, goal_dist, goal_r = goal
+    circles, n_circles, boxes, n_boxes, width, height = world_a
+    cone, ray_dir = sensors.cone, sensors.ray_dir
+    n_ci, n_bi = in_cone(
+        ox,
+        oy,
+        ax,
+        ay,
+        cone[s, 0],
+        cone[s, 1],
+        sensors.max_range[s],
+        circles,
+        n_circles,
+        boxes,
+        n_boxes,
+        scratch.circle_idx,
+        scratch.box_idx,
+    )
+    nearest = math.inf
+    for k in range(sensors.n_rays[s]):
+        dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]
+        dy = sh * ray_dir[s, k, 0] + ch * ray_dir[s, k, 1]
+        t = cast_subset(ox, oy, dx, dy, circles, scratch.circle_idx, n_ci, boxes, scratch.box_idx, n_bi, width, height)
+        nearest = min(
+            nearest,
+            _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, sensors.goal_aware, sensors.cos_goal_angle),
+        )
+    return nearest
 
 
 def observation(state: np.ndarray, goals: np.ndarray, d: np.ndarray, ranges: np.ndarray) -> dict:

@@ -60,3 +60,20 @@ def test_no_module_imports_itself_through_others():
     )
     circles = [sorted(group) for group in nx.strongly_connected_components(edges) if len(group) > 1]
     assert not circles, circles
+
+
+MAX_FUNCTION_LINES = 80
+
+
+def test_no_function_is_longer_than_80_lines():
+    """Every function and method of the code, the benchmarks and the tests, from its ``def`` to its last line
+    (docstring included)."""
+    long = []
+    for folder in (*PACKAGES, "pipeline", "bench", "tests"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text(), str(path))):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    lines = node.end_lineno - node.lineno + 1
+                    if lines > MAX_FUNCTION_LINES:
+                        long.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name} ({lines} lines)")
+    assert not long, long

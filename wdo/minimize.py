@@ -108,35 +108,11 @@ def minimize(
     start = time.perf_counter()
     coefficients = dict(pop_size=pop_size, RT=RT, g=g, alpha=alpha, c=c, u_max=u_max)
     if resume_from is not None:
-        state = load_state(resume_from)
-        opt = WindDrivenOptimizer.from_state(state)
-        given = WindDrivenOptimizer(lower, upper, **coefficients, seed=0)  # validates the arguments
-        if given.settings != opt.settings or not (
-            np.array_equal(given.lower, opt.lower) and np.array_equal(given.upper, opt.upper)
-        ):
-            raise ValueError(f"resume_from={resume_from}: its bounds or coefficients differ from the ones given")
-        history = list(state["history"])
+        opt, history = _resumed(resume_from, lower, upper, coefficients)
     else:
         opt = WindDrivenOptimizer(lower, upper, **coefficients, seed=seed, x0=x0)
         history = []
-    population = []
-    message = f"max_iter={max_iter} reached"
-    while opt.iteration < max_iter:
-        x = opt.ask()
-        pressures = np.asarray(fun(x), dtype=np.float64)
-        opt.tell(pressures)
-        history.append(opt.best_fun)
-        if keep_population:
-            population.append((opt.to_real(opt.positions), opt.pressures.copy()))
-        if checkpoint is not None and (opt.iteration % checkpoint_every == 0 or opt.iteration == max_iter):
-            save_state(checkpoint, opt.state(), history=np.asarray(history))
-        if callback is not None:
-            info = IterationState(opt.iteration, opt.best_x, opt.best_fun, opt.pressures.copy(), opt.nfev)
-            if callback(info) is True:
-                message = f"callback asked to stop at iteration {opt.iteration}"
-                if checkpoint is not None:
-                    save_state(checkpoint, opt.state(), history=np.asarray(history))
-                break
+    population, message = _iterate(opt, fun, history, max_iter, callback, checkpoint, checkpoint_every, keep_population)
     return OptimizeResult(
         x=opt.best_x,
         fun=opt.best_fun,
@@ -149,3 +125,37 @@ def minimize(
         success=bool(np.isfinite(opt.best_fun)),
         population=population,
     )
+
+
+def _resumed(path, lower, upper, coefficients: dict) -> tuple[WindDrivenOptimizer, list]:
+    """The optimizer and best-pressure history of the checkpoint at ``path``; ValueError when its bounds or
+    coefficients are not the ones given."""
+    state = load_state(path)
+    opt = WindDrivenOptimizer.from_state(state)
+    given = WindDrivenOptimizer(lower, upper, **coefficients, seed=0)  # validates the arguments
+    same_bounds = np.array_equal(given.lower, opt.lower) and np.array_equal(given.upper, opt.upper)
+    if given.settings != opt.settings or not same_bounds:
+        raise ValueError(f"resume_from={path}: its bounds or coefficients differ from the ones given")
+    return opt, list(state["history"])
+
+
+def _iterate(opt, fun, history: list, max_iter: int, callback, checkpoint, checkpoint_every: int, keep_population):
+    """Ask, evaluate and tell until ``max_iter`` or the callback stops it, checkpointing on the way; appends
+    each iteration's best pressure to ``history``.  Returns (the populations kept, why it stopped)."""
+    population = []
+    while opt.iteration < max_iter:
+        x = opt.ask()
+        pressures = np.asarray(fun(x), dtype=np.float64)
+        opt.tell(pressures)
+        history.append(opt.best_fun)
+        if keep_population:
+            population.append((opt.to_real(opt.positions), opt.pressures.copy()))
+        if checkpoint is not None and (opt.iteration % checkpoint_every == 0 or opt.iteration == max_iter):
+            save_state(checkpoint, opt.state(), history=np.asarray(history))
+        if callback is not None:
+            info = IterationState(opt.iteration, opt.best_x, opt.best_fun, opt.pressures.copy(), opt.nfev)
+            if callback(info) is True:
+                if checkpoint is not None:
+                    save_state(checkpoint, opt.state(), history=np.asarray(history))
+                return population, f"callback asked to stop at iteration {opt.iteration}"
+    return population, f"max_iter={max_iter} reached"
