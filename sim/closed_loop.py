@@ -19,6 +19,12 @@ or None:
 
 ``sim`` defines this protocol and imports nothing of the packages that
 implement it.  Robots run in parallel (``sim.parallel.run_parallel``).
+
+A kernel that takes a step is compiled by :func:`by_signature`: the step typed as a first-class function
+of its signature, called through its address.  numba would otherwise type it by the step's own address,
+which no other process finds, and compile the kernel afresh in every process; by signature, it is cached
+on disk like any kernel and shared by every step with the same parameters' type.  The call through an
+address costs about 0.2 µs a robot-step (the step is not inlined).
 """
 
 from __future__ import annotations
@@ -27,7 +33,7 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, typeof, types
 
 from .kinematic import move
 from .outcomes import PROGRESS_CM
@@ -67,7 +73,7 @@ class Outcome(NamedTuple):
     flags: np.ndarray
 
 
-@njit(nogil=True, error_model="numpy")  # not cached: no other process could find it (docs/simulation.md)
+@njit(nogil=True, error_model="numpy", cache=True)  # run through by_signature: cached by the step's type
 def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only, noise, body, out, first, last):
     """Run robots ``first <= b < last`` until each reaches its goal, collides or runs out of steps.
 
@@ -143,3 +149,19 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
             turn += abs((g_r - g_l) / axle) * dt
         totals[b, 0], totals[b, 1], totals[b, 2] = length, turn, min_clear
         totals[b, 3], totals[b, 4], totals[b, 5] = goal_distance, end, progress
+
+
+def step_type(params) -> types.FunctionType:
+    """The numba type of a policy step for ``params``: ``(params, b, obs, memory row, out) -> None``."""
+    row = types.float64[::1]
+    return types.FunctionType(types.none(typeof(params), types.int64, row, row, row))
+
+
+def by_signature(kernel, args: tuple, trailing=()):
+    """``kernel(step, *args[1:], *trailing)`` compiled with the step (``args[0]``) typed by
+    :func:`step_type`, as a callable taking those same arguments; ``trailing``: the numba types of
+    arguments the caller appends (the robot range ``sim.parallel.run_parallel`` passes)."""
+    signature = (step_type(args[1]), *(typeof(a) for a in args[1:]), *trailing)
+    if signature not in kernel.overloads:
+        kernel.compile(signature)
+    return kernel.overloads[signature].entry_point

@@ -4,7 +4,7 @@ One robot in one arena, in its own DIRECT client (GUI optional), so runs are
 independent and bit-identical for the same inputs.  PyBullet works in metres:
 every length crosses this module's boundary in cm and is scaled here.
 
-What makes a small PyBullet robot drive true (measured here; docs/simulation.md):
+What makes a small PyBullet robot drive true (measured here; docs/physics.md):
 spherical wheels (a plain URDF cylinder becomes a convex hull), wheel and floor
 friction 1 with no rolling or spinning friction, frictionless casters that are
 *compliant* (two rigid casters share the weight with the wheels arbitrarily and

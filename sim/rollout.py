@@ -12,8 +12,9 @@ from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
+from numba import types
 
-from .closed_loop import Body, Fleet, Outcome, closed_loop
+from .closed_loop import Body, Fleet, Outcome, by_signature, closed_loop
 from .episode import METRICS, sensing_and_profile, summary_metrics, wheel_limits
 from .kinematic import KinematicWorld, advance
 from .outcomes import PROGRESS_CM, outcome
@@ -155,22 +156,8 @@ def _run_compiled(compiled, world, model, prof, robot, limits, state, arena_of, 
         np.array(limits),
     )
     memory = np.zeros((B, max(1, memory_size)))
-    run_parallel(
-        closed_loop,
-        B,
-        step,
-        params,
-        memory,
-        fleet,
-        per_robot,
-        track,
-        model.arrays,
-        not reads_ranges,
-        noise,
-        body,
-        out,
-        threads=threads,
-    )
+    args = (step, params, memory, fleet, per_robot, track, model.arrays, not reads_ranges, noise, body, out)
+    run_parallel(by_signature(closed_loop, args, (types.int64, types.int64)), B, *args, threads=threads)
     totals, flags = out
     end, progress = totals[:, 4].astype(np.int64), totals[:, 5].astype(np.int64)
     return Totals(

@@ -222,13 +222,23 @@ def test_dwa_passes_the_disc_and_keeps_off_it():
     assert ep.metrics["reached"] == 1 and ep.metrics["min_clearance_cm"] > 1.0
 
 
-def test_the_functions_that_take_a_policy_step_are_not_cached():
-    """numba cannot cache a function that takes another (it keys the entry by the other's address, which no
-    later process finds).  Asked to, it piled up an entry per process, and re-saving that index crashed once
-    an old entry's step had been garbage-collected ("underlying object has vanished")."""
-    from numba.core.caching import NullCache
+def test_the_functions_that_take_a_policy_step_are_cached_by_its_signature_for_the_next_process():
+    """numba types a function argument by its address, which no later process finds: a kernel taking a step
+    compiled afresh in every process, and an index keyed by addresses piled up and once crashed on re-saving
+    ("underlying object has vanished").  ``by_signature`` types the step by its signature: a second process
+    finds the first one's compiled loops on disk, the closed loop's and the NumPy form's."""
+    import subprocess
+    import sys
 
-    from sim.closed_loop import closed_loop
-    from sim.policies.ranging import _step_all
-
-    assert isinstance(closed_loop._cache, NullCache) and isinstance(_step_all._cache, NullCache)
+    script = (
+        "from sim import generate_suite, rollout, run_episode; from sim.closed_loop import closed_loop; "
+        "from sim.policies import ApfPolicy; from sim.policies.ranging import _step_all; "
+        "arena = generate_suite('sparse', 1, seed=3); rollout(ApfPolicy(), arena, [0]); "
+        "run_episode(ApfPolicy(), arena[0]); "
+        "print(*(sum(k.stats.cache_hits.values()) for k in (closed_loop, _step_all)), "
+        "all('Dispatcher' not in str(s) for k in (closed_loop, _step_all) for s in k.overloads))"
+    )
+    runs = [
+        subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True) for _ in range(2)
+    ]
+    assert runs[1].stdout.split() == ["1", "1", "True"], [r.stdout for r in runs]

@@ -14,7 +14,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..closed_loop import OBS_SIZE
+from ..closed_loop import OBS_SIZE, by_signature
 from ..robot import KHEPERA3
 
 
@@ -167,7 +167,7 @@ def goal_position(obs):
     return obs[5] + obs[4] * math.cos(angle), obs[6] + obs[4] * math.sin(angle)
 
 
-@njit(error_model="numpy")  # not cached: it takes a function, which no other process could find (as closed_loop)
+@njit(error_model="numpy", cache=True)  # run through by_signature (sim.closed_loop)
 def _step_all(step, params, obs, memory, out):
     for b in range(obs.shape[0]):
         out[b, 2] = 0.0
@@ -204,5 +204,7 @@ class CompiledStepPolicy:
             rows[:, k] = np.asarray(obs[key], dtype=np.float64).reshape(-1)
         rows[:, OBS_SIZE:] = ranges
         out = np.zeros((bearing.shape[0], 3))
-        _step_all(self.step, self.params, rows, self.memory, out)
+        by_signature(_step_all, (self.step, self.params, rows, self.memory, out))(
+            self.step, self.params, rows, self.memory, out
+        )
         return out[:, 0], out[:, 1], out[:, 2] > 0.0
