@@ -20,6 +20,7 @@ def frames(path):
         return shown
 
 
+@pytest.mark.slow
 def test_the_gif_shows_the_episode_frame_by_frame_in_a_few_hundred_kb(tmp_path):
     arena = generate_env(3, level="moving")
     ep = run_episode(Bug2Policy(), arena)

@@ -122,6 +122,7 @@ def stepped_from_python():
 
 @pytest.mark.parametrize("make", COMPARED)
 @pytest.mark.parametrize("level", LEVELS)
+@pytest.mark.slow
 def test_the_compiled_form_drives_as_the_numpy_one(make, level, stepped_from_python):
     fast = rollout(make(), generate_suite(level, 8, seed=4), np.arange(8))
     outcomes, lengths = stepped_from_python[make.__name__ + level]
@@ -222,6 +223,7 @@ def test_dwa_passes_the_disc_and_keeps_off_it():
     assert ep.metrics["reached"] == 1 and ep.metrics["min_clearance_cm"] > 1.0
 
 
+@pytest.mark.slow
 def test_the_functions_that_take_a_policy_step_are_cached_by_its_signature_for_the_next_process():
     """numba types a function argument by its address, which no later process finds: a kernel taking a step
     compiled afresh in every process, and an index keyed by addresses piled up and once crashed on re-saving

@@ -178,6 +178,7 @@ def job_config(tmp_path, *overrides):
 
 
 @pytest.mark.parametrize("error, status", [(RuntimeError("boom"), "FAILED"), (KeyboardInterrupt(), "KILLED")])
+@pytest.mark.slow
 def test_a_job_that_fails_or_is_interrupted_ends_its_run_so(tmp_path, monkeypatch, error, status):
     from mlflow.tracking import MlflowClient
 
@@ -195,6 +196,7 @@ def test_a_job_that_fails_or_is_interrupted_ends_its_run_so(tmp_path, monkeypatc
     assert ("boom" in run.data.tags["error"]) if status == "FAILED" else "interrupted" in run.data.tags["error"]
 
 
+@pytest.mark.slow
 def test_figures_off_logs_the_episodes_without_the_jobs_own_figures(tmp_path):
     from mlflow.tracking import MlflowClient
 
@@ -208,6 +210,7 @@ def test_figures_off_logs_the_episodes_without_the_jobs_own_figures(tmp_path):
     assert "episodes.csv" in artifacts and "theta.yaml" not in artifacts and "trajectory.png" not in artifacts
 
 
+@pytest.mark.slow
 def test_the_in_arena_protocol_tunes_on_the_job_arena_alone(tmp_path):
     """fwdo_arena (the paper's protocol) tunes on the arena it drives, from its jittered starts; fwdo on the
     training arenas: different tunings, never reused for each other."""
@@ -250,6 +253,7 @@ def test_under_its_own_protocol_the_papers_claim_holds_fuzzy_wdo_ends_shorter_th
         assert length["fwdo_arena"] < length["t1sfls"], (env, length)
 
 
+@pytest.mark.slow
 def test_a_suite_of_the_users_own_arena_files(tmp_path):
     """suite.dir=FOLDER drives every arena file in it; a bad file is one line of config error, before any run."""
     import shutil

@@ -62,6 +62,7 @@ def test_weighted_average_equals_a_plain_rule_loop(rng, and_op):
 @pytest.mark.parametrize(
     "defuzz, and_op", list(itertools.product(["weighted_average", "centroid"], ["min", "product"]))
 )
+@pytest.mark.slow
 def test_numba_path_equals_numpy_path(rng, defuzz, and_op):
     thetas = np.vstack([PAPER_INITIAL, PAPER_TUNED, random_thetas(rng, 6)])
     x = np.vstack([rng.uniform(20, 150, (300, 3)), rng.integers(20, 151, (100, 3)), [[20, 20, 20], [150, 150, 150]]])
@@ -86,6 +87,7 @@ def test_shapes_and_broadcasting(rng):
     assert shared_theta.shape == (2, 7, 2) and np.array_equal(shared_theta[1], evaluate(PAPER_TUNED, x[::-1]))
 
 
+@pytest.mark.slow
 def test_evaluate_one_equals_the_batch(rng):
     for defuzz in ("weighted_average", "centroid"):
         ctrl = compile_controller(PAPER_TUNED, defuzz=defuzz)
@@ -145,6 +147,7 @@ def test_agrees_with_a_100k_point_centroid_at_real_inputs(rng):
     assert worst <= 1e-5, worst
 
 
+@pytest.mark.slow
 def test_default_resolution_is_within_1e5_of_the_dense_centroid_for_the_presets(rng):
     """The default 1001-point universe against the 100k-point centroid.  For
     the presets it is within 1e-5; for random thetas with narrow output sets

@@ -29,6 +29,7 @@ LONG_TUNING = [
 ]
 
 
+@pytest.mark.slow
 def test_an_unreachable_server_is_one_line_naming_it_within_10_s(tmp_path):
     uri = f"http://127.0.0.1:{free_port()}"  # nothing listens there
     began = time.perf_counter()
@@ -101,6 +102,7 @@ def wait_for_checkpoint(job, folder, name, seconds=300):
         time.sleep(0.01)
 
 
+@pytest.mark.slow
 def test_a_job_sent_sigterm_ends_its_run_killed_at_once_in_one_line(tmp_path):
     job = start(tmp_path, *LONG_TUNING, stderr=subprocess.PIPE)
     wait_for_checkpoint(job, tmp_path / "checkpoints", "seed0_round0.npz")

@@ -51,7 +51,7 @@ def test_the_layout_names_every_parameter_once_with_the_hand_set_values_inside_t
         FusionPolicy(values[:-1])
 
 
-@pytest.mark.parametrize("level", ["cluttered", "moving"])
+@pytest.mark.parametrize("level", ["cluttered", pytest.param("moving", marks=pytest.mark.slow)])
 def test_the_compiled_form_drives_as_the_numpy_one(level):
     arenas = generate_suite(level, 6, seed=4)
     fast = rollout(FusionPolicy(), arenas, np.arange(6))

@@ -10,7 +10,11 @@ from sim.plots import plot_episodes
 
 @pytest.mark.parametrize(
     "level, lo, hi",
-    [("sparse", 3, 5), ("dense", 8, 12), ("cluttered", 8, 24), ("trap", 5, 7), ("moving", 8, 12)],
+    [("sparse", 3, 5)]
+    + [
+        pytest.param(*case, marks=pytest.mark.slow)
+        for case in [("dense", 8, 12), ("cluttered", 8, 24), ("trap", 5, 7), ("moving", 8, 12)]
+    ],
 )
 def test_generated_arenas_are_seeded_solvable_and_of_their_level(level, lo, hi):
     suite = generate_suite(level, 10, seed=7)
@@ -25,6 +29,7 @@ def test_generated_arenas_are_seeded_solvable_and_of_their_level(level, lo, hi):
         assert point_clearance(a, *a.start[:2])[0] >= KHEPERA3.radius_cm + 10
 
 
+@pytest.mark.slow
 def test_the_levels_draw_their_own_shapes():
     thin = [b for a in generate_suite("cluttered", 10, seed=7) for b in a.boxes if b.h == 3.0]
     assert len(thin) >= 10  # thin walls and the arms of L-shapes
@@ -84,6 +89,7 @@ def test_plot_episodes_draws_the_scene():
     assert len(ax.patches) >= 5  # walls, circle, box, moving circle, goal
 
 
+@pytest.mark.slow
 def test_the_expert_reaches_every_goal_of_50_generated_arenas():
     from sim.policies import ExpertPolicy
 
@@ -94,6 +100,7 @@ def test_the_expert_reaches_every_goal_of_50_generated_arenas():
     assert np.median([r["path_ratio"] for r in results]) < 1.15
 
 
+@pytest.mark.slow
 def test_the_expert_acts_well_from_other_states():
     """From random free poses and headings, not only its own path: measured 77 of 80.
 

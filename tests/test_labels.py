@@ -33,6 +33,7 @@ def test_an_episodes_run_names_its_arena_backend_and_profile(tmp_path):
 
 
 @pytest.mark.parametrize("controller, in_arena", [("fwdo_arena", True), ("fwdo", False)])
+@pytest.mark.slow
 def test_a_tuning_run_names_the_job_arena_only_when_it_tuned_in_it(tmp_path, controller, in_arena):
     # sim=pybullet_real: the tuning still drives kinematic rollouts of the ideal robot, and says so
     jobs.run_job(job_config(tmp_path, f"controller={controller}", "sim=pybullet_real", *TINY_TUNING))

@@ -81,6 +81,7 @@ def test_each_office_file_is_its_generators_draw(seed):
     assert text == office_file(seed)
 
 
+@pytest.mark.slow
 def test_the_shipped_navigator_reaches_the_goal_of_every_office_file():
     arenas = [load_env(str(ROOT / "conf" / "env" / f"office_{seed}.yaml")) for seed in OFFICES]
     table = rollout(FusionPolicy(shipped_theta()), arenas, np.arange(len(arenas)))

@@ -51,7 +51,7 @@ def test_todays_levels_keep_their_seeds():
 
 
 def test_adding_a_level_leaves_every_other_levels_arenas_unchanged(monkeypatch):
-    before = {name: [a for a in benchmark_arenas(name, 3)] for name in LEVELS}
+    before = {name: benchmark_arenas(name, 2) for name in LEVELS}
     pools = {name: pool(name, 2, TRAINING_SEED, 0) for name in LEVELS}
     # a new level, first in the alphabet (where enumerate(sorted(...)) would have re-seeded every other)
     new = Level("aisles", (14, 18), side=(10.0, 20.0))
@@ -60,10 +60,11 @@ def test_adding_a_level_leaves_every_other_levels_arenas_unchanged(monkeypatch):
     assert new.held_out_seed == 1000 + name_seed("aisles") % 9000
     assert new.held_out_seed not in {lv.held_out_seed for name, lv in LEVELS.items() if name != "aisles"}
     assert 2500 <= new.pool_offset <= 9500
-    assert len(benchmark_arenas("aisles", 3)) == 3
-    assert all(a.name.startswith("aisles_") for a in benchmark_arenas("aisles", 3))
+    assert [a.name for a in benchmark_arenas("aisles", 2)] == [
+        f"aisles_{new.held_out_seed * 100_003 + i}" for i in range(2)
+    ]
     for name, arenas in before.items():
-        assert benchmark_arenas(name, 3) == arenas, name
+        assert benchmark_arenas(name, 2) == arenas, name
         assert pool(name, 2, TRAINING_SEED, 0) == pools[name], name
     benchmark_module._held_out_arenas.cache_clear()
 

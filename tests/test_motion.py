@@ -45,6 +45,7 @@ class EvasionCount(Stepped):
 
 
 @pytest.mark.parametrize("level", ["dense", "cluttered", "trap"])
+@pytest.mark.slow
 def test_no_static_arena_shows_a_mover_while_the_robot_drives_and_turns(level):
     arenas = generate_suite(level, 12, seed=5)
     counted = EvasionCount(FusionPolicy())
@@ -102,6 +103,7 @@ def test_evasion_predicts_a_mover_coming_at_the_robot_from_when_it_was_seen():
     assert away == pytest.approx(30.0 - 8.0 * (np.pi / 2) * g.half_axle / g.v_max - 10.0 - g.radius, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_evading_what_it_sees_avoids_most_collisions_with_movers():
     arenas = generate_suite("moving", 80, seed=7)
     names, values, _, _ = fusion_layout()
@@ -113,6 +115,7 @@ def test_evading_what_it_sees_avoids_most_collisions_with_movers():
     assert evading.reached.mean() > not_evading.reached.mean()
 
 
+@pytest.mark.slow
 def test_a_robot_pushed_back_by_a_mover_does_not_take_it_for_a_local_minimum():
     for arena in generate_suite("moving", 6, seed=7):
         recorded = Recorded(FusionPolicy())
@@ -126,6 +129,7 @@ def test_a_robot_pushed_back_by_a_mover_does_not_take_it_for_a_local_minimum():
         assert not (entered & evading[1:]).any()  # boundary following never begins while evading
 
 
+@pytest.mark.slow
 def test_an_evading_robot_backs_only_when_nothing_lies_right_behind_it():
     g = khepera_ranging()
     names, values, _, _ = fusion_layout()
@@ -202,6 +206,7 @@ def test_the_guard_stops_a_drive_into_an_echo_one_cone_saw_a_moment_ago_but_not_
     assert not guard(1.0, 1.0)  # 0.3 cm on: still 2 cm clear
 
 
+@pytest.mark.slow
 def test_the_guard_keeps_fast_turning_parameters_off_wall_ends_they_ran_into():
     theta = FusionController.theta_from_file(Path(__file__).parent / "data" / "fusion_fast_turning.yaml")
     arenas = [a for seed, k in ((21, 50), (22, 71)) for a in generate_suite("trap", k + 1, seed=seed)[k:]]

@@ -12,6 +12,7 @@ ENV_DIR = Path(__file__).parents[1] / "conf" / "env"
 PAPER_ARENAS = ["obstacles", "walls", "dynamic", "ref23_empty", "ref23_four", "ref24_many"]
 
 
+@pytest.mark.slow
 def test_every_paper_arena_has_a_file():
     arenas = {p.stem: load_env(p) for p in ENV_DIR.glob("*.yaml")}
     assert sorted(PAPER_ARENAS) == sorted(name for name, arena in arenas.items() if arena.figure)

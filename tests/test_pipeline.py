@@ -129,6 +129,7 @@ FUSION_TINY = [
 ]
 
 
+@pytest.mark.slow
 def test_fusion_wdo_tune_tunes_once_on_every_level_then_reuses(tmp_path):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     args = ["env=obstacles", "controller=fusion_wdo_tune", "sim=kinematic", *FUSION_TINY]
@@ -184,6 +185,7 @@ def test_a_bad_setting_on_the_command_line_is_one_line_exit_2_and_no_run(tmp_pat
     assert not (tmp_path / "mlflow.db").exists()
 
 
+@pytest.mark.slow
 def test_a_multirun_is_a_parent_run_with_its_jobs_as_children(tmp_path):
     done = pipeline(tmp_path, "env=walls,ref24_many", "controller=t1sfls", "sim=kinematic", multirun=True)
     assert done.returncode == 0, done.stderr
@@ -351,6 +353,7 @@ def test_runs_reach_a_real_mlflow_server_over_http(tmp_path, mlflow_server):
     assert "episodes.csv" in {a.path for a in MlflowClient(mlflow_server).list_artifacts(run.info.run_id)}
 
 
+@pytest.mark.slow
 def test_a_single_job_logs_a_gif_of_its_episode_and_the_jobs_of_a_sweep_do_not(tmp_path):
     from mlflow.tracking import MlflowClient
     from PIL import Image

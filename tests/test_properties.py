@@ -68,6 +68,7 @@ def mutated(data, path, action, value):
         max_size=3,
     )
 )
+@pytest.mark.slow
 def test_a_mutated_arena_file_loads_or_is_one_arena_error_line(tmp_path_factory, mutations):
     data = VALID
     for path, action, value in mutations:

@@ -46,6 +46,7 @@ def drive(name: str, dt_s: float):
 
 
 @pytest.mark.parametrize("dt_s", [0.05, 0.2])
+@pytest.mark.slow
 def test_every_controller_drives_at_the_step_it_is_given_or_refuses_it(dt_s):
     refused = set()
     for name in options("controller"):
@@ -70,6 +71,7 @@ def test_dwa_takes_its_acceleration_window_from_the_step():
     assert slow.metrics["reached"] == 1
 
 
+@pytest.mark.slow
 def test_a_job_at_a_step_its_controller_refuses_fails_in_one_line_before_any_run(tmp_path):
     done = pipeline(tmp_path, "controller=fusion", "sim=kinematic", "sim.dt_s=0.05")
     assert done.returncode != 0

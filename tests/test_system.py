@@ -22,6 +22,7 @@ def test_t1sfls_instance_gives_the_same_bits_as_the_paper_kernels(rng, and_op):
 
 
 @pytest.mark.parametrize("and_op", ["min", "product"])
+@pytest.mark.slow
 def test_t1sfls_instance_centroid_equals_the_prefix_sum_centroid(rng, and_op):
     thetas = _thetas(rng, 10)
     x = rng.uniform(20.0, 150.0, (300, 3))

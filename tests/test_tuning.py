@@ -272,6 +272,7 @@ def test_wdo_defaults_come_from_wdo():
 
 
 @pytest.mark.parametrize("tuner", TUNERS, ids=[t.name for t in TUNERS])
+@pytest.mark.slow
 def test_every_tuner_tunes_the_fusion_navigator_within_its_bounds_from_its_hand_set_values(task, tuner):
     from pipeline.controllers import FusionController
     from sim.policies.fusion import fusion_layout
