@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit
 
 from sim import generate_suite, rollout
+from sim.observation import GOAL_BEARING, GOAL_DISTANCE, HEADING, RANGES, X, Y
 from sim.policies import FusionPolicy, mapping, motion
 from sim.policies.fusion import DIRECTIONS, GUARD_CM, GUARD_STEPS
 from sim.policies.ranging import free_distance, goal_position, wrap
@@ -64,11 +65,11 @@ def replay_map(params, rows, ends, stage):
         row = np.zeros(mapping.map_size(mapping.CELLS))
         for t in range(ends[b]):
             obs = rows[t, b]
-            x, y, heading = obs[5], obs[6], obs[7]
+            x, y, heading = obs[X], obs[Y], obs[HEADING]
             goal_x, goal_y = goal_position(obs)
             if t == 0:
                 mapping.start_map(row, params.map_frames[0], x, y, goal_x, goal_y)
-            ranges = obs[8:-2]
+            ranges = obs[RANGES:-2]
             if stage == 2:
                 mapping.map_waypoint(row, g, params.map_rays, ranges, x, y, heading, goal_x, goal_y, 5.0, 100.0)
                 continue
@@ -89,10 +90,10 @@ def replay_snapshots(params, rows, ends, stage):
         ahead = np.empty((GUARD_STEPS, 3))
         for t in range(ends[b]):
             obs = rows[t, b]
-            x, y, heading, ranges = obs[5], obs[6], obs[7], obs[8:-2]
+            x, y, heading, ranges = obs[X], obs[Y], obs[HEADING], obs[RANGES:-2]
             if stage == 1:
                 found += motion.mover_echo(g, params.cones, ranges, x, y, heading, snaps, t)[0] < math.inf
-            motion.take_snapshot(snaps[t % motion.LAG], ranges, x, y, heading, obs[4])
+            motion.take_snapshot(snaps[t % motion.LAG], ranges, x, y, heading, obs[GOAL_DISTANCE])
             if stage == 2:
                 found += motion.runs_into_echo(
                     g, params.cones, snaps, t + 1, x, y, heading, obs[-2], obs[-1], 0.1, ahead, GUARD_CM
@@ -108,8 +109,8 @@ def replay_scan(params, rows, ends):
         for t in range(ends[b]):
             obs = rows[t, b]
             for j in range(DIRECTIONS):
-                theta = wrap(obs[3] + (j - DIRECTIONS // 2) * (2.0 * math.pi / DIRECTIONS))
-                total += free_distance(g, obs[8:-2], theta, g.radius + 3.0, 60.0)
+                theta = wrap(obs[GOAL_BEARING] + (j - DIRECTIONS // 2) * (2.0 * math.pi / DIRECTIONS))
+                total += free_distance(g, obs[RANGES:-2], theta, g.radius + 3.0, 60.0)
     return total
 
 

@@ -5,10 +5,9 @@ A policy may offer a compiled form through ``policy.compiled()``, which returns
 or None:
 
 - ``step(params, b, obs, memory, out)`` is a numba function: robot b's
-  observation ``obs`` (8 + S,) = d_f, d_l, d_r (cm), goal bearing (rad, robot frame,
-  positive left), goal distance (cm), x, y, heading (cm, rad), then the S sensors'
-  ranges (cm) when ``reads_ranges`` is true (NaN otherwise: the loop then senses
-  only what d_f, d_l, d_r need) -> wheel speeds
+  observation row ``obs`` (RANGES + S,), laid out and read by the names of
+  ``sim.observation`` (the S ranges only when ``reads_ranges`` is true, NaN
+  otherwise: the loop then senses only what d_f, d_l, d_r need) -> wheel speeds
   written into ``out`` (3,) = v_r, v_l (cm/s) and a give-up flag (``out[2]``,
   zero before each call: set it > 0 to declare the goal unreachable, which ends
   the episode as ``gave_up``);
@@ -36,11 +35,10 @@ import numpy as np
 from numba import njit, typeof, types
 
 from .kinematic import move
+from .observation import D_F, D_L, D_R, GOAL_BEARING, GOAL_DISTANCE, HEADING, RANGES, X, Y
 from .outcomes import PROGRESS_CM
 from .raycast import clearance_in
 from .sensors import scratch_for, sense
-
-OBS_SIZE = 8  # before the ranges
 
 
 class Fleet(NamedTuple):
@@ -95,7 +93,7 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
     for b in range(first, last):
         ranges = np.empty(S)
         d = np.empty(3)
-        obs = np.full(OBS_SIZE + S, np.nan)
+        obs = np.full(RANGES + S, np.nan)
         cmd = np.empty(3)
         scratch = scratch_for(world)
         a = arena_of[b]
@@ -124,13 +122,13 @@ def closed_loop(step, params, memory, fleet, world, track, sensors, inputs_only,
                 flags[b, 0] = reached
                 flags[b, 1] = collided
                 break
-            obs[0], obs[1], obs[2] = d[0], d[1], d[2]
-            obs[3] = (math.atan2(dy, dx) - heading + math.pi) % (2.0 * math.pi) - math.pi
-            obs[4] = goal_distance
-            obs[5], obs[6], obs[7] = x, y, heading
+            obs[D_F], obs[D_L], obs[D_R] = d[0], d[1], d[2]
+            obs[GOAL_BEARING] = (math.atan2(dy, dx) - heading + math.pi) % (2.0 * math.pi) - math.pi
+            obs[GOAL_DISTANCE] = goal_distance
+            obs[X], obs[Y], obs[HEADING] = x, y, heading
             if not inputs_only:
                 for s in range(S):
-                    obs[OBS_SIZE + s] = ranges[s]
+                    obs[RANGES + s] = ranges[s]
             cmd[2] = 0.0
             step(params, b, obs, memory[b], cmd)
             if cmd[2] > 0.0:

@@ -77,3 +77,17 @@ def test_no_function_is_longer_than_80_lines():
                     if lines > MAX_FUNCTION_LINES:
                         long.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name} ({lines} lines)")
     assert not long, long
+
+
+def test_sims_policies_read_the_observation_row_by_name():
+    """No ``obs[3]`` or ``obs[8:]`` in ``sim``: the row's layout is ``sim.observation``'s, read by its names."""
+    by_number = []
+    for path in sorted((ROOT / "sim").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name) and node.value.id == "obs":
+                index = node.slice.lower if isinstance(node.slice, ast.Slice) else node.slice
+                if isinstance(index, ast.BinOp):
+                    index = index.left
+                if isinstance(index, ast.Constant) and isinstance(index.value, int):
+                    by_number.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert not by_number, by_number

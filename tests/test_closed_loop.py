@@ -9,6 +9,7 @@ from numba import config, njit
 
 from fuzzy import LOWER, PAPER_INITIAL, UPPER, Navigator
 from sim import generate_suite, rollout, sensor_model
+from sim.observation import RANGES
 
 OUTCOME = ["reached", "collided", "timeout", "time_s"]
 TOTALS = ["path_length_cm", "min_clearance_cm", "smoothness", "goal_distance_cm"]
@@ -84,8 +85,8 @@ def test_a_compiled_policy_keeps_its_own_memory_per_robot():
 @njit(cache=True)
 def _nearest_range_turner(params, b, obs, memory, out):
     """Turns away from the side whose nearest range (of all 14 sensors) is nearer: it reads the ranges."""
-    left = min(obs[8 + 0], obs[8 + 1])  # us_left, us_front_left
-    right = min(obs[8 + 3], obs[8 + 4])  # us_front_right, us_right
+    left = min(obs[RANGES + 0], obs[RANGES + 1])  # us_left, us_front_left
+    right = min(obs[RANGES + 3], obs[RANGES + 4])  # us_front_right, us_right
     out[0] = 12.0 if left > right else 8.0
     out[1] = 8.0 if left > right else 12.0
 

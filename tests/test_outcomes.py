@@ -7,6 +7,7 @@ import pytest
 from numba import njit
 
 from sim import parse_arena, rollout, run_episode
+from sim.observation import GOAL_DISTANCE
 from sim.outcomes import PROGRESS_WINDOW_S, outcome, progress_step
 
 
@@ -74,7 +75,7 @@ def test_a_policy_that_gives_up_ends_its_episode_so():
 @njit(cache=True)
 def _quit_at_once(params, b, obs, memory, out):
     out[0] = out[1] = 10.0
-    out[2] = 1.0 if obs[4] < params[b] else 0.0  # give up once nearer the goal than this robot's distance
+    out[2] = 1.0 if obs[GOAL_DISTANCE] < params[b] else 0.0  # give up once nearer the goal than this robot's distance
 
 
 class CompiledQuitter:

@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 from numba import njit
 
+from ..observation import GOAL_BEARING, RANGES, X, Y
 from .ranging import CompiledStepPolicy, Ranging, khepera_ranging, stall_watch, steer
 
 MEMORY = 5  # ranging.stall_watch's slots: x and y a window ago, steps since, escape steps left, escape side
@@ -60,8 +61,8 @@ def _direction(bearing, ranges, memory, p):
 @njit(cache=True, error_model="numpy")
 def apf_step(params, b, obs, memory, out):
     """Compiled form (``sim.closed_loop``, reading the ranges): ``params`` is :class:`ApfParams`."""
-    stall_watch(obs[5], obs[6], memory, 0, params.window, params.stall_cm, params.escape)
-    phi, nearest = _direction(obs[3], obs[8:], memory, params)
+    stall_watch(obs[X], obs[Y], memory, 0, params.window, params.stall_cm, params.escape)
+    phi, nearest = _direction(obs[GOAL_BEARING], obs[RANGES:], memory, params)
     out[0], out[1] = steer(phi, min(max(nearest / params.slow_cm, 0.3), 1.0), params.ranging)
 
 

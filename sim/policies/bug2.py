@@ -14,6 +14,7 @@ from typing import NamedTuple
 
 from numba import njit
 
+from ..observation import GOAL_BEARING, GOAL_DISTANCE, RANGES, X, Y
 from .ranging import (
     CompiledStepPolicy,
     Ranging,
@@ -56,8 +57,8 @@ def bug2_step(p, b, obs, m, out):
     """Compiled form (``sim.closed_loop``, reading the ranges): ``p`` is :class:`Bug2Params`, ``m`` the
     memory row (the slots above)."""
     g = p.ranging
-    x, y, bearing, goal_dist = obs[5], obs[6], obs[3], obs[4]
-    ranges = obs[8:]
+    x, y, bearing, goal_dist = obs[X], obs[Y], obs[GOAL_BEARING], obs[GOAL_DISTANCE]
+    ranges = obs[RANGES:]
     if m[STARTED] == 0.0:
         m[STARTED], m[START_X], m[START_Y] = 1.0, x, y
         m[GOAL_X], m[GOAL_Y] = goal_position(obs)

@@ -20,6 +20,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..observation import GOAL_BEARING, GOAL_DISTANCE, HEADING, RANGES, X, Y
 from .ranging import CompiledStepPolicy, Ranging, khepera_ranging, stall_watch, wrap
 
 # memory slots (WATCH_X ... ESCAPE_SIDE: ranging.stall_watch's); the obstacle points follow: snapshots x S x (x, y)
@@ -59,10 +60,10 @@ def _remember(p, obs, m):
         return
     base = POINTS + (int(m[TAKEN]) % p.snapshots) * S * 2
     m[TAKEN] += 1.0
-    x, y, heading = obs[5], obs[6], obs[7]
+    x, y, heading = obs[X], obs[Y], obs[HEADING]
     c, s = math.cos(heading), math.sin(heading)
     for i in range(S):
-        r = obs[8 + i]
+        r = obs[RANGES + i]
         if r < g.max_range[i]:
             r += g.radius
             m[base + 2 * i] = x + r * (c * g.cos_h[i] - s * g.sin_h[i])
@@ -114,8 +115,8 @@ def dwa_step(p, b, obs, m, out):
     """Compiled form (``sim.closed_loop``, reading the ranges): ``p`` is :class:`DwaParams`, ``m`` the memory
     row (the slots above, then the obstacle points)."""
     g = p.ranging
-    x, y, heading = obs[5], obs[6], obs[7]
-    bearing, goal_dist = obs[3], obs[4]
+    x, y, heading = obs[X], obs[Y], obs[HEADING]
+    bearing, goal_dist = obs[GOAL_BEARING], obs[GOAL_DISTANCE]
     if m[STEPS] == 0.0:
         m[WATCH_X], m[WATCH_Y] = x, y
     _remember(p, obs, m)

@@ -59,6 +59,7 @@ from numba import njit
 
 from fuzzy.system import Compiled, Variable, from_rules, infer_row, scratch_size
 
+from ..observation import GOAL_BEARING, GOAL_DISTANCE, HEADING, RANGES, X, Y
 from .mapping import CELL_CM, CELLS, MapRays, map_frame, map_rays, map_size, map_waypoint, occupied_along, start_map
 from .motion import HEAD, LAG, Cones, infrared_cones, mover_echo, runs_into_echo, take_snapshot
 from .ranging import (
@@ -353,7 +354,7 @@ def _watch_movers(p, s, c, ranges, x, y, heading, snaps, goal_dist):
 def _map_goal(p, s, b, c, row, obs, ranges, bearing, goal_dist):
     """Robot b's map step (:mod:`sim.policies.mapping`, the map in ``row``): its waypoint stands in for the
     goal while the goal is out of sight.  Returns the (bearing rad, distance cm) to steer by."""
-    x, y, heading = obs[5], obs[6], obs[7]
+    x, y, heading = obs[X], obs[Y], obs[HEADING]
     goal_x, goal_y = goal_position(obs)
     if s.started == 0.0:
         start_map(row, p.map_frames[b if p.map_frames.shape[0] > 1 else 0], x, y, goal_x, goal_y)
@@ -483,7 +484,7 @@ def _fuse(p, s, c, obs, m, map_at, weights, best, away, evading):
     following as wheel commands.  Evading: avoidance alone at full speed, a way out behind backed out along
     (turning round first costs the time the mover needs) unless something lies right behind
     (:func:`blocked_behind`, the map in ``m`` from ``map_at``)."""
-    g, ranges, x, y, heading = p.ranging, obs[8:], obs[5], obs[6], obs[7]
+    g, ranges, x, y, heading = p.ranging, obs[RANGES:], obs[X], obs[Y], obs[HEADING]
     w_seek, w_follow, w_avoid = max(weights[0], 0.0), max(weights[1], 0.0), max(weights[2], 0.0)
     if s.mode == SEEKING:
         w_seek, w_follow = w_seek + w_follow, 0.0
@@ -513,8 +514,8 @@ def fusion_step(p, b, obs, m, out):
     :data:`STATE`, the fuzzy system's inputs, outputs and scratch, the guard's poses, the snapshots, the map."""
     s = m[:SCRATCH].view(STATE)[0]
     g, c = p.ranging, p.crisp[b if p.crisp.shape[0] > 1 else 0]
-    x, y, heading, bearing, goal_dist = obs[5], obs[6], obs[7], obs[3], obs[4]
-    ranges = obs[8:]
+    x, y, heading, bearing, goal_dist = obs[X], obs[Y], obs[HEADING], obs[GOAL_BEARING], obs[GOAL_DISTANCE]
+    ranges = obs[RANGES:]
     snapshots_at, map_at = memory_layout(p.fuzzy, ranges.shape[0])
     snaps = m[snapshots_at:map_at].reshape((LAG, HEAD + ranges.shape[0]))
     if p.memory:

@@ -14,7 +14,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..closed_loop import OBS_SIZE, by_signature
+from ..closed_loop import by_signature
+from ..observation import GOAL_BEARING, GOAL_DISTANCE, HEADING, X, Y, rows
 from ..robot import KHEPERA3
 
 
@@ -163,8 +164,8 @@ def follow(reading, angle, side, want_cm, lost_cm, g):
 @njit(cache=True, error_model="numpy")
 def goal_position(obs):
     """The goal's position (cm) from the observation: the pose plus its distance along its bearing."""
-    angle = obs[7] + obs[3]
-    return obs[5] + obs[4] * math.cos(angle), obs[6] + obs[4] * math.sin(angle)
+    angle = obs[HEADING] + obs[GOAL_BEARING]
+    return obs[X] + obs[GOAL_DISTANCE] * math.cos(angle), obs[Y] + obs[GOAL_DISTANCE] * math.sin(angle)
 
 
 @njit(error_model="numpy", cache=True)  # run through by_signature (sim.closed_loop)
@@ -196,15 +197,8 @@ class CompiledStepPolicy:
         bearing = np.asarray(obs["goal_bearing_rad"], dtype=np.float64).reshape(-1)
         if self.memory.shape[0] != bearing.shape[0]:
             self.reset(bearing.shape[0])
-        ranges = np.asarray(obs["ranges"], dtype=np.float64).reshape(bearing.shape[0], -1)
-        rows = np.empty((bearing.shape[0], OBS_SIZE + ranges.shape[1]))
-        for k, key in enumerate(
-            ("d_f", "d_l", "d_r", "goal_bearing_rad", "goal_distance_cm", "x_cm", "y_cm", "heading_rad")
-        ):
-            rows[:, k] = np.asarray(obs[key], dtype=np.float64).reshape(-1)
-        rows[:, OBS_SIZE:] = ranges
+        packed = rows(obs)
         out = np.zeros((bearing.shape[0], 3))
-        by_signature(_step_all, (self.step, self.params, rows, self.memory, out))(
-            self.step, self.params, rows, self.memory, out
-        )
+        args = (self.step, self.params, packed, self.memory, out)
+        by_signature(_step_all, args)(*args)
         return out[:, 0], out[:, 1], out[:, 2] > 0.0

@@ -12,6 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..observation import GOAL_BEARING
 from ..robot import KHEPERA3
 
 
@@ -19,7 +20,7 @@ from ..robot import KHEPERA3
 def straight_step(params, b, obs, memory, out):
     """Compiled form (``sim.closed_loop``): ``params`` = (gain 1/s per rad, top speed cm/s, half the axle cm)."""
     gain, v_max, half_axle = params
-    bearing = obs[3]
+    bearing = obs[GOAL_BEARING]
     forward = v_max * max(math.cos(bearing), 0.0)  # no headway while the goal is abeam or behind
     spin = gain * bearing * half_axle  # cm/s of each wheel for the turn
     scale = max(1.0, (forward + abs(spin)) / v_max)  # the turn keeps priority within the wheels' range

@@ -20,6 +20,7 @@ from typing import NamedTuple
 
 from numba import njit
 
+from ..observation import GOAL_BEARING, GOAL_DISTANCE, RANGES, X, Y
 from .ranging import (
     CompiledStepPolicy,
     Ranging,
@@ -77,8 +78,8 @@ def tangentbug_step(p, b, obs, m, out):
     """Compiled form (``sim.closed_loop``, reading the ranges): ``p`` is :class:`TangentBugParams`, ``m`` the
     memory row (the slots above, zero at the start)."""
     g = p.ranging
-    x, y, bearing, goal_dist = obs[5], obs[6], obs[3], obs[4]
-    ranges = obs[8:]
+    x, y, bearing, goal_dist = obs[X], obs[Y], obs[GOAL_BEARING], obs[GOAL_DISTANCE]
+    ranges = obs[RANGES:]
     to_goal = free_distance(g, ranges, bearing, g.radius + p.margin_cm, min(p.look_cm, goal_dist))
     m[STEPS] += 1.0
     if m[MODE] == TO_GOAL:
