@@ -48,7 +48,7 @@ def tuning_seconds(sensing: str, repeats: int = 3) -> float:
 
     def once():
         tuning.tune(
-            conf.tuning, conf.optimiser, conf.controller.navigator_settings(), conf.sensor_model(), task, validation
+            conf.tuning, conf.optimiser, conf.controller, conf.sensor_model(), task, validation
         )
 
     once()  # compiled and warm
