@@ -6,7 +6,7 @@
   seed, its training and validation arenas, compiled rollouts on every core) with
   exact cones, beside the ray fan, in the same run.
 - **A job's fixed cost**: a kinematic ``run`` job in this process (``t1sfls`` on
-  ``walls``, one episode) against its episode alone; the difference is the job's own
+  ``walls``, one episode, no GIF) against its episode alone; the difference is the job's own
   cost (config, MLflow run, params, metrics, artifacts), with its figures off and on.
 - **Compiling**: ``python -m pipeline task=tune env=walls controller=fwdo
   sim=kinematic`` in a fresh process with an empty numba cache and again with the
@@ -67,7 +67,7 @@ def job_fixed_cost(figures: bool, repeats: int = 5) -> tuple[float, float]:
     from sim import run_episode
 
     with tempfile.TemporaryDirectory() as folder:
-        overrides = ["controller=t1sfls", "sim=kinematic", f"figures={str(figures).lower()}"]
+        overrides = ["controller=t1sfls", "sim=kinematic", f"figures={str(figures).lower()}", "animation=false"]
         conf = config(*overrides, f"tracking.uri=sqlite:///{folder}/mlflow.db")
         jobs.run_job(conf)  # the store created, everything imported and compiled
         whole, alone = [], []
