@@ -47,9 +47,7 @@ def tuning_seconds(sensing: str, repeats: int = 3) -> float:
     validation = tuning.validation_task(conf.tuning.training, conf.seed)
 
     def once():
-        tuning.tune(
-            conf.tuning, conf.optimiser, conf.controller, conf.sensor_model(), task, validation
-        )
+        tuning.tune(conf.tuning, conf.optimiser, conf.controller, conf.sensor_model(), task, validation)
 
     once()  # compiled and warm
     times = []

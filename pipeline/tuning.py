@@ -29,12 +29,12 @@ import numpy as np
 
 from sim import LEVELS, jittered_starts
 from sim.benchmark import pool
+from sim.fitness import CrmseFitness, RolloutFitness, Task
 from sim.levels import TRAINING_SEED, VALIDATION_SEED
 
 from . import arenas as arena_pool
 from .config import Fitness, TrainingConf, TuningConf
 from .errors import ConfigError
-from .fitness import CrmseFitness, RolloutFitness, Task
 
 CODE_PACKAGES = ("fuzzy", "wdo", "sim")
 
@@ -295,7 +295,7 @@ def fitness_for(tuning: TuningConf, controller, sensors, task: Task, seed: int, 
     return CrmseFitness(
         task,
         sensors=sensors,
-        navigator_kw=controller.navigator_settings(),
+        population=controller.population,
         dagger_rounds=tuning.dagger_rounds,
         seed=seed,
     )

@@ -15,8 +15,8 @@ from pipeline import optimisers, tuning
 from pipeline.config import TrainingConf, TuningConf
 from pipeline.controllers import FuzzyController
 from pipeline.errors import ConfigError
-from pipeline.fitness import CrmseFitness, RolloutFitness, episode_costs
 from sim import load_env, run_episode
+from sim.fitness import CrmseFitness, RolloutFitness, episode_costs
 
 ENV_DIR = Path(__file__).parents[1] / "conf" / "env"
 NAV = {"gain_per_rad": 2.0, "defuzz": "weighted_average", "and_op": "min"}
@@ -125,7 +125,7 @@ def test_a_collision_can_cost_more_than_a_time_out():
 
 
 def test_crmse_is_the_papers_equations_21_and_22(task):
-    fitness = CrmseFitness(task, sensors="groups", navigator_kw=NAV)
+    fitness = CrmseFitness(task, sensors="groups", population=lambda thetas: Navigator(thetas, **NAV))
     v_r, v_l = Navigator(PAPER_INITIAL, **NAV)(fitness.obs)
     by_hand = (0.5 * np.mean((fitness.labels[:, 0] - v_r) ** 2) + 0.5 * np.mean((fitness.labels[:, 1] - v_l) ** 2)) / 4
     assert fitness(PAPER_INITIAL)[0] == pytest.approx(by_hand, rel=1e-12)

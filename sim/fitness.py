@@ -1,4 +1,4 @@
-"""Fitness functions joining fuzzy and sim: (P, D) parameter sets -> (P,) costs, lower is better.
+"""Fitness functions of a navigator's parameters: (P, D) parameter sets -> (P,) costs, lower is better.
 
 ``RolloutFitness`` (the one that works: docs/paper.md): every candidate
 drives every training (arena, start) pair in one batched kinematic rollout;
@@ -20,10 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fuzzy import Navigator
-from sim import KHEPERA3, ExpertPolicy, rollout
-from sim.kinematic import KinematicWorld
-from sim.sensors import sensor_model
+from .kinematic import KinematicWorld
+from .policies import ExpertPolicy
+from .robot import KHEPERA3
+from .rollout import rollout
+from .sensors import sensor_model
 
 
 @dataclass
@@ -129,8 +130,8 @@ class RolloutFitness:
 
 
 class CrmseFitness:
-    def __init__(self, task: Task, *, sensors, navigator_kw: dict, dagger_rounds: int = 0, seed: int = 0):
-        self.task, self.sensors, self.navigator_kw, self.seed = task, sensors, navigator_kw, seed
+    def __init__(self, task: Task, *, sensors, population, dagger_rounds: int = 0, seed: int = 0):
+        self.task, self.sensors, self.population, self.seed = task, sensors, population, seed
         self.model = sensor_model(sensors) if isinstance(sensors, str) else sensors
         self.experts = [ExpertPolicy(a) for a in task.arenas]
         self.dagger_rounds = dagger_rounds
@@ -174,7 +175,7 @@ class CrmseFitness:
 
     def aggregate(self, theta: np.ndarray) -> None:
         """DAgger: add the states ``theta`` visits in closed loop, labelled by the expert."""
-        policy = Navigator(theta, **self.navigator_kw)
+        policy = self.population(np.atleast_2d(theta))
         obs, labels = [self.obs], [self.labels]
         for r in range(self.task.size):
             o, v = self._label(int(self.task.arena_of[r]), self._visited(policy, r))
@@ -185,7 +186,7 @@ class CrmseFitness:
     def __call__(self, thetas: np.ndarray) -> np.ndarray:
         thetas = np.atleast_2d(thetas)
         P, N = thetas.shape[0], self.labels.shape[0]
-        policy = Navigator(np.repeat(thetas, N, axis=0), **self.navigator_kw)
+        policy = self.population(np.repeat(thetas, N, axis=0))
         tiled = {k: np.tile(v, P) for k, v in self.obs.items()}
         v_r, v_l = policy(tiled)
         err = np.column_stack([v_r, v_l]).reshape(P, N, 2) - self.labels[None]
