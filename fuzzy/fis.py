@@ -76,8 +76,14 @@ def export_fis(
             abc = " ".join(_num(v) for v in params[i, t])
             lines.append(f"MF{t + 1}='{term.capitalize()}':'gbellmf',[{abc}]")
         lines.append("")
+    return _with_rules(lines, rules.antecedents, rules.consequents, path)
+
+
+def _with_rules(lines: list[str], antecedents, consequents, path) -> str:
+    """The ``.fis`` text: ``lines`` then the ``[Rules]`` section (1-based terms, weight 1, AND), written to
+    ``path`` when it is given."""
     lines.append("[Rules]")
-    for ante, cons in zip(rules.antecedents, rules.consequents):
+    for ante, cons in zip(antecedents, consequents):
         lines.append(" ".join(str(t + 1) for t in ante) + ", " + " ".join(str(t + 1) for t in cons) + " (1) : 1")
     text = "\n".join(lines) + "\n"
     if path is not None:
@@ -206,11 +212,4 @@ def export_system_fis(system, theta, path: str | os.PathLike | None = None, *, n
                 lines.append(f"MF{t + 1}='{term}':'gbellmf',[{' '.join(_num(v) for v in vector[at : at + 3])}]")
                 at += 3
         lines.append("")
-    lines.append("[Rules]")
-    for ante, cons in zip(system.antecedents, system.consequents):
-        lines.append(" ".join(str(t + 1) for t in ante) + ", " + " ".join(str(t + 1) for t in cons) + " (1) : 1")
-    text = "\n".join(lines) + "\n"
-    if path is not None:
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(text)
-    return text
+    return _with_rules(lines, system.antecedents, system.consequents, path)
