@@ -346,30 +346,42 @@ def _cone_reading(ox, oy, e1x, e1y, e2x, e2y, toward_goal, goal, bound, slack, c
 
 
 @njit(cache=True, error_model="numpy")
+def _goal_cone(aware, cos_goal, sin_goal, goal_dist, gux, guy, goal_r, radius):
+    """The goal-aware part of the exact cones, once per robot: the goal's clearance and its direction turned
+    by -/+ the goal angle; infinitely far when the cones do not know the goal (scalars only)."""
+    if not aware:
+        return (math.inf, 0.0, 0.0, 0.0, 0.0)
+    cg, sg = cos_goal, sin_goal
+    return (
+        goal_dist - goal_r - radius,
+        gux * cg + guy * sg,
+        -gux * sg + guy * cg,
+        gux * cg - guy * sg,
+        gux * sg + guy * cg,
+    )
+
+
+@njit(cache=True, error_model="numpy")
 def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, inputs_only):
     """Readings of one robot in arena ``a``: ``ranges`` (S,) per sensor and ``d`` (3,) = d_f, d_l, d_r (clipped).
 
-    ``sensors``: :class:`SensorArrays`; ``world``: ``sim.raycast.ArenaArrays``.
-    Directions come precomputed and are turned by the robot's heading, so
-    there is one sine and cosine per robot, not per ray.  ``noise`` (S,) is added
-    to each sensor's echo (cm; NaN marks a dropped echo); ``scratch`` is
-    :class:`Scratch` for this world.
-
-    Exact cones look no farther than a reading that can still matter: the sensor's
-    range, or with ``inputs_only`` the inputs' 150 cm, for sensors in a group only
-    (the others' ``ranges`` are then NaN); a dropped echo is not sensed at all.
-    They search the obstacles nearest first and stop where the rest lie farther
-    than the reading so far.  The ray fan casts each sensor's rays only at the
-    obstacles that meet its cone.
+    ``sensors``: :class:`SensorArrays`; ``world``: ``sim.raycast.ArenaArrays``; ``noise`` (S,) is added to
+    each sensor's echo (cm; NaN marks a dropped echo); ``scratch``: :class:`Scratch` for this world.  With
+    ``inputs_only`` the exact cones read only the grouped sensors, to the inputs' 150 cm (the others'
+    ``ranges`` NaN).  How the cones and the fan are searched: docs/simulation.md.  It calls no helper
+    that takes arrays unless numba inlines it: a call would count the arrays' references (docs/speed.md).
     """
     circles, n_circles, boxes, n_boxes = world.circles[a], world.n_circles[a], world.boxes[a], world.n_boxes[a]
-    width, height = world.sizes[a, 0], world.sizes[a, 1]
+    w, h = world.sizes[a, 0], world.sizes[a, 1]
     goal_x, goal_y, goal_r = world.goals[a, 0], world.goals[a, 1], world.goals[a, 2]
-    origin_dir = sensors.origin_dir
+    origin_dir, ray_dir, cone, max_range = sensors.origin_dir, sensors.ray_dir, sensors.cone, sensors.max_range
+    circle_idx, box_idx = scratch.circle_idx, scratch.box_idx
+    goal_aware, cos_goal = sensors.goal_aware, sensors.cos_goal_angle
     ch = math.cos(heading)
     sh = math.sin(heading)
     goal_dist, gux, guy = _goal_direction(x, y, goal_x, goal_y)
-    goal = _goal_cone(sensors, goal_dist, gux, guy, goal_r, radius)
+    aware = sensors.exact and goal_aware
+    goal = _goal_cone(aware, cos_goal, sensors.sin_goal_angle, goal_dist, gux, guy, goal_r, radius)
     for j in range(3):
         d[j] = math.inf
     order, keys, n_near = scratch.order, scratch.keys, 0
@@ -377,7 +389,7 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
         reach = 0.0
         for s in range(origin_dir.shape[0]):
             if not (inputs_only and sensors.group[s] < 0) and not math.isnan(noise[s]):
-                reach = max(reach, _bound(s, sensors.max_range, noise, inputs_only))
+                reach = max(reach, _bound(s, max_range, noise, inputs_only))
         n_near = nearest_first(x, y, reach + radius, circles, n_circles, boxes, n_boxes, order, keys)
     for s in range(origin_dir.shape[0]):
         if sensors.exact and inputs_only and sensors.group[s] < 0:
@@ -390,84 +402,41 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
         if sensors.exact:
             nearest = math.inf
             if not math.isnan(noise[s]):
+                bound = _bound(s, max_range, noise, inputs_only)
                 e = sensors.edges[s]
+                e1x, e1y = ch * e[0, 0] - sh * e[0, 1], sh * e[0, 0] + ch * e[0, 1]
+                e2x, e2y = ch * e[1, 0] - sh * e[1, 1], sh * e[1, 0] + ch * e[1, 1]
+                toward = ax * gux + ay * guy > sensors.cos_goal_meet[s]
+                near = (order, keys, n_near)
                 nearest = _cone_reading(
-                    ox,
-                    oy,
-                    ch * e[0, 0] - sh * e[0, 1],
-                    sh * e[0, 0] + ch * e[0, 1],
-                    ch * e[1, 0] - sh * e[1, 1],
-                    sh * e[1, 0] + ch * e[1, 1],
-                    ax * gux + ay * guy > sensors.cos_goal_meet[s],
-                    goal,
-                    _bound(s, sensors.max_range, noise, inputs_only),
-                    radius,
-                    circles,
-                    n_circles,
-                    boxes,
-                    (order, keys, n_near),
-                    width,
-                    height,
+                    ox, oy, e1x, e1y, e2x, e2y, toward, goal, bound, radius, circles, n_circles, boxes, near, w, h
                 )
-        else:
-            world_a = (circles, n_circles, boxes, n_boxes, width, height)
-            nearest = _fan_reading(
-                s, ox, oy, ax, ay, ch, sh, (gux, guy, goal_dist, goal_r), radius, sensors, world_a, scratch
-            )
-        _record(s, nearest, noise, sensors.min_range, sensors.max_range, sensors.group, ranges, d)
+            _record(s, nearest, noise, sensors.min_range, max_range, sensors.group, ranges, d)
+            continue
+        n_ci, n_bi = in_cone(
+            ox,
+            oy,
+            ax,
+            ay,
+            cone[s, 0],
+            cone[s, 1],
+            max_range[s],
+            circles,
+            n_circles,
+            boxes,
+            n_boxes,
+            circle_idx,
+            box_idx,
+        )
+        nearest = math.inf
+        for k in range(sensors.n_rays[s]):
+            dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]
+            dy = sh * ray_dir[s, k, 0] + ch * ray_dir[s, k, 1]
+            t = cast_subset(ox, oy, dx, dy, circles, circle_idx, n_ci, boxes, box_idx, n_bi, w, h)
+            masked = _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, goal_aware, cos_goal)
+            nearest = min(nearest, masked)
+        _record(s, nearest, noise, sensors.min_range, max_range, sensors.group, ranges, d)
     _clip_inputs(d)
-
-
-@njit(cache=True, error_model="numpy")
-def _goal_cone(sensors, goal_dist, gux, guy, goal_r, radius):
-    """The goal-aware part of the exact cones: the goal's clearance and its direction turned by -/+ the goal
-    angle (once per robot); infinitely far when the cones do not know the goal."""
-    cg, sg = sensors.cos_goal_angle, sensors.sin_goal_angle
-    if sensors.exact and sensors.goal_aware:
-        return (
-            goal_dist - goal_r - radius,
-            gux * cg + guy * sg,
-            -gux * sg + guy * cg,
-            gux * cg - guy * sg,
-            gux * sg + guy * cg,
-        )
-    return (math.inf, 0.0, 0.0, 0.0, 0.0)
-
-
-@njit(cache=True, error_model="numpy")
-def _fan_reading(s, ox, oy, ax, ay, ch, sh, goal, radius, sensors, world_a, scratch):
-    """Sensor ``s``'s nearest echo by its fan of rays, cast only at the obstacles that meet its cone (cm).
-
-    ``goal``: (direction x, y, distance, radius) of the goal; ``world_a``: the arena's circles, their count,
-    boxes, their count, width and height."""
-    gux, guy, goal_dist, goal_r = goal
-    circles, n_circles, boxes, n_boxes, width, height = world_a
-    cone, ray_dir = sensors.cone, sensors.ray_dir
-    n_ci, n_bi = in_cone(
-        ox,
-        oy,
-        ax,
-        ay,
-        cone[s, 0],
-        cone[s, 1],
-        sensors.max_range[s],
-        circles,
-        n_circles,
-        boxes,
-        n_boxes,
-        scratch.circle_idx,
-        scratch.box_idx,
-    )
-    nearest = math.inf
-    for k in range(sensors.n_rays[s]):
-        dx = ch * ray_dir[s, k, 0] - sh * ray_dir[s, k, 1]
-        dy = sh * ray_dir[s, k, 0] + ch * ray_dir[s, k, 1]
-        t = cast_subset(ox, oy, dx, dy, circles, scratch.circle_idx, n_ci, boxes, scratch.box_idx, n_bi, width, height)
-        nearest = min(
-            nearest,
-            _goal_masked(t, dx, dy, gux, guy, goal_dist, goal_r, radius, sensors.goal_aware, sensors.cos_goal_angle),
-        )
-    return nearest
 
 
 def observation(state: np.ndarray, goals: np.ndarray, d: np.ndarray, ranges: np.ndarray) -> dict:
