@@ -22,8 +22,8 @@ implement it.  Robots run in parallel (``sim.parallel.run_parallel``).
 A kernel that takes a step is compiled by :func:`by_signature`: the step typed as a first-class function
 of its signature, called through its address.  numba would otherwise type it by the step's own address,
 which no other process finds, and compile the kernel afresh in every process; by signature, it is cached
-on disk like any kernel and shared by every step with the same parameters' type.  The call through an
-address costs about 0.2 µs a robot-step (the step is not inlined).
+on disk like any kernel and shared by every step with the same parameters' type.  The step is not
+inlined: the call counts its arrays' references (on two threads, a sixth of the T1-SFLS loop's speed).
 """
 
 from __future__ import annotations
