@@ -17,9 +17,18 @@ from typing import NamedTuple
 from numba import njit
 
 from ..observation import GOAL_BEARING, RANGES, X, Y
-from .ranging import CompiledStepPolicy, Ranging, khepera_ranging, stall_watch, steer
+from .ranging import (
+    STALL_ESCAPE,
+    STALL_SIDE,
+    STALL_SLOTS,
+    CompiledStepPolicy,
+    Ranging,
+    khepera_ranging,
+    stall_watch,
+    steer,
+)
 
-MEMORY = 5  # ranging.stall_watch's slots: x and y a window ago, steps since, escape steps left, escape side
+MEMORY = STALL_SLOTS  # ranging.stall_watch's slots, from 0
 
 
 class ApfParams(NamedTuple):
@@ -50,9 +59,9 @@ def _direction(bearing, ranges, memory, p):
             m = p.k_rep * (p.influence_cm / r - 1.0)
             rx -= m * g.cos_h[i]
             ry -= m * g.sin_h[i]
-    if memory[3] > 0.0:  # escaping: the repulsion turned a quarter turn, so the robot slides along
-        memory[3] -= 1.0
-        side = memory[4]
+    if memory[STALL_ESCAPE] > 0.0:  # escaping: the repulsion turned a quarter turn, so the robot slides along
+        memory[STALL_ESCAPE] -= 1.0
+        side = memory[STALL_SIDE]
         rx, ry = -side * ry, side * rx
         fx, fy = 0.5 * fx, 0.5 * fy
     return math.atan2(fy + ry, fx + rx), nearest

@@ -81,17 +81,23 @@ def arc(speed, radius_cm, side, g):
     return speed * (1.0 + k), speed * (1.0 - k)
 
 
+# stall_watch's memory slots, from its ``at``: x and y at the last check, steps since, escape steps left, escape side
+STALL_X, STALL_Y, STALL_STEPS, STALL_ESCAPE, STALL_SIDE = range(5)
+STALL_SLOTS = 5
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def stall_watch(x, y, m, at, window, stall_cm, escape):
-    """Oscillation detection on memory slots ``m[at : at + 5]`` = x, y a window ago, steps since, escape steps
-    left, escape side: every ``window`` steps, a robot that moved under ``stall_cm`` (and is not escaping)
-    starts an escape of ``escape`` steps on the other side than the last."""
-    m[at + 2] += 1.0
-    if m[at + 2] >= window:
-        if math.sqrt((x - m[at]) ** 2 + (y - m[at + 1]) ** 2) < stall_cm and m[at + 3] <= 0.0:
-            m[at + 3] = escape
-            m[at + 4] = -1.0 if m[at + 4] > 0.0 else 1.0
-        m[at], m[at + 1], m[at + 2] = x, y, 0.0
+    """Oscillation detection on the memory slots ``m[at + STALL_X ...]`` (:data:`STALL_SLOTS` of them): every
+    ``window`` steps, a robot that moved under ``stall_cm`` since the last check (and is not escaping) starts
+    an escape of ``escape`` steps on the other side than the last."""
+    m[at + STALL_STEPS] += 1.0
+    if m[at + STALL_STEPS] >= window:
+        moved = math.sqrt((x - m[at + STALL_X]) ** 2 + (y - m[at + STALL_Y]) ** 2)
+        if moved < stall_cm and m[at + STALL_ESCAPE] <= 0.0:
+            m[at + STALL_ESCAPE] = escape
+            m[at + STALL_SIDE] = -1.0 if m[at + STALL_SIDE] > 0.0 else 1.0
+        m[at + STALL_X], m[at + STALL_Y], m[at + STALL_STEPS] = x, y, 0.0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
