@@ -206,5 +206,8 @@ class CompiledStepPolicy:
         packed = rows(obs)
         out = np.zeros((bearing.shape[0], 3))
         args = (self.step, self.params, packed, self.memory, out)
-        by_signature(_step_all, args)(*args)
+        stepper = getattr(self, "_stepper", None)
+        if stepper is None or stepper[0] is not self.params:  # typing the arguments costs 0.2-0.6 ms: once
+            stepper = self._stepper = (self.params, by_signature(_step_all, args))
+        stepper[1](*args)
         return out[:, 0], out[:, 1], out[:, 2] > 0.0
