@@ -5,8 +5,10 @@ Obstacles are inflated by the robot's radius with *circumscribed* polygons
 the polygon never cuts a true obstacle; the walls move in by the radius.  The
 shortest path in the plane among polygons runs through their vertices: a
 visibility graph over start, goal and the free space's vertices, searched by
-Dijkstra.  Polygon paths are a little longer than the true shortest path
-(about 0.3 % along an arc with 32-gons).
+Dijkstra.  Only pairs whose line is tangent at both vertices are tested for
+visibility (a shortest path bends only around an obstacle, so its edges are
+such pairs): the same path as the full graph, from a few per cent of the tests.
+Polygon paths are a little longer than the true shortest path (about 0.3 % along an arc with 32-gons).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from .robot import KHEPERA3
 
 QUAD_SEGS = 8  # segments per quarter circle in the inflated shapes
 _EPS = 1e-7  # cm: free space grown by this much for the visibility tests (floating-point slack)
+_SIDE_TOLERANCE = 1e-9  # sine of the angle under which a neighbour counts as on the line
 
 
 @dataclass(frozen=True)
@@ -51,15 +54,31 @@ def free_space(arena: Arena, radius_cm: float):
     return inner.difference(inflated_obstacles(arena, radius_cm))
 
 
-def _vertices(geom) -> np.ndarray:
+def _vertices(geom) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The vertices of ``geom``'s rings, each (V, 2) cm: the points, and each one's two neighbours on its ring."""
     polys = list(geom.geoms) if hasattr(geom, "geoms") else [geom]
-    pts = []
+    rings = []
     for poly in polys:
         if poly.is_empty or poly.geom_type != "Polygon":
             continue
-        for ring in [poly.exterior, *poly.interiors]:
-            pts.append(np.asarray(ring.coords)[:-1])
-    return np.vstack(pts) if pts else np.zeros((0, 2))
+        rings += [np.asarray(ring.coords)[:-1] for ring in [poly.exterior, *poly.interiors]]
+    if not rings:
+        return np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2))
+    return (
+        np.vstack(rings),
+        np.vstack([np.roll(r, 1, axis=0) for r in rings]),
+        np.vstack([np.roll(r, -1, axis=0) for r in rings]),
+    )
+
+
+def _tangent_at(points, before, after, towards) -> np.ndarray:
+    """Whether the line from each point to ``towards`` has the point's two ring neighbours on one side
+    (or on it): a shortest path bends only at such vertices, so no other pair can be one of its edges."""
+    direction = towards - points
+    side_before = np.cross(direction, before - points)
+    side_after = np.cross(direction, after - points)
+    slack = _SIDE_TOLERANCE * np.hypot(*direction.T) * (np.hypot(*(before - points).T) + np.hypot(*(after - points).T))
+    return ~(((side_before > slack) & (side_after < -slack)) | ((side_before < -slack) & (side_after > slack)))
 
 
 def optimal_path(arena: Arena, *, robot_radius_cm: float | None = None) -> Path:
@@ -96,8 +115,15 @@ def _optimal_path_cached(arena: Arena, radius: float) -> Path:
                 f"(the nearest free point is {nearest.distance(goal):.1f} cm from it)"
             )
         goal = nearest
-    nodes = np.vstack([[start.x, start.y], [goal.x, goal.y], _vertices(free)])
+    ends = np.array([[start.x, start.y], [goal.x, goal.y]])
+    points, before, after = _vertices(free)
+    nodes = np.vstack([ends, points])
+    before, after = np.vstack([ends, before]), np.vstack([ends, after])  # start and goal: no neighbours
     i, j = np.triu_indices(len(nodes), k=1)
+    tangent = _tangent_at(nodes[i], before[i], after[i], nodes[j]) & _tangent_at(
+        nodes[j], before[j], after[j], nodes[i]
+    )
+    i, j = i[tangent], j[tangent]
     segments = shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1))
     shapely.prepare(slack)
     visible = shapely.covers(slack, segments)

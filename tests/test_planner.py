@@ -88,3 +88,31 @@ def test_a_validation_pool_of_arenas_is_planned_once():
     misses = _optimal_path_cached.cache_info().misses
     assert [optimal_path(a).length_cm for a in pool] == lengths
     assert _optimal_path_cached.cache_info().misses == misses
+
+
+def _full_visibility_length(arena, radius):
+    """The shortest path over every visible pair of free-space vertices (no tangent pruning)."""
+    import networkx as nx
+    import shapely
+
+    from sim.planner import _EPS, free_space
+
+    free = free_space(arena, radius)
+    polys = list(free.geoms) if hasattr(free, "geoms") else [free]
+    rings = [np.asarray(r.coords)[:-1] for p in polys for r in [p.exterior, *p.interiors]]
+    nodes = np.vstack([arena.start[:2], arena.goal[:2], *rings])
+    i, j = np.triu_indices(len(nodes), k=1)
+    slack = free.buffer(_EPS)
+    visible = shapely.covers(slack, shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1)))
+    graph = nx.Graph()
+    lengths = np.hypot(*(nodes[i] - nodes[j]).T)
+    graph.add_weighted_edges_from(zip(i[visible].tolist(), j[visible].tolist(), lengths[visible].tolist()))
+    return nx.dijkstra_path_length(graph, 0, 1)
+
+
+@pytest.mark.parametrize("level", ["dense", "cluttered", "trap"])
+def test_pruning_to_tangent_pairs_keeps_the_shortest_path(level):
+    from sim.generate import generate_suite
+
+    for arena in generate_suite(level, 4, seed=7):  # goals in free space: the reference plans to the centre
+        assert optimal_path(arena).length_cm == _full_visibility_length(arena, KHEPERA3.radius_cm)
