@@ -1,13 +1,12 @@
-"""The job's typed config: the root schema, the groups with one schema, and :func:`build` for the rest.
+"""The job's typed config: the root schema, and :func:`build` for the components.
 
 Hydra composes ``conf/``; :func:`load` turns the result into these dataclasses
-with ``OmegaConf.to_object``.  The ``controller``, ``sim`` and ``optimiser``
-groups have one class per kind of option: an option's file starts from its
-class's schema (see :func:`register`) and comes out as an instance of it, so an
-option carries only its own fields and adding one is a config file plus a
-class.  A file may instead name any dataclass by ``_target_`` (a class outside
-the pipeline); :func:`build` types its fields against that class.  Choices are
-``StrEnum``s made from the core packages' own tuples.
+with ``OmegaConf.to_object``.  Each option of the ``controller``, ``sim`` and
+``optimiser`` groups names its class by ``_target_``: an option of a class in
+the pipeline through its schema (``pipeline.schemas``, every field typed and
+overridable), any other in its own file.  :func:`build` types the fields against
+that class and makes it with ``hydra.utils.instantiate``, so adding an option
+is a config file plus a class, in any package.  Choices are ``StrEnum``s made from the core packages' own tuples.
 Every check raises :class:`ConfigError` with one line naming the setting.
 """
 
@@ -17,8 +16,9 @@ from dataclasses import dataclass, field, fields, is_dataclass
 from enum import StrEnum
 from typing import Any, List, Optional
 
-from hydra.utils import get_class
-from omegaconf import MISSING, DictConfig, OmegaConf
+from hydra.errors import InstantiationException
+from hydra.utils import get_class, instantiate
+from omegaconf import MISSING, DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 from fuzzy.params import INPUT_BOUNDS, OUTPUT_BOUNDS
@@ -31,6 +31,7 @@ Sensors = StrEnum("Sensors", list(SENSOR_MODELS))
 Sensing = StrEnum("Sensing", list(SENSINGS))
 Fitness = StrEnum("Fitness", ["rollout", "crmse"])
 Level = StrEnum("Level", list(LEVELS))
+COMPONENTS = ("controller", "sim", "optimiser")  # the groups whose options name their class by _target_
 
 
 @dataclass
@@ -241,7 +242,7 @@ class Config:
     run_dir: Optional[str] = None  # task=sync: a job's output folder, whose results go to its store
     resume: Optional[str] = None  # with -m: the sweep (its id) to rerun, skipping the jobs that FINISHED in it
     checkpoints: str = "outputs/checkpoints"  # a tuning checkpoints in <this>/<its key>; the same command resumes
-    controller: Any = MISSING  # built by pipeline.config.build
+    controller: Any = MISSING  # these three built by pipeline.config.build
     env: EnvConf = MISSING
     sim: Any = MISSING
     optimiser: Any = MISSING
@@ -270,9 +271,10 @@ def _one_line(error: OmegaConfBaseException, where: str) -> str:
 
 
 def build(node, where: str):
-    """The component a config node names by ``_target_``: an instance of that dataclass, its fields typed.
+    """The component a config node names by ``_target_``, made by ``hydra.utils.instantiate`` after its fields
+    are typed against that class.
 
-    Raises ConfigError for an unknown class, an unknown key or a value of the wrong type.
+    Raises ConfigError for an unknown class, an unknown key, a value of the wrong type or one the class refuses.
     """
     data = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else dict(node)
     target = data.pop("_target_", None)
@@ -283,9 +285,16 @@ def build(node, where: str):
     except Exception as error:  # noqa: BLE001 - Hydra raises several kinds for a bad path
         raise ConfigError(f"{where}._target_: cannot import {target!r} ({str(error).splitlines()[0]})") from None
     try:
-        return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), data))
+        typed = OmegaConf.merge(OmegaConf.structured(cls), data)
     except OmegaConfBaseException as error:
         raise ConfigError(_one_line(error, where)) from None
+    with open_dict(typed):
+        typed["_target_"] = target
+    try:
+        return instantiate(typed, _convert_="object")
+    except InstantiationException as error:  # the class refused a value: its own one-line error
+        cause = error.__cause__
+        raise (cause if isinstance(cause, ConfigError) else ConfigError(f"{where}: {cause or error}")) from None
 
 
 def _check_known_keys(node, where: str) -> None:
@@ -293,7 +302,7 @@ def _check_known_keys(node, where: str) -> None:
     if not isinstance(node, DictConfig):
         return
     cls = OmegaConf.get_type(node)
-    known = {f.name for f in fields(cls)} if is_dataclass(cls) else None
+    known = {"_target_", *(f.name for f in fields(cls))} if is_dataclass(cls) else None
     for key in node.keys():
         if known is not None and key not in known:
             raise ConfigError(f"{where}{key}: Key '{key}' not in '{cls.__name__}'")
@@ -307,11 +316,11 @@ def load(cfg: DictConfig) -> Config:
     plain = {k: v for k, v in cfg.items() if k != "hydra"}
     for key, node in plain.items():
         _check_known_keys(node, f"{key}.")
+    components = {group: plain.pop(group) for group in COMPONENTS if group in plain}
     try:
-        conf = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(Config), plain))
+        conf = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(Config), plain, dict.fromkeys(components)))
     except OmegaConfBaseException as error:
         raise ConfigError(_one_line(error, "config")) from None
-    for group in ("controller", "sim", "optimiser"):
-        if isinstance(getattr(conf, group), dict):  # an option of a class with no schema here, by _target_
-            setattr(conf, group, build(getattr(conf, group), group))
+    for group, node in components.items():
+        setattr(conf, group, build(node, group))
     return conf

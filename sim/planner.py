@@ -75,8 +75,11 @@ def _tangent_at(points, before, after, towards) -> np.ndarray:
     """Whether the line from each point to ``towards`` has the point's two ring neighbours on one side
     (or on it): a shortest path bends only at such vertices, so no other pair can be one of its edges."""
     direction = towards - points
-    side_before = np.cross(direction, before - points)
-    side_after = np.cross(direction, after - points)
+
+    def side(of):  # the z of direction x (of - points)
+        return direction[:, 0] * (of[:, 1] - points[:, 1]) - direction[:, 1] * (of[:, 0] - points[:, 0])
+
+    side_before, side_after = side(before), side(after)
     slack = _SIDE_TOLERANCE * np.hypot(*direction.T) * (np.hypot(*(before - points).T) + np.hypot(*(after - points).T))
     return ~(((side_before > slack) & (side_after < -slack)) | ((side_before < -slack) & (side_after > slack)))
 
