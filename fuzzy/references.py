@@ -99,6 +99,8 @@ class Faisal2013:
     label = "[23] Faisal 2013 (re-impl.)"
 
     def __init__(self, switch_cm: float = 45.0):
+        if not (np.isfinite(switch_cm) and switch_cm > 0):
+            raise ValueError(f"switch_cm must be > 0 and finite, got {switch_cm}")
         self.switch_cm = switch_cm
 
     def __call__(self, obs):

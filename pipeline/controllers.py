@@ -1,4 +1,4 @@
-"""The ``controller`` group: one class per kind of controller, each built from its option's file.
+"""The ``controller`` group: the tuned controllers' classes, and :class:`Baseline` for any policy class.
 
 A controller has a ``name``, a ``label`` and a ``colour`` for tables and
 figures, and ``policy(arena, theta)``, a policy for ``sim`` (observations ->
@@ -11,21 +11,22 @@ budget (``search_space``, ``tuning_for``), how a population of it drives
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import inspect
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from pathlib import Path
-from typing import ClassVar, Optional
+from typing import Any, ClassVar, Dict, Optional
 
 import numpy as np
 import yaml
+from hydra.errors import InstantiationException
+from hydra.utils import instantiate
 from omegaconf import MISSING
 
 from fuzzy import (
     PAPER_INITIAL,
     PAPER_TUNED,
     PARAM_NAMES,
-    Cherroun2013,
-    Faisal2013,
     Navigator,
     theta_from_yaml,
     theta_to_yaml,
@@ -170,163 +171,31 @@ class FuzzyController(Tunable):
 
 
 @dataclass
-class Faisal2013Controller(Controller):
-    """Our re-implementation of the paper's reference [23] (``fuzzy.references``)."""
+class Baseline(Controller):
+    """A controller with nothing to tune: the policy class ``drives`` (any importable one, by its dotted path),
+    made by ``hydra.utils.instantiate`` from ``settings``, with the arena first when ``needs_map`` and the job's
+    control step when the class takes a ``dt_s``.  The class refuses bad settings (ValueError)."""
 
-    switch_cm: float = 45.0
-
-    def policy(self, arena, theta=None, dt_s=0.1):
-        return Faisal2013(switch_cm=self.switch_cm)
-
-
-@dataclass
-class Cherroun2013Controller(Controller):
-    """Our re-implementation of the paper's reference [24] (``fuzzy.references``)."""
-
-    def policy(self, arena, theta=None, dt_s=0.1):
-        return Cherroun2013()
-
-
-@dataclass
-class StraightController(Controller):
-    """Drives at the goal and sees nothing: ``sim.policies.StraightPolicy``, the floor of every comparison."""
-
-    gain_per_rad: float = 2.0
+    drives: str = MISSING
+    settings: Dict[str, Any] = field(default_factory=dict)
+    needs_map: bool = False
 
     def __post_init__(self):
-        positive("controller.gain_per_rad", self.gain_per_rad)
+        try:
+            self._maker()
+            if not self.needs_map:
+                self.policy(None)  # bad settings fail now, before the job begins a run
+        except (InstantiationException, TypeError, ValueError) as error:
+            reason = str(error).split(", set env var HYDRA_FULL_ERROR")[0]  # Hydra's hint is for tracebacks
+            raise ConfigError(f"controller {self.name!r} ({self.drives}): {reason}") from None
+
+    def _maker(self):
+        return instantiate({"_target_": self.drives, "_partial_": True, **self.settings})
 
     def policy(self, arena, theta=None, dt_s=0.1):
-        from sim.policies import StraightPolicy
-
-        return StraightPolicy(self.gain_per_rad)
-
-
-@dataclass
-class ApfController(Controller):
-    """A local potential field on the range readings, with oscillation detection: ``sim.policies.ApfPolicy``."""
-
-    k_rep: float = 0.3
-    influence_cm: float = 30.0
-    window_s: float = 3.0
-    stall_cm: float = 8.0
-    escape_s: float = 4.0
-
-    def __post_init__(self):
-        for name in ("k_rep", "influence_cm", "window_s", "stall_cm", "escape_s"):
-            positive(f"controller.{name}", getattr(self, name))
-
-    def policy(self, arena, theta=None, dt_s=0.1):
-        from sim.policies import ApfPolicy
-
-        return ApfPolicy(
-            k_rep=self.k_rep,
-            influence_cm=self.influence_cm,
-            window_s=self.window_s,
-            stall_cm=self.stall_cm,
-            escape_s=self.escape_s,
-            dt_s=dt_s,
-        )
-
-
-@dataclass
-class DwaController(Controller):
-    """The dynamic window approach on the range readings, with a stuck recovery: ``sim.policies.DwaPolicy``."""
-
-    accel_cm_s2: float = 40.0
-    horizon_s: float = 2.0
-    heading: float = 0.5
-    progress: float = 1.5
-    clearance: float = 0.6
-    velocity: float = 0.4
-
-    def __post_init__(self):
-        for name in ("accel_cm_s2", "horizon_s"):
-            positive(f"controller.{name}", getattr(self, name))
-        for name in ("heading", "progress", "clearance", "velocity"):
-            if not np.isfinite(getattr(self, name)) or getattr(self, name) < 0:
-                raise ConfigError(f"controller.{name} must be a finite weight >= 0, got {getattr(self, name)}")
-
-    def policy(self, arena, theta=None, dt_s=0.1):
-        from sim.policies import DwaPolicy
-
-        return DwaPolicy(
-            accel_cm_s2=self.accel_cm_s2,
-            horizon_s=self.horizon_s,
-            heading=self.heading,
-            progress=self.progress,
-            clearance=self.clearance,
-            velocity=self.velocity,
-            dt_s=dt_s,
-        )
-
-
-@dataclass
-class Bug2Controller(Controller):
-    """Bug2 on the range readings: the M-line, boundary following, a give-up back at the hit point:
-    ``sim.policies.Bug2Policy``."""
-
-    hit_cm: float = 10.0
-    want_cm: float = 7.0
-    lost_cm: float = 17.0
-    leave_margin_cm: float = 5.0
-
-    def __post_init__(self):
-        for name in ("hit_cm", "want_cm", "lost_cm", "leave_margin_cm"):
-            positive(f"controller.{name}", getattr(self, name))
-        if self.lost_cm <= self.want_cm:
-            raise ConfigError(f"controller.lost_cm must exceed controller.want_cm ({self.want_cm}), got {self.lost_cm}")
-
-    def policy(self, arena, theta=None, dt_s=0.1):
-        from sim.policies import Bug2Policy
-
-        return Bug2Policy(
-            hit_cm=self.hit_cm,
-            want_cm=self.want_cm,
-            lost_cm=self.lost_cm,
-            leave_margin_cm=self.leave_margin_cm,
-            dt_s=dt_s,
-        )
-
-
-@dataclass
-class TangentBugController(Controller):
-    """TangentBug on the range readings: the free point of least heuristic distance, boundary following out
-    of local minima with the d_followed / d_reach leave condition: ``sim.policies.TangentBugPolicy``."""
-
-    look_cm: float = 60.0
-    want_cm: float = 7.0
-    lost_cm: float = 17.0
-    leave_margin_cm: float = 10.0
-
-    def __post_init__(self):
-        for name in ("look_cm", "want_cm", "lost_cm", "leave_margin_cm"):
-            positive(f"controller.{name}", getattr(self, name))
-        if self.lost_cm <= self.want_cm:
-            raise ConfigError(f"controller.lost_cm must exceed controller.want_cm ({self.want_cm}), got {self.lost_cm}")
-
-    def policy(self, arena, theta=None, dt_s=0.1):
-        from sim.policies import TangentBugPolicy
-
-        return TangentBugPolicy(
-            look_cm=self.look_cm,
-            want_cm=self.want_cm,
-            lost_cm=self.lost_cm,
-            leave_margin_cm=self.leave_margin_cm,
-            dt_s=dt_s,
-        )
-
-
-@dataclass
-class ExpertController(Controller):
-    """Knows the static map: ``sim.policies.ExpertPolicy``, the ceiling of every comparison."""
-
-    needs_map: ClassVar[bool] = True
-
-    def policy(self, arena, theta=None, dt_s=0.1):
-        from sim.policies import ExpertPolicy
-
-        return ExpertPolicy(arena)
+        make = self._maker()
+        step = {"dt_s": dt_s} if "dt_s" in inspect.signature(make.func).parameters else {}
+        return make(arena, **step) if self.needs_map else make(**step)
 
 
 @dataclass

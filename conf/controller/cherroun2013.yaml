@@ -2,8 +2,9 @@
 # published description: fuzzy behaviours, goal seeking and obstacle avoidance, blended.
 # Ours, labelled as such; not the authors' code.
 defaults:
-  - /schema/controller@_here_: Cherroun2013Controller
+  - /schema/controller@_here_: Baseline
   - _self_
 name: cherroun2013
 label: "[24] Cherroun 2013 (re-impl.)"
 colour: tab:purple
+drives: fuzzy.Cherroun2013

@@ -1,7 +1,9 @@
 # Knows the static map: steers down a cost-to-go field (sim.ExpertPolicy).  A reference row.
 defaults:
-  - /schema/controller@_here_: ExpertController
+  - /schema/controller@_here_: Baseline
   - _self_
 name: expert
 label: expert (knows the map)
 colour: gray
+drives: sim.policies.ExpertPolicy
+needs_map: true  # it is made per arena: it reads the map

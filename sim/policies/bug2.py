@@ -24,6 +24,8 @@ from .ranging import (
     khepera_ranging,
     nearest_echo,
     nearest_on_side,
+    require,
+    require_following,
     steer,
 )
 
@@ -118,6 +120,19 @@ class Bug2Policy(CompiledStepPolicy):
         min_follow_s: float = 0.5,
         dt_s: float = 0.1,
     ):
+        require(
+            dict(
+                hit_cm=hit_cm,
+                want_cm=want_cm,
+                lost_cm=lost_cm,
+                leave_margin_cm=leave_margin_cm,
+                home_cm=home_cm,
+                gain_per_rad=gain_per_rad,
+                min_follow_s=min_follow_s,
+                dt_s=dt_s,
+            )
+        )
+        require_following(want_cm, lost_cm)
         params = Bug2Params(
             khepera_ranging(gain_per_rad),
             float(hit_cm),

@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from ..observation import GOAL_BEARING, GOAL_DISTANCE, HEADING, RANGES, X, Y
-from .ranging import CompiledStepPolicy, Ranging, khepera_ranging, stall_watch, wrap
+from .ranging import CompiledStepPolicy, Ranging, khepera_ranging, require, stall_watch, wrap
 
 # memory slots (WATCH_X ... ESCAPE_SIDE: ranging.stall_watch's); the obstacle points follow: snapshots x S x (x, y)
 V_R, V_L, WATCH_X, WATCH_Y, WATCH_STEPS, ESCAPE, ESCAPE_SIDE, TAKEN, STEPS = range(9)
@@ -179,6 +179,20 @@ class DwaPolicy(CompiledStepPolicy):
         dt_s: float = 0.1,
         gain_per_rad: float = 2.5,
     ):
+        require(
+            dict(
+                accel_cm_s2=accel_cm_s2,
+                horizon_s=horizon_s,
+                window_s=window_s,
+                stall_cm=stall_cm,
+                escape_s=escape_s,
+                dt_s=dt_s,
+                gain_per_rad=gain_per_rad,
+                samples=samples,
+                snapshots=snapshots,
+            ),
+            dict(heading=heading, progress=progress, clearance=clearance, velocity=velocity, margin_cm=margin_cm),
+        )
         params = DwaParams(
             khepera_ranging(gain_per_rad),
             float(accel_cm_s2) * dt_s,

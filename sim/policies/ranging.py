@@ -19,6 +19,23 @@ from ..observation import GOAL_BEARING, GOAL_DISTANCE, HEADING, X, Y, rows
 from ..robot import KHEPERA3
 
 
+def require(positive: dict, at_least_zero: dict | None = None) -> None:
+    """Raise ValueError naming the first setting of ``positive`` not finite and > 0, or of ``at_least_zero``
+    not finite and >= 0: a policy's constructor refuses what it cannot drive with."""
+    for name, value in positive.items():
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be > 0 and finite, got {value}")
+    for name, value in (at_least_zero or {}).items():
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"{name} must be a finite weight >= 0, got {value}")
+
+
+def require_following(want_cm: float, lost_cm: float) -> None:
+    """Raise ValueError unless the boundary is lost (``lost_cm``) farther out than it is kept (``want_cm``)."""
+    if lost_cm <= want_cm:
+        raise ValueError(f"lost_cm must exceed want_cm ({want_cm}), got {lost_cm}")
+
+
 class Ranging(NamedTuple):
     """The sensors: ``cos_h``, ``sin_h`` (S,) their headings' cosine and sine; ``max_range`` (S,) cm;
     ``radius`` (cm) the robot's; ``v_max`` (cm/s) its top wheel speed; ``half_axle`` (cm); ``gain``

@@ -14,6 +14,7 @@ from numba import njit
 
 from ..observation import GOAL_BEARING
 from ..robot import KHEPERA3
+from .ranging import require
 
 
 @njit(cache=True, error_model="numpy")
@@ -32,6 +33,7 @@ class StraightPolicy:
     """Drives at the goal: wheel speeds from the goal's bearing alone (``gain_per_rad`` 1/s per rad)."""
 
     def __init__(self, gain_per_rad: float = 2.0, v_max_cm_s: float = KHEPERA3.v_max_cm_s):
+        require(dict(gain_per_rad=gain_per_rad, v_max_cm_s=v_max_cm_s))
         self.params = (float(gain_per_rad), float(v_max_cm_s), KHEPERA3.axle_length_cm / 2)
         self.wheel_limits_cm_s = (-float(v_max_cm_s), float(v_max_cm_s))
 
