@@ -2,8 +2,8 @@
 
 The trajectory (``sim.Episode.trajectory``: t, x, y, heading per step) is replayed in the
 kinematic world; each frame senses again from the pose it shows, so the cones drawn are the
-readings at that pose (without the episode's noise).  matplotlib's animation writes the GIF with
-Pillow.
+readings at that pose (without the episode's noise).  matplotlib draws the still picture once and
+then, per frame, only what moves over it (blitting: a twelfth of a full redraw); Pillow writes the GIF.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ def animate_episode(
     sensors : the sensor model whose cones are drawn (default ``sim.sensor_model()``).
     max_frames : at most this many frames, evenly spaced over the episode (and its last step);
         ``fps`` frames per second; ``dpi`` of a 5-inch-wide figure (80 frames at 50 dpi: about 400 KB,
-        5 s).
+        under a second).
     """
     from matplotlib import rc_context
 
@@ -53,8 +53,9 @@ def animate_episode(
 
 
 def _animate(env, trajectory, path, model, max_frames, fps, dpi, title):
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.patches import Circle, Wedge
+    from PIL import Image
 
     steps = np.unique(np.linspace(0, len(trajectory) - 1, min(max_frames, len(trajectory))).round().astype(int))
     poses = trajectory[["x", "y", "heading"]].to_numpy(dtype=np.float64)
@@ -62,21 +63,23 @@ def _animate(env, trajectory, path, model, max_frames, fps, dpi, title):
     world = KinematicWorld([env])
     fig = plot_episodes(env, show_optimal=False)
     fig.set_size_inches(5, 5 * env.height / env.width + 0.4)
+    fig.set_dpi(dpi)
     ax = fig.axes[0]
     ax.set_title(title or env.name)
-    ax.get_legend().remove()  # placing it "best" again on every frame would be half the drawing time
+    ax.get_legend().remove()
     radius = KHEPERA3.radius_cm
     half_deg = np.degrees(model.half)
-    # opaque, not translucent: few colours, a small GIF
-    cones = [Wedge((0, 0), radius, 0, 0, color="#bfe6ef", lw=0, zorder=0.5) for _ in model.headings]
-    for cone in cones:
-        ax.add_patch(cone)
-    movers = [ax.add_patch(Circle(m.position(0.0), m.r, color="tab:purple")) for m in env.moving]
-    (trail,) = ax.plot([], [], color="tab:red", lw=1.5)
-    body = ax.add_patch(Circle(poses[0, :2], radius, color="tab:red", zorder=5))
-    (nose,) = ax.plot([], [], color="k", lw=1.5, zorder=6)
+    # opaque, not translucent: few colours, a small GIF; animated: left out of the still picture
+    cones = [Wedge((0, 0), radius, 0, 0, color="#bfe6ef", lw=0, animated=True) for _ in model.headings]
+    movers = [Circle(m.position(0.0), m.r, color="tab:purple", animated=True) for m in env.moving]
+    body = Circle(poses[0, :2], radius, color="tab:red", animated=True)
+    for patch in (*cones, *movers, body):
+        ax.add_patch(patch)
+    (trail,) = ax.plot([], [], color="tab:red", lw=1.5, animated=True)
+    (nose,) = ax.plot([], [], color="k", lw=1.5, animated=True)
+    moving = [*cones, *movers, trail, body, nose]  # in drawing order: cones under everything
 
-    def draw(k):
+    def pose(k):
         x, y, heading = poses[k]
         world.update_moving(times[k])
         obs, _ = world.observe(poses[k : k + 1], np.zeros(1, dtype=np.int64), model, radius)
@@ -91,7 +94,16 @@ def _animate(env, trajectory, path, model, max_frames, fps, dpi, title):
         trail.set_data(poses[: k + 1, 0], poses[: k + 1, 1])
         body.set_center((x, y))
         nose.set_data([x, x + radius * np.cos(heading)], [y, y + radius * np.sin(heading)])
-        return [*cones, *movers, trail, body, nose]
 
-    FuncAnimation(fig, draw, frames=steps, blit=False).save(path, writer=PillowWriter(fps=fps), dpi=dpi)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    still = canvas.copy_from_bbox(fig.bbox)
+    shown = []
+    for k in steps:
+        pose(k)
+        canvas.restore_region(still)
+        for artist in moving:
+            ax.draw_artist(artist)
+        shown.append(Image.fromarray(np.asarray(canvas.buffer_rgba())).copy())
+    shown[0].save(path, save_all=True, append_images=shown[1:], duration=int(1000 / fps), loop=0)
     return path
