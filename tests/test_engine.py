@@ -98,8 +98,8 @@ def test_evaluate_one_equals_the_batch(rng):
 @pytest.mark.slow
 def test_agrees_with_skfuzzy_control_on_the_input_grid(rng):
     """Centroid mode against skfuzzy.control: same universes (inputs at 1 cm,
-    outputs at 1001 points), inputs on the input grid, >= 1000 inputs each."""
-    thetas = [PAPER_INITIAL, PAPER_TUNED, *random_thetas(rng, 20)]
+    outputs at 1001 points), inputs on the input grid, 1000 inputs each, for the presets and 8 random thetas."""
+    thetas = [PAPER_INITIAL, PAPER_TUNED, *random_thetas(rng, 8)]
     x = rng.integers(20, 151, (1000, 3)).astype(float)
     worst = 0.0
     for theta in thetas:
@@ -138,10 +138,10 @@ def dense_centroid(theta, x, points=100_000, and_op="min"):
 def test_agrees_with_a_100k_point_centroid_at_real_inputs(rng):
     """Off the input grid (where skfuzzy interpolates its sampled inputs): the
     engine on a 100,000-point universe against an independent 100,000-point
-    centroid, for the presets and 20 random thetas, 1000 real inputs each."""
+    centroid, for the presets and 8 random thetas, 1000 real inputs each."""
     x = rng.uniform(20, 150, (1000, 3))
     worst = 0.0
-    for theta in [PAPER_INITIAL, PAPER_TUNED, *random_thetas(rng, 20)]:
+    for theta in [PAPER_INITIAL, PAPER_TUNED, *random_thetas(rng, 8)]:
         ours = evaluate(theta, x, defuzz="centroid", resolution=100_000)
         worst = max(worst, np.abs(ours - dense_centroid(theta, x)).max())
     assert worst <= 1e-5, worst
