@@ -536,7 +536,7 @@ def infer_one_centroid(d_f, d_l, d_r, theta, rule_table, product, out_mf, out_sh
 
 
 class NavigatorParams(NamedTuple):
-    """The parameters of :func:`navigator_step`: a (population of) navigator(s) in weighted-average mode.
+    """The parameters of :func:`navigate`: a (population of) navigator(s) in weighted-average mode.
 
     firing : :class:`Firing` (P candidates; robot b drives candidate b when P > 1, else candidate 0).
     consequents : (R, 2) int64.  centres : (P, 2, 2) output term centres.  goal_rule : the goal-seeking rule.
@@ -562,24 +562,21 @@ def _grade(x, a, b, c, fast_pow):
     return 1.0 / (1.0 + abs((x - c) / a) ** (2.0 * b))
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def navigator_step(params, b, obs, memory, out):
-    """Wheel speeds ``out`` (2,) = v_r, v_l of robot b from its observation ``obs`` (8,).
-
-    ``obs``: d_f, d_l, d_r (cm), goal bearing (rad, positive left), goal distance (cm), x, y, heading.
-    The compiled form of ``fuzzy.Navigator`` (weighted average): rule ``goal_rule``'s consequent is the
-    goal tracker's command.  ``memory`` (6,) is scratch for the grades (the navigator keeps no state between
-    steps).
-    """
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+def navigate(params, b, d_f, d_l, d_r, goal_bearing_rad, grades, out):
+    """Wheel speeds ``out`` (2,) = v_r, v_l of robot b from its inputs d_f, d_l, d_r (cm) and the goal's
+    bearing (rad, positive left): ``fuzzy.Navigator`` in weighted-average mode, rule ``goal_rule``'s
+    consequent the goal tracker's command.  ``grades`` (6,) is scratch.  Inlined into its caller, whose
+    numba flags it then compiles under (``sim.policies.navigator``'s step: the same ones)."""
     f = params.firing
     p = b if f.in_params.shape[0] > 1 else 0
     ip = f.in_params
-    g = memory  # grades of (input, term), input-major
-    for v in range(3):
-        xv = min(max(obs[v], 20.0), 150.0)
+    g = grades  # grades of (input, term), input-major
+    for v, reading in enumerate((d_f, d_l, d_r)):
+        xv = min(max(reading, 20.0), 150.0)
         for t in range(2):
             g[2 * v + t] = _grade(xv, ip[p, v, t, 0], ip[p, v, t, 1], ip[p, v, t, 2], f.fast_pow)
-    turn = min(max(params.gain * obs[3], -1.0), 1.0)
+    turn = min(max(params.gain * goal_bearing_rad, -1.0), 1.0)
     span = params.v_max - params.v_min
     cmd_r = params.v_max - max(0.0, -turn) * span
     cmd_l = params.v_max - max(0.0, turn) * span

@@ -33,6 +33,7 @@ from .params import OUTPUT_RANGE_CM_S
 from .rules import PAPER_RULES, parse_rules
 
 OBSERVATION_KEYS = ("d_f", "d_l", "d_r", "goal_bearing_rad", "goal_distance_cm")
+navigate = _kernels.navigate  # the compiled navigator of one robot, for a compiled loop (numba)
 
 
 def goal_command(goal_bearing_rad, gain_per_rad: float) -> np.ndarray:
@@ -80,12 +81,9 @@ class Navigator:
         self.gain_per_rad = float(gain_per_rad)
         self.goal_rule = self.rules.index_of(goal_rule)
 
-    def compiled(self):
-        """The compiled form for ``sim.rollout``: (step, params, memory size), or None in centroid mode.
-
-        ``step`` is :func:`fuzzy._kernels.navigator_step` (numba), ``params`` its
-        :class:`fuzzy._kernels.NavigatorParams`; its six memory slots are scratch.
-        """
+    def kernel_params(self):
+        """The parameters of :func:`navigate` (a ``NavigatorParams``), or None in centroid mode: what a
+        compiled loop needs to drive this navigator (``sim.policies.navigator`` builds its step on them)."""
         c = self.controller
         if c.defuzz != "weighted_average":
             return None
@@ -101,7 +99,7 @@ class Navigator:
             v_max,
             0.5 * (v_min + v_max),
         )
-        return _kernels.navigator_step, params, 6
+        return params
 
     def __call__(self, obs: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """Wheel speeds for a batch of observations.

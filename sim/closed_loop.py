@@ -1,8 +1,9 @@
 """The compiled closed loop: sensing, the policy, motion and the episode totals of B robots in one numba call.
 
-A policy may offer a compiled form through ``policy.compiled()``, which returns
-``(step, params, memory_size)`` or ``(step, params, memory_size, reads_ranges)``,
-or None:
+A policy may offer a compiled form through ``policy.compiled()`` (or, for a
+policy class that cannot know ``sim``, one registered with :func:`compiled_form`),
+which returns ``(step, params, memory_size)`` or
+``(step, params, memory_size, reads_ranges)``, or None:
 
 - ``step(params, b, obs, memory, out)`` is a numba function: robot b's
   observation row ``obs`` (RANGES + S,), laid out and read by the names of
@@ -28,6 +29,7 @@ inlined: the call counts its arrays' references (on two threads, a sixth of the 
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -39,6 +41,13 @@ from .observation import D_F, D_L, D_R, GOAL_BEARING, GOAL_DISTANCE, HEADING, RA
 from .outcomes import PROGRESS_CM
 from .raycast import clearance_in
 from .sensors import scratch_for, sense
+
+
+@functools.singledispatch
+def compiled_form(policy):
+    """The policy's compiled form (module docstring), or None: its ``compiled()`` unless its class has one
+    registered here (``@compiled_form.register``: ``sim.policies.navigator`` does for ``fuzzy.Navigator``)."""
+    return policy.compiled() if hasattr(policy, "compiled") else None
 
 
 class Fleet(NamedTuple):

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 from numba import types
 
-from .closed_loop import Body, Fleet, Outcome, by_signature, closed_loop
+from .closed_loop import Body, Fleet, Outcome, by_signature, closed_loop, compiled_form
 from .episode import METRICS, sensing_and_profile, summary_metrics, wheel_limits
 from .kinematic import KinematicWorld, advance
 from .outcomes import PROGRESS_CM, outcome
@@ -78,7 +78,7 @@ def rollout(
     if hasattr(policy, "for_arenas"):  # a policy that lays something over each robot's arena (a map)
         policy = policy.for_arenas(arenas, arena_of)
     limits = wheel_limits(policy, robot)
-    compiled = policy.compiled() if hasattr(policy, "compiled") and not keep_trajectories else None
+    compiled = None if keep_trajectories else compiled_form(policy)
     if compiled is not None:
         totals, poses = _run_compiled(
             compiled, world, model, prof, robot, limits, state, local, n_steps, dt_s, seed, threads

@@ -79,10 +79,11 @@ def test_no_function_is_longer_than_80_lines():
     assert not long, long
 
 
-def test_sims_policies_read_the_observation_row_by_name():
-    """No ``obs[3]`` or ``obs[8:]`` in ``sim``: the row's layout is ``sim.observation``'s, read by its names."""
+def test_every_policy_reads_the_observation_row_by_name():
+    """No ``obs[3]`` or ``obs[8:]`` in ``sim`` or ``fuzzy``: the row's layout is ``sim.observation``'s, read by its
+    names (``fuzzy``'s navigator reads none: its compiled step is ``sim.policies.navigator``'s)."""
     by_number = []
-    for path in sorted((ROOT / "sim").rglob("*.py")):
+    for path in sorted([*(ROOT / "sim").rglob("*.py"), *(ROOT / "fuzzy").rglob("*.py")]):
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
             if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name) and node.value.id == "obs":
                 index = node.slice.lower if isinstance(node.slice, ast.Slice) else node.slice

@@ -9,6 +9,7 @@ from numba import config, njit
 
 from fuzzy import LOWER, PAPER_INITIAL, UPPER, Navigator
 from sim import generate_suite, rollout, sensor_model
+from sim.closed_loop import compiled_form
 from sim.observation import RANGES
 
 OUTCOME = ["reached", "collided", "timeout", "time_s"]
@@ -29,7 +30,7 @@ def population():
 def test_the_compiled_loop_drives_as_the_python_loop(population, sensing, profile, noise):
     arenas, thetas, arena_of = population
     nav = Navigator(thetas)
-    assert nav.compiled() is not None
+    assert compiled_form(nav) is not None
     model = sensor_model("groups", sensing=sensing, noise_sd_cm=noise, dropout=0.05 if noise else 0.0)
     fast = rollout(nav, arenas, arena_of, sensors=model, profile=profile, seed=3)
     slow = rollout(Stepped(nav), arenas, arena_of, sensors=model, profile=profile, seed=3)
@@ -52,7 +53,7 @@ def test_one_thread_and_two_give_the_same_bits(population, monkeypatch):
 def test_centroid_mode_has_no_compiled_form_and_still_runs(population):
     arenas, thetas, arena_of = population
     nav = Navigator(PAPER_INITIAL, defuzz="centroid")
-    assert nav.compiled() is None
+    assert compiled_form(nav) is None
     assert len(rollout(nav, arenas[:2], [0, 1])) == 2
 
 

@@ -5,8 +5,9 @@
 ``ApfPolicy``, ``DwaPolicy``, ``Bug2Policy`` and ``TangentBugPolicy`` are the
 classical sensor-based navigators, on the same 14 readings and odometry as the
 fuzzy controllers (``sim.policies.ranging`` holds what they share); ``FusionPolicy`` is
-the lab's navigator, their behaviours fused by a fuzzy system of :mod:`fuzzy.system` (the one
-place ``sim`` builds on ``fuzzy``).
+the lab's navigator, their behaviours fused by a fuzzy system of :mod:`fuzzy.system`;
+``navigator`` drives ``fuzzy.Navigator`` (the T1-SFLS) in the compiled loop.  These two are where
+``sim`` builds on ``fuzzy``.
 
 A policy whose wheels run over another range than the paper's 6.7-16.7 cm/s (turning
 in place, backwards) says so by a ``wheel_limits_cm_s`` attribute (low, high);
@@ -21,7 +22,17 @@ from .bug2 import Bug2Policy
 from .dwa import DwaPolicy
 from .expert import ExpertPolicy
 from .fusion import FusionPolicy
+from .navigator import navigator_step
 from .straight import StraightPolicy
 from .tangentbug import TangentBugPolicy
 
-__all__ = ["ApfPolicy", "Bug2Policy", "DwaPolicy", "ExpertPolicy", "FusionPolicy", "StraightPolicy", "TangentBugPolicy"]
+__all__ = [
+    "ApfPolicy",
+    "Bug2Policy",
+    "DwaPolicy",
+    "ExpertPolicy",
+    "FusionPolicy",
+    "StraightPolicy",
+    "TangentBugPolicy",
+    "navigator_step",
+]
