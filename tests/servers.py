@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -11,6 +12,7 @@ import time
 import urllib.error
 import urllib.request
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
 
 
 def free_port() -> int:
@@ -33,6 +35,28 @@ def wait_healthy(uri: str, process: subprocess.Popen | None = None, timeout_s: f
         time.sleep(0.5)
 
 
+# where the empty store that :func:`empty_store` copies is made (conftest sets it: the worker's pytest folder)
+STORE_TEMPLATE: Path | None = None
+
+
+def empty_store(uri: str) -> str:
+    """``uri``, with an empty MLflow store put at its sqlite file first when there is none.  MLflow makes a new
+    store by running its migrations (3-4 s); a copy of one made once per test worker takes milliseconds, and
+    the pipeline finds the same empty store either way."""
+    db = Path(uri[len("sqlite:///") :]) if uri.startswith("sqlite:///") else None
+    if db is None or db.exists() or STORE_TEMPLATE is None:
+        return uri
+    if not STORE_TEMPLATE.exists():
+        from mlflow.tracking import MlflowClient
+
+        part = STORE_TEMPLATE.with_suffix(".part")
+        MlflowClient(f"sqlite:///{part}").search_experiments()
+        part.replace(STORE_TEMPLATE)
+    db.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copy(STORE_TEMPLATE, db)
+    return uri
+
+
 class MlflowServer:
     """``mlflow server`` on a free port of 127.0.0.1 with ``backend`` (a store URI) and an artifact folder."""
 
@@ -46,7 +70,7 @@ class MlflowServer:
         env = {**os.environ, "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false"}
         env.pop("MLFLOW_TRACKING_URI", None)
         cmd = [sys.executable, "-m", "mlflow", "server", "--host", "127.0.0.1", "--port", str(self.port)]
-        cmd += ["--workers", str(self.workers), "--backend-store-uri", self.backend]
+        cmd += ["--workers", str(self.workers), "--backend-store-uri", empty_store(self.backend)]
         cmd += ["--artifacts-destination", self.artifacts.as_uri()]
         self.artifacts.mkdir(parents=True, exist_ok=True)
         self.log = self.artifacts.parent / f"mlflow-server-{self.port}.log"

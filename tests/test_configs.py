@@ -10,6 +10,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import ConfigCompositionException
+from servers import empty_store
 
 from pipeline import controllers, optimisers, simulators
 from pipeline.config import build, load
@@ -182,7 +183,8 @@ def test_fusion_wdo_drives_the_shipped_values_and_fusion_wdo_tune_tunes_them_afr
 
 
 def job_config(tmp_path, *overrides):
-    return load(composed(*overrides, f"tracking.uri=sqlite:///{tmp_path / 'mlflow.db'}"))
+    store = empty_store(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    return load(composed(*overrides, f"tracking.uri={store}"))
 
 
 @pytest.mark.parametrize("error, status", [(RuntimeError("boom"), "FAILED"), (KeyboardInterrupt(), "KILLED")])

@@ -11,7 +11,7 @@ import time
 import pytest
 import yaml
 from mlflow.tracking import MlflowClient
-from servers import FailingProxy, MlflowServer, free_port
+from servers import FailingProxy, MlflowServer, empty_store, free_port
 from test_pipeline import ROOT, pipeline, runs
 
 # a tuning that lasts several seconds and checkpoints every two iterations
@@ -77,7 +77,7 @@ def test_sync_without_a_job_folder_is_one_line(tmp_path):
 
 
 def start(tmp_path, *overrides, stderr=subprocess.DEVNULL):
-    env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'mlflow.db'}"}
+    env = {**os.environ, "MLFLOW_TRACKING_URI": empty_store(f"sqlite:///{tmp_path / 'mlflow.db'}")}
     dirs = [f"hydra.run.dir={tmp_path / 'run'}", f"checkpoints={tmp_path / 'checkpoints'}"]
     return subprocess.Popen(
         [sys.executable, "-m", "pipeline", *overrides, *dirs],

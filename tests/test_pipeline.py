@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from servers import MlflowServer
+from servers import MlflowServer, empty_store
 
 ROOT = Path(__file__).parents[1]
 TINY = [
@@ -20,8 +20,11 @@ TINY = [
 ]
 
 
-def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None):
+def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None, store=True):
+    """``python -m pipeline`` in a subprocess, into ``uri`` (default: a store in ``tmp_path``, made empty first
+    unless ``store`` is false: for a test that checks the job made none)."""
     uri = uri or f"sqlite:///{tmp_path / 'mlflow.db'}"
+    uri = empty_store(uri) if store else uri
     env = {**os.environ, "MLFLOW_TRACKING_URI": uri}
     if pythonpath:
         env["PYTHONPATH"] = os.pathsep.join([str(pythonpath), env.get("PYTHONPATH", "")])
@@ -180,7 +183,7 @@ def test_bad_configs_fail_with_one_clear_line_and_no_run(tmp_path, overrides, me
 
 
 def test_a_bad_setting_on_the_command_line_is_one_line_exit_2_and_no_run(tmp_path):
-    done = pipeline(tmp_path, "controller=fwdo", "sim=kinematic", "tuning.pop_size=1")
+    done = pipeline(tmp_path, "controller=fwdo", "sim=kinematic", "tuning.pop_size=1", store=False)
     assert done.returncode == 2 and done.stderr.strip() == "error: tuning.pop_size must be >= 2, got 1"
     assert not (tmp_path / "mlflow.db").exists()
 

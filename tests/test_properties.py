@@ -162,7 +162,7 @@ bad_override = st.one_of(
 def test_a_bad_override_on_the_command_line_exits_2_with_no_run(tmp_path, override):
     from test_pipeline import pipeline
 
-    done = pipeline(tmp_path, "env=walls", "controller=t1sfls", "sim=kinematic", override)
+    done = pipeline(tmp_path, "env=walls", "controller=t1sfls", "sim=kinematic", override, store=False)
     assert done.returncode == 2, (override, done.returncode, done.stderr[-500:])
     assert "Traceback" not in done.stderr
     assert not (tmp_path / "mlflow.db").exists()
