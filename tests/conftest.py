@@ -69,16 +69,3 @@ def _quiet_skfuzzy():
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", module="skfuzzy")
         yield
-
-
-# The modules that take minutes, longest first: run first, the rest of the suite fills the other core around
-# them (xdist hands modules out in collection order; one of them started last made the suite's tail).
-LONGEST_FIRST = ("test_experiments.py", "test_shipped.py")
-
-
-def pytest_collection_modifyitems(items):
-    def rank(item):
-        name = item.path.name
-        return LONGEST_FIRST.index(name) if name in LONGEST_FIRST else len(LONGEST_FIRST)
-
-    items.sort(key=rank)  # stable: every module keeps its own order
