@@ -181,10 +181,8 @@ class Baseline(Controller):
     needs_map: bool = False
 
     def __post_init__(self):
-        try:
-            self._maker()
-            if not self.needs_map:
-                self.policy(None)  # bad settings fail now, before the job begins a run
+        try:  # bad settings fail now, before the job begins a run (a map's policy waits for its arena)
+            self._maker() if self.needs_map else self.policy(None)
         except (InstantiationException, TypeError, ValueError) as error:
             reason = str(error).split(", set env var HYDRA_FULL_ERROR")[0]  # Hydra's hint is for tracebacks
             raise ConfigError(f"controller {self.name!r} ({self.drives}): {reason}") from None

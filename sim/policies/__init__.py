@@ -17,12 +17,12 @@ loop calls before its first step (its compiled form keeps the same state in its
 memory row, zero at the start).
 """
 
+from . import navigator  # noqa: F401 - registers fuzzy.Navigator's compiled form
 from .apf import ApfPolicy
 from .bug2 import Bug2Policy
 from .dwa import DwaPolicy
 from .expert import ExpertPolicy
 from .fusion import FusionPolicy
-from .navigator import navigator_step
 from .straight import StraightPolicy
 from .tangentbug import TangentBugPolicy
 
@@ -34,5 +34,4 @@ __all__ = [
     "FusionPolicy",
     "StraightPolicy",
     "TangentBugPolicy",
-    "navigator_step",
 ]
