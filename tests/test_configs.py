@@ -89,6 +89,8 @@ def test_every_option_of_every_group_composes_and_builds(group):
             "tangentbug' (sim.policies.TangentBugPolicy): look_cm must be > 0",
         ),
         (["controller=dwa", "controller.settings.progress=-1"], "progress must be a finite weight >= 0"),
+        (["controller=dwa", "+controller.settings.every=0"], "every must be > 0"),
+        (["controller=apf", "controller.settings.k_rep=nan"], "k_rep must be > 0 and finite"),
         (["controller=apf", "+controller.settings.bogus=1"], "unexpected keyword argument 'bogus'"),
         (["controller=apf", "controller.drives=sim.policies.Nothing"], "(sim.policies.Nothing): Error locating target"),
         (["controller=fusion", "controller.params=published"], "the fusion navigator has initial, tuned or shipped"),

@@ -98,18 +98,7 @@ class ApfPolicy(CompiledStepPolicy):
         escape_s: float = 4.0,
         dt_s: float = 0.1,
     ):
-        require(
-            dict(
-                k_rep=k_rep,
-                influence_cm=influence_cm,
-                gain_per_rad=gain_per_rad,
-                slow_cm=slow_cm,
-                window_s=window_s,
-                stall_cm=stall_cm,
-                escape_s=escape_s,
-                dt_s=dt_s,
-            )
-        )
+        require(locals())
         params = ApfParams(
             khepera_ranging(gain_per_rad),
             float(k_rep),

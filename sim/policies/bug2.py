@@ -120,18 +120,7 @@ class Bug2Policy(CompiledStepPolicy):
         min_follow_s: float = 0.5,
         dt_s: float = 0.1,
     ):
-        require(
-            dict(
-                hit_cm=hit_cm,
-                want_cm=want_cm,
-                lost_cm=lost_cm,
-                leave_margin_cm=leave_margin_cm,
-                home_cm=home_cm,
-                gain_per_rad=gain_per_rad,
-                min_follow_s=min_follow_s,
-                dt_s=dt_s,
-            )
-        )
+        require(locals())
         require_following(want_cm, lost_cm)
         params = Bug2Params(
             khepera_ranging(gain_per_rad),

@@ -179,20 +179,7 @@ class DwaPolicy(CompiledStepPolicy):
         dt_s: float = 0.1,
         gain_per_rad: float = 2.5,
     ):
-        require(
-            dict(
-                accel_cm_s2=accel_cm_s2,
-                horizon_s=horizon_s,
-                window_s=window_s,
-                stall_cm=stall_cm,
-                escape_s=escape_s,
-                dt_s=dt_s,
-                gain_per_rad=gain_per_rad,
-                samples=samples,
-                snapshots=snapshots,
-            ),
-            dict(heading=heading, progress=progress, clearance=clearance, velocity=velocity, margin_cm=margin_cm),
-        )
+        require(locals(), at_least_zero=("heading", "progress", "clearance", "velocity", "margin_cm"))
         params = DwaParams(
             khepera_ranging(gain_per_rad),
             float(accel_cm_s2) * dt_s,

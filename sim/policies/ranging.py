@@ -19,15 +19,17 @@ from ..observation import GOAL_BEARING, GOAL_DISTANCE, HEADING, X, Y, rows
 from ..robot import KHEPERA3
 
 
-def require(positive: dict, at_least_zero: dict | None = None) -> None:
-    """Raise ValueError naming the first setting of ``positive`` not finite and > 0, or of ``at_least_zero``
-    not finite and >= 0: a policy's constructor refuses what it cannot drive with."""
-    for name, value in positive.items():
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be > 0 and finite, got {value}")
-    for name, value in (at_least_zero or {}).items():
-        if not (math.isfinite(value) and value >= 0):
+def require(arguments: dict, at_least_zero: tuple[str, ...] = ()) -> None:
+    """Raise ValueError naming the first of a policy constructor's ``arguments`` (its ``locals()``) that is
+    not finite and > 0, or, for those named in ``at_least_zero`` (weights), not finite and >= 0: the
+    constructor refuses what it cannot drive with."""
+    for name, value in arguments.items():
+        if name in ("self", "__class__"):
+            continue
+        if name in at_least_zero and not (math.isfinite(value) and value >= 0):
             raise ValueError(f"{name} must be a finite weight >= 0, got {value}")
+        if name not in at_least_zero and not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be > 0 and finite, got {value}")
 
 
 def require_following(want_cm: float, lost_cm: float) -> None:

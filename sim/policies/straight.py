@@ -33,7 +33,7 @@ class StraightPolicy:
     """Drives at the goal: wheel speeds from the goal's bearing alone (``gain_per_rad`` 1/s per rad)."""
 
     def __init__(self, gain_per_rad: float = 2.0, v_max_cm_s: float = KHEPERA3.v_max_cm_s):
-        require(dict(gain_per_rad=gain_per_rad, v_max_cm_s=v_max_cm_s))
+        require(locals())
         self.params = (float(gain_per_rad), float(v_max_cm_s), KHEPERA3.axle_length_cm / 2)
         self.wheel_limits_cm_s = (-float(v_max_cm_s), float(v_max_cm_s))
 

@@ -150,20 +150,7 @@ class TangentBugPolicy(CompiledStepPolicy):
         gain_per_rad: float = 2.5,
         dt_s: float = 0.1,
     ):
-        require(
-            dict(
-                look_cm=look_cm,
-                margin_cm=margin_cm,
-                worse_s=worse_s,
-                want_cm=want_cm,
-                lost_cm=lost_cm,
-                leave_margin_cm=leave_margin_cm,
-                home_cm=home_cm,
-                min_follow_s=min_follow_s,
-                gain_per_rad=gain_per_rad,
-                dt_s=dt_s,
-            )
-        )
+        require(locals())
         require_following(want_cm, lost_cm)
         params = TangentBugParams(
             khepera_ranging(gain_per_rad),
