@@ -24,6 +24,8 @@ hydra:
     dir: outputs/hydra/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
     dir: outputs/hydra/multirun/${now:%Y-%m-%d_%H-%M-%S}
+  sweeper:  # Hydra's basic sweeper, checking one job per value before launch instead of every job
+    _target_: hydra_plugins.covering_sweeper.CoveringSweeper
   callbacks:
     mlflow_parent:
       _target_: pipeline.callbacks.ParentRun

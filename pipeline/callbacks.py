@@ -91,6 +91,19 @@ class ParentRun(Callback):
         )
         (sweep_dir / tracking.PARENT_FILE).write_text(run.info.run_id)
 
+    @staticmethod
+    def fail(config: DictConfig, error: BaseException) -> None:
+        """End the parent run FAILED, naming ``error``: the sweep stopped before its jobs (Hydra calls no
+        ``on_multirun_end`` then)."""
+        from . import tracking
+
+        marker = Path(config.hydra.sweep.dir) / tracking.PARENT_FILE
+        if marker.exists():
+            mlflow_client = tracking.client(tracking.tracking_uri(config.tracking.uri))
+            parent = marker.read_text().strip()
+            mlflow_client.set_tag(parent, "error", tracking.first_line(error))
+            mlflow_client.set_terminated(parent, "FAILED")
+
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         from . import tracking
 

@@ -269,7 +269,7 @@ def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.
         threads=conf.threads,
         checkpoints=Path(conf.checkpoints) / key,
     )
-    run.log_history("tune_best_cost", result.history)
+    run.log_steps([{"tune_best_cost": cost} for cost in result.history])
     run.log_metrics(
         {"tune_evaluations": result.evaluations, "tune_winner_seed": result.seed, "tune_training_pairs": task.size}
     )
@@ -322,8 +322,7 @@ def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool, a
     if e.held_out:
         summary.update(_held_out(conf, theta, e.held_out))
     run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
-    for i, m in enumerate(rows):
-        run.log_metrics({f"episode_{k}": v for k, v in m.items() if math.isfinite(v)}, step=i)
+    run.log_steps([{f"episode_{k}": v for k, v in m.items() if math.isfinite(v)} for m in rows])
     table.to_csv(out / "episodes.csv", index=False)
     run.log_artifact(out / "episodes.csv")
     if conf.figures:

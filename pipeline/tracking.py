@@ -125,9 +125,10 @@ class JobRun:
     def log_metrics(self, metrics: Mapping[str, float], step: int = 0) -> None:
         self._do({"op": "metrics", "metrics": [[k, float(v), step] for k, v in metrics.items()]})
 
-    def log_history(self, key: str, values) -> None:
-        """A metric history: ``values[i]`` at step i."""
-        self._do({"op": "metrics", "metrics": [[key, float(v), i] for i, v in enumerate(values)]})
+    def log_steps(self, steps) -> None:
+        """Metric histories in one call: ``steps[i]`` (a mapping of metrics) at step i."""
+        metrics = [[k, float(v), i] for i, row in enumerate(steps) for k, v in row.items()]
+        self._do({"op": "metrics", "metrics": metrics})
 
     def set_tags(self, tags: Mapping[str, str]) -> None:
         self._do({"op": "tags", "tags": {k: str(v) for k, v in tags.items()}})

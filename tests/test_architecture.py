@@ -69,7 +69,7 @@ def test_no_function_is_longer_than_80_lines():
     """Every function and method of the code, the benchmarks and the tests, from its ``def`` to its last line
     (docstring included)."""
     long = []
-    for folder in (*PACKAGES, "pipeline", "bench", "tests"):
+    for folder in (*PACKAGES, "pipeline", "hydra_plugins", "bench", "tests"):
         for path in sorted((ROOT / folder).rglob("*.py")):
             for node in ast.walk(ast.parse(path.read_text(), str(path))):
                 if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):

@@ -12,6 +12,7 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import ConfigCompositionException
 from servers import empty_store
 
+from hydra_plugins.covering_sweeper import covering_jobs
 from pipeline import controllers, optimisers, simulators
 from pipeline.config import build, load
 from pipeline.controllers import SHIPPED_DIR, FusionController
@@ -131,6 +132,15 @@ def test_every_experiment_composes_as_a_multirun():
         assert str(cfg.hydra.mode).endswith("MULTIRUN"), name
         assert cfg.hydra.sweeper.params, name
         assert cfg.hydra.launcher._target_.endswith("JoblibLauncher") and cfg.threads == 1, name  # every core
+
+
+def test_the_sweeper_checks_one_job_per_new_value_before_launch():
+    grid = [[f"env={e}", f"controller={c}", f"sim={s}"] for e in "ab" for c in "xyz" for s in "kp"]
+    checked = covering_jobs(grid)
+    assert len(checked) == 5  # (a, x, k), then the first job with p, with y, with z and with b
+    assert {o for job in checked for o in job} == {o for job in grid for o in job}
+    assert covering_jobs([["env=a"], ["env=a"]]) == [["env=a"]]
+    assert composed(hydra_config=True).hydra.sweeper._target_ == "hydra_plugins.covering_sweeper.CoveringSweeper"
 
 
 @pytest.mark.parametrize("launcher", ["basic", "joblib", "slurm", "ray"])

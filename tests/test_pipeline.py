@@ -189,6 +189,16 @@ def test_a_bad_setting_on_the_command_line_is_one_line_exit_2_and_no_run(tmp_pat
 
 
 @pytest.mark.slow
+def test_a_sweep_with_a_value_that_does_not_compose_fails_before_any_job(tmp_path):
+    done = pipeline(tmp_path, "env=walls,nowhere", "controller=t1sfls", "sim=kinematic", multirun=True)
+    assert done.returncode == 2, done.stderr[-2000:]
+    assert "nowhere" in done.stderr and "Traceback" not in done.stderr
+    (parent,) = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")  # no job ran; the sweep's run is not left RUNNING
+    assert parent.data.tags["kind"] == "sweep" and parent.info.status == "FAILED"
+    assert "nowhere" in parent.data.tags["error"]
+
+
+@pytest.mark.slow
 def test_a_multirun_is_a_parent_run_with_its_jobs_as_children(tmp_path):
     done = pipeline(tmp_path, "env=walls,ref24_many", "controller=t1sfls", "sim=kinematic", multirun=True)
     assert done.returncode == 0, done.stderr

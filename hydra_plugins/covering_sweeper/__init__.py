@@ -1,0 +1,34 @@
+"""The sweeper: Hydra's basic one, checking before launch that every value of the sweep composes.
+
+Hydra's basic sweeper composes every job's config before it launches any (0.14 s each here, 10 s of an
+``experiment=paper`` of 72 jobs) and each job composes its own again.  An option that does not compose
+fails with any job that names it, so checking one job per new value finds the same errors up front;
+the jobs compose their own configs as before.  A sweep that fails here ends its parent run FAILED.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+
+
+def covering_jobs(batch: Sequence[Sequence[str]]) -> list[Sequence[str]]:
+    """The jobs of ``batch`` (each a list of overrides) that hold an override no job before them holds."""
+    seen, covering = set(), []
+    for overrides in batch:
+        if not seen.issuperset(overrides):
+            covering.append(overrides)
+            seen.update(overrides)
+    return covering
+
+
+class CoveringSweeper(BasicSweeper):
+    def validate_batch_is_legal(self, batch: Sequence[Sequence[str]]) -> None:
+        try:
+            super().validate_batch_is_legal(covering_jobs(batch))
+        except Exception as error:
+            from pipeline.callbacks import ParentRun
+
+            ParentRun.fail(self.config, error)  # its parent run exists already: not left RUNNING
+            raise
