@@ -29,16 +29,21 @@ from wdo.benchmarks import FUNCTIONS
 DIM, POP, ITERS = 30, 20, 500
 
 
+def _ranked(fun, lower, upper, pos, vel):
+    """The parcels scored and sorted best first (both transcriptions alike): pos, vel, best pressure, its pos."""
+    pres = fun((upper - lower) * ((pos + 1) / 2) + lower)
+    indx = np.argmin(pres)
+    order = np.argsort(pres, kind="stable")
+    return pos[order], vel[order], pres[indx], pos[indx].copy()
+
+
 def matlab_transcription(fun, lower, upper, seed, pop=POP, iters=ITERS, RT=3.0, g=0.2, alp=0.4, c=0.4, max_v=0.3):
     """wdo_matlab_03.m line by line (loop over parcels, row operations)."""
     rng = np.random.default_rng(seed)
     npar = len(lower)
     pos = rng.uniform(-1, 1, (pop, npar))
     vel = max_v * rng.uniform(-1, 1, (pop, npar))
-    pres = fun((upper - lower) * ((pos + 1) / 2) + lower)
-    indx = np.argmin(pres)
-    globalpres, globalpos = pres[indx], pos[indx].copy()
-    pos = pos[np.argsort(pres, kind="stable")]
+    pos, _, globalpres, globalpos = _ranked(fun, lower, upper, pos, vel)  # the reference sorts pos only here
     for _ in range(iters):
         draws = rng.random((pop, npar))
         for i in range(1, pop + 1):
@@ -51,12 +56,7 @@ def matlab_transcription(fun, lower, upper, seed, pop=POP, iters=ITERS, RT=3.0, 
                 + c * velot / i
             )
         vel = np.clip(vel, -max_v, max_v)
-        pos = np.clip(pos + vel, -1, 1)
-        pres = fun((upper - lower) * ((pos + 1) / 2) + lower)
-        indx = np.argmin(pres)
-        minpres, minpos = pres[indx], pos[indx].copy()
-        order = np.argsort(pres, kind="stable")
-        pos, vel = pos[order], vel[order]
+        pos, vel, minpres, minpos = _ranked(fun, lower, upper, np.clip(pos + vel, -1, 1), vel)
         if minpres < globalpres:
             globalpres, globalpos = minpres, minpos
     return globalpres
@@ -68,22 +68,14 @@ def bare_vectorized(fun, lower, upper, seed, pop=POP, iters=ITERS, RT=3.0, g=0.2
     npar = len(lower)
     pos = rng.uniform(-1, 1, (pop, npar))
     vel = max_v * rng.uniform(-1, 1, (pop, npar))
-    pres = fun((upper - lower) * ((pos + 1) / 2) + lower)
-    indx = np.argmin(pres)
-    globalpres, globalpos = pres[indx], pos[indx].copy()
-    pos = pos[np.argsort(pres, kind="stable")]
+    pos, _, globalpres, globalpos = _ranked(fun, lower, upper, pos, vel)  # the reference sorts pos only here
     rank = np.arange(1, pop + 1)[:, None]
     for _ in range(iters):
         perm = np.argsort(rng.random((pop, npar)), axis=1)
         velot = np.take_along_axis(vel, perm, axis=1)
         vel = (1 - alp) * vel - g * pos + np.abs(1 - 1 / rank) * ((globalpos - pos) * RT) + c * velot / rank
         vel = np.clip(vel, -max_v, max_v)
-        pos = np.clip(pos + vel, -1, 1)
-        pres = fun((upper - lower) * ((pos + 1) / 2) + lower)
-        indx = np.argmin(pres)
-        minpres, minpos = pres[indx], pos[indx].copy()
-        order = np.argsort(pres, kind="stable")
-        pos, vel = pos[order], vel[order]
+        pos, vel, minpres, minpos = _ranked(fun, lower, upper, np.clip(pos + vel, -1, 1), vel)
         if minpres < globalpres:
             globalpres, globalpos = minpres, minpos
     return globalpres

@@ -4,22 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scenes import CUP, DISC, PEN, open_arena, wall
 
 from sim import ExpertPolicy, generate_suite, parse_arena, rollout, run_episode
 from sim.policies import ApfPolicy, Bug2Policy, DwaPolicy, StraightPolicy, TangentBugPolicy
 from sim.policies.dwa import V_L, V_R
-
-
-def open_arena(heading_deg=180.0, obstacles=()):
-    return parse_arena(
-        {
-            "name": "open",
-            "arena": {"width": 300, "height": 200},
-            "start": {"x": 60, "y": 100, "heading_deg": heading_deg},
-            "goal": {"x": 240, "y": 100, "radius": 5},
-            "obstacles": list(obstacles),
-        }
-    )
 
 
 def test_straight_turns_in_place_toward_a_goal_behind_it_and_drives_the_straight_line():
@@ -30,7 +19,7 @@ def test_straight_turns_in_place_toward_a_goal_behind_it_and_drives_the_straight
 
 
 def test_straight_sees_nothing_and_collides_with_what_stands_in_the_way():
-    ep = run_episode(StraightPolicy(), open_arena(obstacles=[{"type": "circle", "x": 150, "y": 100, "r": 15}]))
+    ep = run_episode(StraightPolicy(), open_arena(DISC, heading_deg=180.0))
     assert ep.metrics["collided"] == 1
 
 
@@ -47,13 +36,10 @@ def test_straight_under_physics_turns_in_place_and_reaches_the_goal():
     assert ep.metrics["reached"] == 1 and ep.metrics["path_length_cm"] < 1.05 * 175
 
 
-DISC = [{"type": "circle", "x": 150, "y": 100, "r": 15}]
-
-
 def test_apf_passes_the_disc_that_straight_runs_into():
-    ep = run_episode(ApfPolicy(), open_arena(obstacles=DISC))
+    ep = run_episode(ApfPolicy(), open_arena(DISC, heading_deg=180.0))
     assert ep.metrics["reached"] == 1 and ep.metrics["min_clearance_cm"] > 2.0
-    assert run_episode(StraightPolicy(), open_arena(obstacles=DISC)).metrics["collided"] == 1
+    assert run_episode(StraightPolicy(), open_arena(DISC, heading_deg=180.0)).metrics["collided"] == 1
 
 
 def test_apf_detects_a_stall_and_escapes_on_alternate_sides():
@@ -134,40 +120,23 @@ def test_the_compiled_form_drives_as_the_numpy_one(make, level, stepped_from_pyt
 @pytest.mark.slow
 @pytest.mark.parametrize("make", [ApfPolicy, DwaPolicy, Bug2Policy, TangentBugPolicy])
 def test_each_sensing_baseline_under_physics_passes_the_disc(make):
-    ep = run_episode(make(), open_arena(obstacles=DISC), backend="pybullet")
+    ep = run_episode(make(), open_arena(DISC, heading_deg=180.0), backend="pybullet")
     assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0
-
-
-def wall(a, b):
-    return {"type": "wall", "from": list(a), "to": list(b), "thickness": 3}
-
-
-# a U of thin walls across the way from (60, 100) to (240, 100), its opening toward the start
-CUP = [wall((170, 60), (170, 140)), wall((130, 60), (171.5, 60)), wall((130, 140), (171.5, 140))]
 
 
 @pytest.mark.parametrize("make", [Bug2Policy, TangentBugPolicy])
 def test_the_bugs_leave_the_cup_that_traps_straight_and_apf(make):
-    assert run_episode(StraightPolicy(), open_arena(obstacles=CUP)).metrics["reached"] == 0
-    assert run_episode(ApfPolicy(), open_arena(obstacles=CUP)).metrics["reached"] == 0
-    ep = run_episode(make(), open_arena(heading_deg=0.0, obstacles=CUP))
+    assert run_episode(StraightPolicy(), open_arena(CUP, heading_deg=180.0)).metrics["reached"] == 0
+    assert run_episode(ApfPolicy(), open_arena(CUP, heading_deg=180.0)).metrics["reached"] == 0
+    ep = run_episode(make(), open_arena(CUP))
     assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0
     inside = ep.trajectory[(ep.trajectory.x > 130) & (ep.trajectory.x < 170)]
     assert ((inside.y > 60) & (inside.y < 140)).any()  # it went into the cup, and came out of it
 
 
-# the goal walled in: a closed box of walls around it
-PEN = [
-    wall((215, 75), (265, 75)),
-    wall((265, 75), (265, 125)),
-    wall((265, 125), (215, 125)),
-    wall((215, 125), (215, 75)),
-]
-
-
 @pytest.mark.parametrize("make", [Bug2Policy, TangentBugPolicy])
 def test_the_bugs_give_up_when_they_come_back_round_to_where_they_began_following(make):
-    ep = run_episode(make(), open_arena(heading_deg=0.0, obstacles=PEN))
+    ep = run_episode(make(), open_arena(PEN))
     assert ep.metrics["gave_up"] == 1 and ep.metrics["collided"] == 0
     assert ep.metrics["time_s"] < 50.0  # it gave up, it did not run out of time
 
@@ -219,7 +188,7 @@ def test_dwa_never_commands_outside_its_window():
 
 
 def test_dwa_passes_the_disc_and_keeps_off_it():
-    ep = run_episode(DwaPolicy(), open_arena(obstacles=DISC))
+    ep = run_episode(DwaPolicy(), open_arena(DISC, heading_deg=180.0))
     assert ep.metrics["reached"] == 1 and ep.metrics["min_clearance_cm"] > 1.0
 
 

@@ -6,39 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import Recorded
+from scenes import CUP, PEN, open_arena
 
 from fuzzy.system import FuzzySystem, Variable, from_rules
-from sim import generate_suite, parse_arena, rollout, run_episode
+from sim import generate_suite, rollout, run_episode
 from sim.policies import FusionPolicy
 from sim.policies.fusion import CRISP, fusion_layout, fusion_system, state_of
 from sim.robot import KHEPERA3
-
-
-def wall(a, b):
-    return {"type": "wall", "from": list(a), "to": list(b), "thickness": 3}
-
-
-def open_arena(obstacles=(), heading_deg=0.0, max_time_s=60.0):
-    return parse_arena(
-        {
-            "name": "open",
-            "arena": {"width": 300, "height": 200},
-            "start": {"x": 60, "y": 100, "heading_deg": heading_deg},
-            "goal": {"x": 240, "y": 100, "radius": 5},
-            "obstacles": list(obstacles),
-            "max_time_s": max_time_s,
-        }
-    )
-
-
-# a U of thin walls across the way, its opening toward the start; the goal walled in
-CUP = [wall((170, 60), (170, 140)), wall((130, 60), (171.5, 60)), wall((130, 140), (171.5, 140))]
-PEN = [
-    wall((215, 75), (265, 75)),
-    wall((265, 75), (265, 125)),
-    wall((265, 125), (215, 125)),
-    wall((215, 125), (215, 75)),
-]
 
 
 def test_the_layout_names_every_parameter_once_with_the_hand_set_values_inside_the_bounds():
