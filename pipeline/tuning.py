@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import shutil
 import sys
 from dataclasses import asdict, dataclass, field, replace
@@ -27,10 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
-from sim import LEVELS, jittered_starts
-from sim.benchmark import pool
+from sim import LEVELS
+from sim.benchmark import pools
 from sim.fitness import CrmseFitness, RolloutFitness, Task
 from sim.levels import TRAINING_SEED, VALIDATION_SEED
+from wdo.budget import EvaluationLog, run_budgeted
 
 from . import arenas as arena_pool
 from .config import Fitness, TrainingConf, TuningConf
@@ -94,46 +94,26 @@ def training_task(training: TrainingConf, seed: int, conf_dirs=(arena_pool.CONF_
     t = training
     arenas = [arena_pool.named_arena(n, conf_dirs) for n in t.arenas]
     arenas = [replace(a, max_time_s=min(a.max_time_s, t.max_time_s)) for a in arenas]
-    generated, levels = _generated(t, "", TRAINING_SEED, seed)
+    generated, levels = pools({level: getattr(t, level) for level in LEVELS}, TRAINING_SEED, seed, t.max_time_s)
     arenas, levels = arenas + generated, ["named"] * len(arenas) + levels
     if not arenas:
         raise ConfigError("tuning.training has no arenas: name some or generate some")
-    return _task(arenas, t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed, levels, dt_s)
+    return Task.jittered(arenas, t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed, levels, dt_s)
 
 
 def arena_task(arena, training: TrainingConf, seed: int, *, dt_s: float = 0.1) -> Task:
     """The paper's protocol: the one arena a job drives, from ``starts_per_arena`` jittered starts."""
     t = training
     arena = replace(arena, max_time_s=min(arena.max_time_s, t.max_time_s))
-    return _task([arena], t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed, dt_s=dt_s)
+    return Task.jittered([arena], t.starts_per_arena, t.jitter_cm, t.jitter_deg, seed, dt_s=dt_s)
 
 
 def validation_task(training: TrainingConf, seed: int, *, dt_s: float = 0.1) -> Task | None:
-    """Generated arenas of every level, each from its own start; None when there are none."""
-    arenas, levels = _generated(training, "validation_", VALIDATION_SEED, seed)
-    return _task(arenas, 1, 0.0, 0.0, seed, levels, dt_s) if arenas else None
-
-
-def _generated(training: TrainingConf, prefix: str, pool_seed: int, seed: int) -> tuple[list, list]:
-    """Every level's generated arenas (``training.<prefix><level>`` of each, drawn from ``pool_seed``) and
-    their level names."""
-    arenas, levels = [], []
-    for level in LEVELS:
-        count = getattr(training, prefix + level)
-        arenas += pool(level, count, pool_seed, seed, training.max_time_s)
-        levels += [level] * count
-    return arenas, levels
-
-
-def _task(arenas, starts_per_arena, jitter_cm, jitter_deg, seed, levels=(), dt_s=0.1) -> Task:
-    rng = np.random.default_rng(seed)
-    arena_of, starts = [], []
-    for i, arena in enumerate(arenas):
-        for start in jittered_starts(arena, starts_per_arena, jitter_cm, jitter_deg, rng):
-            arena_of.append(i)
-            starts.append(start)
-    starts = np.array(starts, dtype=np.float64)
-    return Task(list(arenas), np.array(arena_of, dtype=np.int64), starts, tuple(levels), float(dt_s))
+    """Generated arenas of every level (``training.validation_<level>`` of each), each from its own start;
+    None when there are none."""
+    counts = {level: getattr(training, f"validation_{level}") for level in LEVELS}
+    arenas, levels = pools(counts, VALIDATION_SEED, seed, training.max_time_s)
+    return Task.jittered(arenas, 1, 0.0, 0.0, seed, levels, dt_s) if arenas else None
 
 
 def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed: int, task: Task) -> str:
@@ -153,47 +133,6 @@ def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed:
         "code": IMPORTED_CODE_VERSION,
     }
     return hashlib.sha256(json.dumps(described, sort_keys=True, default=str).encode()).hexdigest()[:24]
-
-
-class EvaluationLog:
-    """Every batch a tuner evaluated, in order, saved to ``path`` (.npz) on :meth:`save`.
-
-    A checkpoint without pickling the tuner: a tuner is deterministic given its seed, so a resumed run replays
-    it, answering each batch already in the log from the log (after checking that it asks for the same
-    candidates) and evaluating only the rest: it ends bit-identical to a run never stopped.
-    """
-
-    def __init__(self, path: Path | None):
-        self.path, self.xs, self.costs, self.replayed = path, [], [], 0
-        if path is not None and path.exists():
-            with np.load(path) as saved:
-                sizes = np.cumsum(saved["sizes"])[:-1]
-                self.xs = np.split(saved["x"], sizes)
-                self.costs = np.split(saved["cost"], sizes)
-        self.saved = len(self.xs)
-
-    def evaluate(self, fun, x: np.ndarray) -> np.ndarray:
-        if self.replayed < len(self.xs):
-            if not np.array_equal(self.xs[self.replayed], x):
-                raise RuntimeError(f"{self.path}: the tuning asks for other candidates than it did; remove it")
-            self.replayed += 1
-            return self.costs[self.replayed - 1]
-        costs = np.asarray(fun(x), dtype=np.float64)
-        self.xs.append(np.array(x, dtype=np.float64))
-        self.costs.append(costs)
-        self.replayed += 1
-        return costs
-
-    def save(self) -> None:
-        """Write the log if it holds batches not yet written."""
-        if self.path is None or len(self.xs) == self.saved:
-            return
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        part = self.path.with_name(self.path.name + ".part.npz")
-        sizes = [len(c) for c in self.costs]
-        np.savez(part, x=np.concatenate(self.xs), cost=np.concatenate(self.costs), sizes=sizes)
-        os.replace(part, self.path)  # a kill leaves the old checkpoint or the new one, never half of one
-        self.saved = len(self.xs)
 
 
 class _LogProgress:
@@ -227,46 +166,29 @@ def _progress(total: int, what: str):
 def run_tuner(
     fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, progress, checkpoint: Path | None = None
 ):
-    """One seed of one tuner: (x (D,), cost, history of the best cost per iteration, evaluations).
+    """One seed of one tuner (``wdo.budget.run_budgeted``): (x (D,), cost, history of the best cost per
+    iteration, evaluations), exactly ``tuning.evaluations_per_seed`` of them.  With ``checkpoint`` (a .npz
+    path) its evaluations are saved there every ``tuning.checkpoint_every`` iterations and when it ends, and
+    a run that finds the file resumes from it (a finished one replays without evaluating anything)."""
 
-    Every tuner spends exactly ``tuning.evaluations_per_seed`` evaluations: candidates asked for past the
-    budget (CMA-ES evaluates its start point first, so its last generation overshoots) cost +inf, unevaluated.
-    With ``checkpoint`` (a .npz path) its evaluations are saved there every ``tuning.checkpoint_every``
-    iterations and when it ends, and a run that finds the file resumes from it (:class:`EvaluationLog`;
-    a finished one replays without evaluating anything).
-    """
-    from pymoo.core.problem import Problem
-    from pymoo.optimize import minimize
+    def on_iteration(best: float) -> None:
+        progress.update(1)
+        progress.set_postfix(best=f"{best:.3f}")
 
+    algorithm = optimiser.algorithm(tuning.pop_size, x0, lower, upper, np.random.default_rng(seed))
     budget = tuning.evaluations_per_seed
     log = EvaluationLog(checkpoint)
-
-    class Tuning(Problem):
-        def __init__(self):
-            super().__init__(n_var=lower.size, n_obj=1, xl=lower, xu=upper)
-            self.spent = 0
-
-        def _evaluate(self, x, out, *args, **kwargs):
-            k = min(len(x), budget - self.spent)
-            costs = np.full(len(x), np.inf)
-            costs[:k] = log.evaluate(fun, x[:k]) if k > 0 else []
-            self.spent += k
-            out["F"] = costs.reshape(-1, 1)
-
-    history = []
-
-    def callback(algorithm):
-        history.append(float(algorithm.opt.get("F").min()))
-        progress.update(1)
-        progress.set_postfix(best=f"{history[-1]:.3f}")
-        if len(history) % tuning.checkpoint_every == 0:
-            log.save()
-
-    problem = Tuning()
-    algorithm = optimiser.algorithm(tuning.pop_size, x0, lower, upper, np.random.default_rng(seed))
-    result = minimize(problem, algorithm, ("n_eval", budget), seed=seed, callback=callback, verbose=False)
-    log.save()
-    return np.asarray(result.X, dtype=np.float64).reshape(-1), float(np.min(result.F)), history, problem.spent
+    return run_budgeted(
+        fun,
+        algorithm,
+        budget,
+        lower,
+        upper,
+        seed,
+        log=log,
+        save_every=tuning.checkpoint_every,
+        on_iteration=on_iteration,
+    )
 
 
 def rollout_fitness(tuning: TuningConf, controller, sensors, task: Task, seed: int, threads=None, reference=None):

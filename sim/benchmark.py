@@ -17,7 +17,7 @@ import pandas as pd
 from .arena import Arena
 from .episode import run_episode
 from .generate import generate_suite
-from .levels import BENCHMARK_SIZE
+from .levels import BENCHMARK_SIZE, LEVELS
 from .levels import level as level_named
 from .rollout import rollout
 
@@ -36,6 +36,16 @@ def pool(level: str, n: int, base_seed: int, job_seed: int, max_time_s: float | 
     """A tuning pool of ``level``: ``n`` arenas from ``base_seed`` (``TRAINING_SEED`` or ``VALIDATION_SEED``)
     plus the level's pool offset plus the job's seed."""
     return generated(level, n, base_seed + level_named(level).pool_offset + job_seed, max_time_s)
+
+
+def pools(counts: dict, base_seed: int, job_seed: int, max_time_s: float | None = None) -> tuple[list, list]:
+    """Every level's tuning pool of ``counts[level]`` arenas (:func:`pool`, the levels in ``LEVELS`` order):
+    (the arenas, each one's level name)."""
+    arenas, levels = [], []
+    for level in LEVELS:
+        arenas += pool(level, counts[level], base_seed, job_seed, max_time_s)
+        levels += [level] * counts[level]
+    return arenas, levels
 
 
 def benchmark_arenas(level: str, n: int = BENCHMARK_SIZE) -> list[Arena]:

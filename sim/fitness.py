@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .generate import jittered_starts
 from .kinematic import KinematicWorld
 from .policies import ExpertPolicy
 from .robot import KHEPERA3
@@ -45,6 +46,21 @@ class Task:
     def level_names(self) -> tuple:
         """The levels ``levels`` names, each once, in the order they first appear."""
         return tuple(dict.fromkeys(self.levels))
+
+    @classmethod
+    def jittered(
+        cls, arenas, starts_per_arena: int, jitter_cm: float, jitter_deg: float, seed: int, levels=(), dt_s=0.1
+    ):
+        """Each of ``arenas`` from ``starts_per_arena`` starts, its own start jittered by up to ``jitter_cm`` and
+        ``jitter_deg`` (``sim.jittered_starts``, one generator seeded ``seed`` for all)."""
+        rng = np.random.default_rng(seed)
+        arena_of, starts = [], []
+        for i, arena in enumerate(arenas):
+            for start in jittered_starts(arena, starts_per_arena, jitter_cm, jitter_deg, rng):
+                arena_of.append(i)
+                starts.append(start)
+        starts = np.array(starts, dtype=np.float64)
+        return cls(list(arenas), np.array(arena_of, dtype=np.int64), starts, tuple(levels), float(dt_s))
 
 
 def episode_costs(table, failure_penalty: float, collision_penalty: float | None = None) -> np.ndarray:
