@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any, ClassVar, Dict, Optional
 
 import numpy as np
-import yaml
 from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 from omegaconf import MISSING
@@ -294,39 +293,18 @@ class FusionController(Tunable):
 
     @staticmethod
     def theta_text(theta) -> str:
-        from sim.policies.fusion import fusion_layout
+        from sim.policies.fusion_files import theta_to_yaml
 
-        names = fusion_layout()[0]
-        return yaml.safe_dump({n: float(v) for n, v in zip(names, np.asarray(theta, dtype=float))}, sort_keys=False)
+        return theta_to_yaml(theta)
 
     @staticmethod
     def fuzzy_figures(theta, out: Path) -> list[Path]:
-        """Its fuzzy system with ``theta``'s values: the membership functions (over the hand-set ones when they
-        differ), the avoidance weight over the nearest echo and the detour, and a ``.fis`` export."""
-        from fuzzy.fis import export_system_fis
-        from fuzzy.plots import plot_system_membership, plot_system_surface
-        from sim.policies.fusion import fusion_system
+        from sim.policies.fusion_files import write_figures
 
-        system, hand_set = fusion_system()
-        mine = np.asarray(theta, dtype=float)[: system.n_params]
-        same = np.array_equal(mine, hand_set)
-        fig = plot_system_membership(system, hand_set, None if same else mine, labels=("hand-set", "tuned"))
-        fig.savefig(out / "membership.png", dpi=100)
-        surface = plot_system_surface(system, mine, "near", "detour", "avoid", fixed={"mode": 0.0})
-        surface.savefig(out / "surface_avoid.png", dpi=100)
-        export_system_fis(system, mine, out / "fusion.fis", name="fusion")
-        return [out / "membership.png", out / "surface_avoid.png", out / "fusion.fis"]
+        return write_figures(theta, out)
 
     @staticmethod
     def theta_from_file(path) -> np.ndarray:
-        from sim.policies.fusion import fusion_layout
+        from sim.policies.fusion_files import theta_from_yaml
 
-        names = fusion_layout()[0]
-        data = yaml.safe_load(Path(path).read_text())
-        if not isinstance(data, dict) or set(data) != set(names):
-            missing = sorted(set(names) - set(data or {}))[:3]
-            raise ValueError(f"not the fusion navigator's parameters (missing {missing}, ...)")
-        theta = np.array([float(data[n]) for n in names])
-        if not np.isfinite(theta).all():
-            raise ValueError("non-finite parameter")
-        return theta
+        return theta_from_yaml(path)
