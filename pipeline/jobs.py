@@ -13,7 +13,8 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from sim import METRICS, benchmark_arenas, drive_suite, jittered_starts, run_episode, suite_arenas, suite_outcomes
+from sim import METRICS, benchmark_arenas, drive_suite, jittered_starts, suite_arenas, suite_outcomes
+from sim.benchmark import physics_check
 
 from . import arenas as arena_pool
 from . import labels, tracking, tuning
@@ -389,30 +390,15 @@ def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
 
 
 def _physics_check(conf: Config, arenas, theta, run, out: Path) -> dict:
-    """The controller under PyBullet with the ``khepera_real`` profile on ``arenas`` (one episode each)."""
-    c = conf.controller
-    rows = []
-    for i, a in enumerate(arenas):
-        policy = c.policy(a, theta, conf.sim.dt_s)
-        ep = run_episode(
-            policy,
-            a,
-            backend="pybullet",
-            profile="khepera_real",
-            seed=conf.seed + i,
-            dt_s=conf.sim.dt_s,
-            sensors=conf.sensor_model(),
-        )
-        rows.append(dict(arena=a.name, **ep.metrics))
-    table = pd.DataFrame(rows)
+    """The controller under PyBullet with the ``khepera_real`` profile on ``arenas`` (``sim.physics_check``)."""
+    c, dt_s = conf.controller, conf.sim.dt_s
+    table, summary = physics_check(
+        lambda arena: c.policy(arena, theta, dt_s), arenas, dt_s=dt_s, sensors=conf.sensor_model(), seed=conf.seed
+    )
     table.to_csv(out / "physics.csv", index=False)
     run.log_artifact(out / "physics.csv")
-    n = len(table)
-    summary = {"physics_arenas": float(n)}
-    for key in ("reached", "collided", "timeout", "gave_up"):
-        summary[f"physics_{key}_rate"] = float(table[key].mean())
-    summary["physics_spl"] = float(table["spl"].mean())
-    print(f"{c.label} under PyBullet (khepera_real) on {n} of them: reached {summary['physics_reached_rate']:.0%}")
+    n, reached = len(table), summary["physics_reached_rate"]
+    print(f"{c.label} under PyBullet (khepera_real) on {n} of them: reached {reached:.0%}")
     return summary
 
 

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from fuzzy import theta_from_yaml
-from sim import LEVELS, wilson
+from sim import LEVELS, suite_outcomes
 
 from . import tracking
 
@@ -294,25 +294,22 @@ def leaderboard(benchmark: pd.DataFrame, uri: str, tmp: Path) -> tuple[pd.DataFr
         table = pd.read_csv(tracking.download(uri, r["run_id"], "suite.csv", tmp / r["run_id"]))
         path = tracking.download(uri, r["run_id"], "trajectory_0.csv", tmp / r["run_id"])
         trajectories[(r["suite_level"], r["controller_label"])] = pd.read_csv(path)
-        n, won = len(table), table[table["reached"] == 1]
-        lo, hi = wilson(len(won), n)
+        o = suite_outcomes(table)
         physics = r.get("physics_arenas", math.nan)
         physics = 0 if pd.isna(physics) else int(physics)
         rows.append(
             {
                 "level": r["suite_level"],
                 "controller": r["controller_label"],
-                "arenas": n,
-                "success": len(won) / n,
-                "success_ci95": f"{lo:.2f}-{hi:.2f}",
-                "collision": table["collided"].mean(),
-                "trapped": table["trapped"].mean(),
-                "too_slow": table["too_slow"].mean(),
-                "gave_up": table["gave_up"].mean(),
-                "spl": table["spl"].mean(),
-                "path_over_optimal": won["path_ratio"].median() if len(won) else math.nan,
-                "time_s": won["time_s"].median() if len(won) else math.nan,
-                "smoothness_rad": won["smoothness"].median() if len(won) else math.nan,
+                "arenas": len(table),
+                "success": o["reached_rate"],
+                "success_ci95": f"{o['reached_rate_lo']:.2f}-{o['reached_rate_hi']:.2f}",
+                "collision": o["collided_rate"],
+                **{name: o[f"{name}_rate"] for name in ("trapped", "too_slow", "gave_up")},
+                "spl": o["spl"],
+                "path_over_optimal": o["median_path_ratio"],
+                "time_s": o["median_time_s"],
+                "smoothness_rad": o["median_smoothness_rad"],
                 "physics_success": r.get("physics_reached_rate", math.nan),
                 "physics_collision": r.get("physics_collided_rate", math.nan),
                 # the kinematic success on the same (first) arenas the physics check drove

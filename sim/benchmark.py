@@ -116,8 +116,9 @@ def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
 
 
 def suite_outcomes(table: pd.DataFrame) -> dict:
-    """A suite's statistics: each outcome's rate with its Wilson interval (``reached_rate``, ``_lo``, ``_hi``),
-    the median path / optimal over the arenas reached, and the mean SPL."""
+    """A suite's statistics (``table``: :func:`drive_suite`'s): each outcome's rate with its Wilson interval
+    (``reached_rate``, ``_lo``, ``_hi``), the mean SPL and, over the arenas reached, the median path / optimal,
+    time (s) and smoothness (rad of turning)."""
     n = len(table)
     summary = {"arenas": float(n)}
     for key in OUTCOMES:
@@ -125,6 +126,33 @@ def suite_outcomes(table: pd.DataFrame) -> dict:
         lo, hi = wilson(k, n)
         summary.update({f"{key}_rate": k / n, f"{key}_rate_lo": lo, f"{key}_rate_hi": hi})
     reached = table[table["reached"] == 1]
-    summary["median_path_ratio"] = float(reached["path_ratio"].median()) if len(reached) else math.nan
+    for key, column in (("median_path_ratio", "path_ratio"), ("median_time_s", "time_s")):
+        summary[key] = float(reached[column].median()) if len(reached) else math.nan
+    if "smoothness" in table:
+        summary["median_smoothness_rad"] = float(reached["smoothness"].median()) if len(reached) else math.nan
     summary["spl"] = float(table["spl"].mean())
     return summary
+
+
+def physics_check(make_policy, arenas, *, dt_s: float, sensors, seed: int) -> tuple[pd.DataFrame, dict]:
+    """One episode per arena under PyBullet with the ``khepera_real`` profile (arena i's noise from
+    ``seed + i``), the policy ``make_policy(arena)``: (one row per arena, ``physics_<outcome>_rate`` for
+    reached, collided, timeout and gave_up, ``physics_spl``, ``physics_arenas``)."""
+    rows = []
+    for i, arena in enumerate(arenas):
+        episode = run_episode(
+            make_policy(arena),
+            arena,
+            backend="pybullet",
+            profile="khepera_real",
+            seed=seed + i,
+            dt_s=dt_s,
+            sensors=sensors,
+        )
+        rows.append(dict(arena=arena.name, **episode.metrics))
+    table = pd.DataFrame(rows)
+    summary = {"physics_arenas": float(len(table))}
+    for key in ("reached", "collided", "timeout", "gave_up"):
+        summary[f"physics_{key}_rate"] = float(table[key].mean())
+    summary["physics_spl"] = float(table["spl"].mean())
+    return table, summary

@@ -119,3 +119,45 @@ def test_progress_and_the_class_of_a_timeout():
             min_clearance=1,
             how="trapped",
         )
+
+
+def test_a_suites_statistics_count_each_outcome_and_take_medians_over_the_successes():
+    import pandas as pd
+
+    from sim import suite_outcomes, wilson
+
+    table = pd.DataFrame(
+        {
+            "reached": [1, 1, 1, 0, 0],
+            "collided": [0, 0, 0, 1, 0],
+            "timeout": [0, 0, 0, 0, 1],
+            "trapped": [0, 0, 0, 0, 1],
+            "too_slow": [0, 0, 0, 0, 0],
+            "gave_up": [0, 0, 0, 0, 0],
+            "path_ratio": [1.1, 1.3, 1.2, np.nan, np.nan],
+            "time_s": [10.0, 30.0, 20.0, 5.0, 60.0],
+            "smoothness": [1.0, 3.0, 2.0, 9.0, 9.0],
+            "spl": [0.9, 0.7, 0.8, 0.0, 0.0],
+        }
+    )
+    o = suite_outcomes(table)
+    assert o["arenas"] == 5 and o["reached_rate"] == 0.6 and o["collided_rate"] == 0.2 and o["too_slow_rate"] == 0
+    assert (o["reached_rate_lo"], o["reached_rate_hi"]) == wilson(3, 5)
+    assert o["median_path_ratio"] == pytest.approx(1.2) and o["median_time_s"] == 20.0  # the failures left out
+    assert o["median_smoothness_rad"] == 2.0 and o["spl"] == pytest.approx(0.48)
+
+
+def test_the_physics_check_drives_each_arena_under_pybullet_with_its_own_noise_seed():
+    from scenes import DISC, open_arena
+
+    from sim.benchmark import physics_check
+    from sim.policies import ApfPolicy
+    from sim.sensors import sensor_model
+
+    arenas = [open_arena(DISC, max_time_s=8.0)] * 2
+    sensors = sensor_model("groups")
+    table, summary = physics_check(lambda a: ApfPolicy(), arenas, dt_s=0.1, sensors=sensors, seed=7)
+    on = dict(backend="pybullet", profile="khepera_real", sensors=sensors)
+    alone = [run_episode(ApfPolicy(), a, seed=7 + i, **on).metrics["path_length_cm"] for i, a in enumerate(arenas)]
+    assert table["path_length_cm"].tolist() == alone and alone[0] != alone[1]  # the same arena, other noise
+    assert summary["physics_arenas"] == 2 and summary["physics_timeout_rate"] == 1.0  # 8 s is too short for 1.8 m
