@@ -6,6 +6,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from sim import Arena, ArenaError, load_env
+from sim.maps import is_ros_map
 
 from .errors import ConfigError
 
@@ -48,11 +49,12 @@ def arena_description(arena: Arena) -> dict:
 
 
 def folder_suite(folder: str) -> list[Arena]:
-    """Every arena file (``*.yaml``, ``*.yml``) in ``folder``, by file name: a suite of the user's own arenas."""
+    """Every arena file (``*.yaml``, ``*.yml``; not the ROS maps beside them) in ``folder``, by file name: a
+    suite of the user's own arenas."""
     path = Path(folder).expanduser()
     if not path.is_dir():
         raise ConfigError(f"suite.dir={folder}: no such folder")
-    files = sorted(p for p in path.iterdir() if p.suffix in (".yaml", ".yml") and p.is_file())
+    files = sorted(p for p in path.iterdir() if p.suffix in (".yaml", ".yml") and p.is_file() and not is_ros_map(p))
     if not files:
         raise ConfigError(f"suite.dir={folder}: no arena files (*.yaml) in it")
     arenas = []

@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
+from pathlib import Path
 
 import yaml
 
 from .arena import Arena, ArenaError, parse_arena
 from .geometry import point_clearance
+from .maps import with_map
 from .planner import optimal_path
 from .robot import KHEPERA3
 
@@ -36,7 +38,8 @@ def load_env(
     """
     radius = KHEPERA3.radius_cm if robot_radius_cm is None else float(robot_radius_cm)
     if isinstance(source, Mapping):
-        arena = parse_arena(source, source_name)
+        data = with_map(dict(source), Path.cwd(), source_name) if "map" in source else source
+        arena = parse_arena(data, source_name)
     else:
         path = os.fspath(source)
         try:
@@ -51,6 +54,8 @@ def load_env(
             raise ArenaError(f"{path}: not valid YAML: {first[0] if first else type(exc).__name__}") from None
         if not isinstance(data, Mapping):
             raise ArenaError(f"{path}: expected a mapping at the top level")
+        if "map" in data:  # an occupancy grid's file beside the arena file
+            data = with_map(data, Path(path).parent, path)
         arena = parse_arena(data, path)
     for label, (x, y) in (("start", arena.start[:2]), ("goal", arena.goal[:2])):
         if not (0 < x < arena.width and 0 < y < arena.height):

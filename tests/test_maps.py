@@ -1,0 +1,174 @@
+"""Occupancy-grid arenas (sim.maps): ROS map_server maps read and written, MovingAI grids read, each as
+the boxes of an arena; bad map files fail in one line naming the file, the key and the fault."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from PIL import Image
+from test_pipeline import pipeline, runs
+
+from sim import ArenaError, load_env, run_episode
+from sim.maps import FREE, OCCUPIED, UNKNOWN, OccupancyGrid, grid_boxes, read_movingai, read_ros_map, write_ros_map
+from sim.planner import optimal_path
+from sim.policies import ExpertPolicy
+
+# a 60 x 40 room (top row first, as an image holds it): walls round it, a pillar, an unknown patch at the top
+SHADES = np.full((40, 60), 254, np.uint8)
+SHADES[0, :] = SHADES[-1, :] = SHADES[:, 0] = SHADES[:, -1] = 0
+SHADES[10:30, 28:32] = 0
+SHADES[1:4, 2:10] = 205
+EXPECTED = np.full((40, 60), FREE, np.int8)  # the classes, bottom row first
+EXPECTED[np.flipud(SHADES) == 0] = OCCUPIED
+EXPECTED[np.flipud(SHADES) == 205] = UNKNOWN
+
+
+def ros_map(folder: Path, image: np.ndarray, suffix=".pgm", image_mode="L", **keys) -> Path:
+    Image.fromarray(image, image_mode).save(folder / f"room{suffix}")
+    meta = {"image": f"room{suffix}", "resolution": 0.05, "origin": [-1.0, 2.0, 0.0], "negate": 0} | keys
+    (folder / "room.yaml").write_text(yaml.safe_dump(meta))
+    return folder / "room.yaml"
+
+
+def arena_file(folder: Path, **changes) -> Path:
+    data = {
+        "name": "room",
+        "map": "room.yaml",
+        "start": {"frame": "map", "x_m": -0.6, "y_m": 3.0, "heading_deg": 0},
+        "goal": {"frame": "map", "x_m": 1.6, "y_m": 3.0, "radius_m": 0.05},
+    } | changes
+    (folder / "arena.yaml").write_text(yaml.safe_dump(data))
+    return folder / "arena.yaml"
+
+
+@pytest.mark.parametrize("suffix", [".pgm", ".png"])
+def test_a_ros_map_reads_with_the_top_row_as_the_largest_y_and_its_origin(tmp_path, suffix):
+    grid = read_ros_map(ros_map(tmp_path, SHADES, suffix))
+    assert np.array_equal(grid.cells, EXPECTED) and grid.resolution_m == 0.05 and grid.origin_m == (-1.0, 2.0, 0.0)
+    assert grid.size_cm == pytest.approx((300.0, 200.0)) and grid.to_arena_cm(-0.6, 3.0) == pytest.approx((40, 100))
+
+
+def test_negate_reverses_white_and_black(tmp_path):
+    negated = read_ros_map(ros_map(tmp_path, 255 - SHADES, negate=1)).cells
+    assert np.array_equal(negated[EXPECTED != UNKNOWN], EXPECTED[EXPECTED != UNKNOWN])
+    assert np.array_equal(read_ros_map(ros_map(tmp_path, SHADES, negate=1)).cells == FREE, EXPECTED == OCCUPIED)
+
+
+def test_colour_is_averaged_and_each_mode_classes_by_its_rule(tmp_path):
+    rgb = np.stack([SHADES] * 3, axis=-1)
+    assert np.array_equal(read_ros_map(ros_map(tmp_path, rgb, ".png", "RGB")).cells, EXPECTED)
+    rgba = np.dstack([rgb, np.full(SHADES.shape, 255, np.uint8)])
+    rgba[20, 5, 3] = 100  # a transparent pixel: unknown in scale mode only
+    scale = read_ros_map(ros_map(tmp_path, rgba, ".png", "RGBA", mode="scale")).cells
+    trinary = read_ros_map(ros_map(tmp_path, rgba, ".png", "RGBA", mode="trinary")).cells
+    assert scale[19, 5] == UNKNOWN and trinary[19, 5] == FREE
+    raw = np.zeros((2, 3), np.uint8) + np.array([[0, 30, 100], [101, 255, 10]], np.uint8)
+    cells = read_ros_map(ros_map(tmp_path, raw, mode="raw")).cells  # percent; 101 and above unknown
+    assert cells.tolist() == [[UNKNOWN, UNKNOWN, FREE], [FREE, UNKNOWN, OCCUPIED]]
+
+
+def test_a_written_map_reads_back_the_same_and_opens_as_the_same_arena(tmp_path):
+    grid = OccupancyGrid(EXPECTED, 0.05, (-1.0, 2.0, 0.0))
+    again = read_ros_map(write_ros_map(grid, tmp_path / "copy" / "room.yaml"))
+    assert np.array_equal(again.cells, grid.cells) and again.origin_m == grid.origin_m
+    assert Image.open(tmp_path / "copy" / "room.pgm").mode == "L"
+    first = optimal_path(load_env(arena_file(tmp_path, map="copy/room.yaml")))
+    ros_map(tmp_path, SHADES)
+    second = optimal_path(load_env(arena_file(tmp_path)))
+    assert first.length_cm == second.length_cm
+
+
+def test_the_grid_becomes_few_boxes_that_cover_exactly_its_blocked_cells():
+    boxes = grid_boxes(OccupancyGrid(EXPECTED, 0.05))
+    assert len(boxes) == 6  # four walls, the pillar, the unknown patch
+    covered = np.zeros(EXPECTED.shape, bool)
+    for b in boxes:
+        x0, y0 = round((b.x - b.w / 2) / 5), round((b.y - b.h / 2) / 5)
+        covered[y0 : y0 + round(b.h / 5), x0 : x0 + round(b.w / 5)] = True
+    assert np.array_equal(covered, EXPECTED != FREE)
+    assert len(grid_boxes(OccupancyGrid(EXPECTED, 0.05), unknown_is_obstacle=False)) == 5
+
+
+def test_an_arena_on_a_ros_map_drives_start_and_goal_given_in_the_maps_frame(tmp_path):
+    ros_map(tmp_path, SHADES)
+    arena = load_env(arena_file(tmp_path))
+    assert (arena.width, arena.height) == (300.0, 200.0)
+    assert arena.start == pytest.approx((40.0, 100.0, 0.0)) and arena.goal == pytest.approx((260.0, 100.0, 5.0))
+    ep = run_episode(ExpertPolicy(arena), arena)
+    assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0
+    assert ep.trajectory.x.between(130, 170).any()  # round the pillar, which stands across the straight line
+
+
+def test_a_movingai_map_reads_top_row_first_with_its_terrain(tmp_path):
+    rows = ["@@@@@@", "@..T.@", "@.S.W@", "@G...@", "@@@@@@"]
+    (tmp_path / "small.map").write_text("type octile\nheight 5\nwidth 6\nmap\n" + "\n".join(rows) + "\n")
+    grid = read_movingai(tmp_path / "small.map", cell_cm=20.0)
+    assert grid.cells.shape == (5, 6) and grid.resolution_m == 0.2
+    assert grid.cells[3, 3] == OCCUPIED and grid.cells[2, 4] == OCCUPIED  # T and W; row 1 of the file is y = 3
+    assert grid.cells[2, 2] == FREE and grid.cells[1, 1] == FREE  # S and G
+    arena = load_env(
+        {
+            "name": "small",
+            "map": str(tmp_path / "small.map"),
+            "cell_cm": 20.0,
+            "start": {"x": 30, "y": 30},
+            "goal": {"x": 90, "y": 70},
+        },
+        check_reachable=False,
+    )
+    assert (arena.width, arena.height) == (120.0, 100.0)
+
+
+BAD = [
+    ({"image": "nowhere.pgm"}, {}, "room.yaml: image: no such file"),
+    (
+        {"occupied_thresh": 0.1, "free_thresh": 0.5},
+        {},
+        "room.yaml: free_thresh: must satisfy 0 <= free_thresh < occupied",
+    ),
+    ({"mode": "fancy"}, {}, r"room.yaml: mode: must be one of \['trinary', 'scale', 'raw'\], got 'fancy'"),
+    ({"resolution": float("nan")}, {}, "room.yaml: resolution: expected a finite number"),
+    ({"origin": [0, 0]}, {}, r"room.yaml: origin: expected \[x, y, yaw\]"),
+    ({"colour": 1}, {}, "room.yaml: colour: not a map_server key"),
+    ({}, {"start": {"frame": "map", "x_m": 0.5, "y_m": 3.0}}, r"arena.yaml: start \(150, 100\) is inside"),
+    ({}, {"map_unknown": "maybe"}, "arena.yaml: map_unknown: must be 'obstacle' or 'free'"),
+    ({}, {"goal": {"frame": "map", "x_m": 1.6}}, "arena.yaml: goal: in the map's frame it takes"),
+]
+
+
+@pytest.mark.parametrize("map_keys, arena_keys, message", BAD)
+def test_a_bad_map_fails_in_one_line_naming_the_file_the_key_and_the_fault(tmp_path, map_keys, arena_keys, message):
+    path = ros_map(tmp_path, SHADES)
+    meta = yaml.safe_load(path.read_text()) | map_keys
+    path.write_text(yaml.safe_dump(meta))
+    with pytest.raises(ArenaError, match=message) as error:
+        load_env(arena_file(tmp_path, **arena_keys))
+    assert "\n" not in str(error.value)
+
+
+def test_a_movingai_map_whose_size_does_not_match_its_header_fails(tmp_path):
+    (tmp_path / "bad.map").write_text("type octile\nheight 3\nwidth 4\nmap\n....\n...\n....\n")
+    with pytest.raises(ArenaError, match=r"bad.map: map: expected 3 rows of 4 cells"):
+        read_movingai(tmp_path / "bad.map", 10.0)
+    (tmp_path / "odd.map").write_text("type octile\nheight 1\nwidth 2\nmap\n.X\n")
+    with pytest.raises(ArenaError, match=r"odd.map: map: unknown terrain \['X'\]"):
+        read_movingai(tmp_path / "odd.map", 10.0)
+
+
+@pytest.mark.slow
+def test_a_folder_of_map_arenas_is_a_suite_and_a_bad_map_stops_the_job_before_any_run(tmp_path):
+    suite = tmp_path / "maps"
+    suite.mkdir()
+    ros_map(suite, SHADES)
+    arena_file(suite)
+    done = pipeline(tmp_path, "task=suite", f"suite.dir={suite}", "controller=fusion_wdo", "sim=kinematic")
+    assert done.returncode == 0, done.stderr[-2000:]
+    (run,) = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    assert run.info.status == "FINISHED" and run.data.metrics["reached_rate"] == 1.0
+    (suite / "room.pgm").unlink()
+    failed = pipeline(tmp_path / "again", "task=suite", f"suite.dir={suite}", "controller=fusion_wdo", "sim=kinematic")
+    assert failed.returncode == 2 and "room.yaml: image: no such file" in failed.stderr
+    assert "Traceback" not in failed.stderr
