@@ -26,7 +26,7 @@ from sim import BENCHMARK_SIZE, LEVELS, SENSINGS, SENSOR_MODELS, SensorModel, se
 
 from .errors import ConfigError, at_least, positive
 
-Task = StrEnum("Task", ["run", "tune", "suite", "report", "sync"])
+Task = StrEnum("Task", ["run", "tune", "suite", "report", "sync", "export_map"])
 Sensors = StrEnum("Sensors", list(SENSOR_MODELS))
 Sensing = StrEnum("Sensing", list(SENSINGS))
 Fitness = StrEnum("Fitness", ["rollout", "crmse"])
@@ -228,6 +228,18 @@ class ReportConf:
 
 
 @dataclass
+class ExportConf:
+    """``task=export_map``: the job's arena as a ROS map pair and an arena file naming it, into ``out``, with
+    cells of ``cell_cm``."""
+
+    out: Optional[str] = None
+    cell_cm: float = 1.0
+
+    def __post_init__(self):
+        positive("export.cell_cm", self.cell_cm)
+
+
+@dataclass
 class Config:
     """The root of a job's config (see docs/pipeline.md for every key)."""
 
@@ -251,6 +263,7 @@ class Config:
     tracking: TrackingConf = field(default_factory=TrackingConf)
     suite: SuiteConf = field(default_factory=SuiteConf)
     report: ReportConf = field(default_factory=ReportConf)
+    export: ExportConf = field(default_factory=ExportConf)
 
     def __post_init__(self):
         at_least("seed", self.seed, 0)  # the held-out arenas' seeds are disjoint from non-negative job seeds'

@@ -66,6 +66,8 @@ def run_job(conf: Config, ctx: JobContext = JobContext()) -> dict:
     if dropped := tuning.drop_stale_kernel_caches():
         print(f"removed {dropped} numba cache files older than the source: the kernels compile again")
     arena = arena_pool.job_arena(conf.env)
+    if conf.task == Task.export_map:
+        return _export_map(conf, arena)
     if conf.task == Task.report:
         from .report import build_report
 
@@ -178,6 +180,20 @@ def _finished_in_sweep(sweep_id: str, parent: str | None, overrides: str, uri: s
         max_results=5000,
     )
     return next((r for r in runs if r.data.tags.get("overrides") == overrides), None)
+
+
+def _export_map(conf: Config, arena) -> dict:
+    """``task=export_map export.out=DIR``: the job's arena as a ROS map pair and an arena file naming it."""
+    from sim.maps import export_arena
+
+    if not conf.export.out:
+        raise ConfigError("task=export_map needs export.out=<a folder for the map>")
+    try:
+        map_path, arena_path = export_arena(arena, Path(conf.export.out), conf.export.cell_cm)
+    except ValueError as error:
+        raise ConfigError(f"export.{error}") from None
+    print(f"wrote {map_path} (and its image) and {arena_path}; the arena file drives it: suite.dir={arena_path.parent}")
+    return {"exported": 1.0}
 
 
 def _sync(conf: Config) -> dict:

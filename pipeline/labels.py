@@ -98,7 +98,7 @@ def run_settings(conf: Config) -> dict:
         del settings["episodes"]
     if conf.task == Task.tune:  # tuning drives kinematic rollouts: only the step of the sim group applies
         settings["sim"] = {"dt_s": conf.sim.dt_s}
-    del settings["report"]
+    del settings["report"], settings["export"]
     return plain(settings)
 
 

@@ -283,3 +283,55 @@ def _in_arena_frame(point, grid: OccupancyGrid, key: str, extra: str, source: st
     if extra == "radius_m":
         return {"x": x, "y": y, "radius": point.get("radius_m", 0.05) * 100.0}
     return {"x": x, "y": y, "heading_deg": point.get("heading_deg", 0.0)}
+
+
+def rasterize(arena, cell_cm: float) -> OccupancyGrid:
+    """The arena's static obstacles as a grid of ``cell_cm`` cells over [0, width] x [0, height] (its origin
+    at the map frame's (0, 0)): a cell is occupied when its centre lies in an obstacle, so each edge moves
+    by half a cell at most.  ValueError unless a cell is narrower than the thinnest obstacle (which could
+    otherwise fall between two centres).  Moving obstacles are not part of it."""
+    import shapely
+
+    from .arena import box_polygon
+
+    thinnest = min([2 * c.r for c in arena.circles] + [min(b.w, b.h) for b in arena.boxes], default=np.inf)
+    if not (np.isfinite(cell_cm) and 0 < cell_cm < thinnest):
+        raise ValueError(f"cell_cm must be > 0 and below the thinnest obstacle ({thinnest:g} cm), got {cell_cm!r}")
+    columns, rows = int(np.ceil(arena.width / cell_cm - 1e-9)), int(np.ceil(arena.height / cell_cm - 1e-9))
+    x, y = np.meshgrid((np.arange(columns) + 0.5) * cell_cm, (np.arange(rows) + 0.5) * cell_cm)
+    shapes = [shapely.Point(c.x, c.y).buffer(c.r, quad_segs=64) for c in arena.circles]
+    shapes += [box_polygon(b) for b in arena.boxes]
+    occupied = np.zeros(x.shape, dtype=bool)
+    for shape in shapes:
+        occupied |= shapely.contains_xy(shape, x, y)
+    grid = np.where(occupied, OCCUPIED, FREE).astype(np.int8)
+    return OccupancyGrid(grid, cell_cm / 100.0, (0.0, 0.0, 0.0), arena.source)
+
+
+def export_arena(arena, folder, cell_cm: float = 1.0) -> tuple[Path, Path]:
+    """Write ``arena`` into ``folder`` as a ROS map pair (``<name>.yaml``, ``<name>.pgm``: :func:`rasterize`,
+    :func:`write_ros_map`) that RViz or nav2 opens, and an arena file (``<name>_arena.yaml``) naming it,
+    start and goal in the map's frame, the moving obstacles and time limit kept.  Returns both paths."""
+    folder = Path(folder)
+    map_path = write_ros_map(rasterize(arena, cell_cm), folder / f"{arena.name}.yaml")
+    heading = float(np.degrees(arena.start[2]))
+    data = {
+        "name": arena.name,
+        "map": map_path.name,
+        "start": {"frame": "map", "x_m": arena.start[0] / 100.0, "y_m": arena.start[1] / 100.0, "heading_deg": heading},
+        "goal": {
+            "frame": "map",
+            "x_m": arena.goal[0] / 100.0,
+            "y_m": arena.goal[1] / 100.0,
+            "radius_m": arena.goal[2] / 100.0,
+        },
+        "max_time_s": float(arena.max_time_s),
+    }
+    if arena.moving:
+        data["moving"] = [
+            {"type": "circle", "r": m.r, "waypoints": [list(p) for p in m.waypoints], "speed": m.speed, "mode": m.mode}
+            for m in arena.moving
+        ]
+    arena_path = folder / f"{arena.name}_arena.yaml"
+    arena_path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return map_path, arena_path

@@ -11,8 +11,19 @@ import yaml
 from PIL import Image
 from test_pipeline import pipeline, runs
 
-from sim import ArenaError, load_env, run_episode
-from sim.maps import FREE, OCCUPIED, UNKNOWN, OccupancyGrid, grid_boxes, read_movingai, read_ros_map, write_ros_map
+from sim import ArenaError, generate_suite, load_env, run_episode
+from sim.maps import (
+    FREE,
+    OCCUPIED,
+    UNKNOWN,
+    OccupancyGrid,
+    export_arena,
+    grid_boxes,
+    rasterize,
+    read_movingai,
+    read_ros_map,
+    write_ros_map,
+)
 from sim.planner import optimal_path
 from sim.policies import ExpertPolicy
 
@@ -172,3 +183,46 @@ def test_a_folder_of_map_arenas_is_a_suite_and_a_bad_map_stops_the_job_before_an
     failed = pipeline(tmp_path / "again", "task=suite", f"suite.dir={suite}", "controller=fusion_wdo", "sim=kinematic")
     assert failed.returncode == 2 and "room.yaml: image: no such file" in failed.stderr
     assert "Traceback" not in failed.stderr
+
+
+@pytest.mark.parametrize("level", ["dense", "cluttered"])
+def test_an_arena_exported_as_a_map_and_read_back_has_the_same_optimal_path_within_one_cell(tmp_path, level):
+    import shapely
+
+    for i, arena in enumerate(generate_suite(level, 6, seed=5)):
+        _, arena_path = export_arena(arena, tmp_path / str(i), cell_cm=1.0)
+        again = load_env(arena_path)
+        assert (again.width, again.height) == (arena.width, arena.height)
+        assert again.start == pytest.approx(arena.start) and again.goal == pytest.approx(arena.goal)
+        shapes, cells = optimal_path(arena), optimal_path(again)
+        apart = shapely.LineString(shapes.points).hausdorff_distance(shapely.LineString(cells.points))
+        assert apart <= 1.0 and abs(cells.length_cm - shapes.length_cm) <= 1.0, (i, apart)
+
+
+def test_a_wall_thinner_than_a_cell_cannot_be_rasterized(tmp_path):
+    arena = load_env(
+        {
+            "name": "thin",
+            "arena": {"width": 100, "height": 100},
+            "start": {"x": 20, "y": 50},
+            "goal": {"x": 80, "y": 50},
+            "obstacles": [{"type": "wall", "from": [50, 0], "to": [50, 30], "thickness": 2}],
+        }
+    )
+    cells = rasterize(arena, 1.0).cells  # the wall's box: x 49-51, y 0-30
+    assert cells[:30, 49:51].all() and cells.sum() == 60
+    with pytest.raises(ValueError, match=r"cell_cm must be > 0 and below the thinnest obstacle \(2 cm\)"):
+        rasterize(arena, 2.0)  # its centres at 49 and 51 would lie on the wall's faces, outside it
+
+
+@pytest.mark.slow
+def test_task_export_map_writes_a_map_and_an_arena_file_that_drive_as_a_suite(tmp_path):
+    out = tmp_path / "exported"
+    done = pipeline(tmp_path, "task=export_map", "env=walls", f"export.out={out}", store=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert sorted(p.name for p in out.iterdir()) == ["walls.pgm", "walls.yaml", "walls_arena.yaml"]
+    assert read_ros_map(out / "walls.yaml").cells.shape == (250, 265)
+    suite = pipeline(tmp_path, "task=suite", f"suite.dir={out}", "controller=expert", "sim=kinematic")
+    assert suite.returncode == 0, suite.stderr[-2000:]
+    bad = pipeline(tmp_path, "task=export_map", "env=walls", f"export.out={out}", "export.cell_cm=5", store=False)
+    assert bad.returncode == 2 and bad.stderr.strip().splitlines()[-1].startswith("error: export.cell_cm must be")
