@@ -18,6 +18,9 @@ Closed loop as tuning runs it: ``sim.rollout`` with a population
 stepped from Python (the old path) and compiled, fan and cones, one and two
 threads.
 
+Occupancy-grid arenas: the bench arena rasterized at 1, 0.5 and 0.25 cm (up to 1000 x 1000 cells),
+as the merged boxes of an arena file's ``map``, beside the shapes.
+
 PyBullet: one robot, the same sensing (52 rays by ``rayTestBatch``), 360 Hz
 physics under a 10 Hz control step, contacts; real-time factor = simulated
 seconds per wall second, in the bench arena and in the static paper arena
@@ -88,9 +91,10 @@ def steps_per_second(n_robots: int, n_steps: int) -> float:
     return float(np.median(rates))
 
 
-def compiled_steps_per_second(n_robots: int, n_steps: int, sensing: str, threads: int) -> float:
-    """The same work with the step loop compiled too (``KinematicWorld.drive``: constant wheel speeds)."""
-    world = KinematicWorld([bench_arena()])
+def compiled_steps_per_second(n_robots: int, n_steps: int, sensing: str, threads: int, arena=None) -> float:
+    """The same work with the step loop compiled too (``KinematicWorld.drive``: constant wheel speeds), in
+    ``arena`` (default the bench arena)."""
+    world = KinematicWorld([bench_arena() if arena is None else arena])
     model = sensor_model("groups", sensing=sensing)
     rng = np.random.default_rng(1)
     wheel = np.broadcast_to(np.array([12.5, 11.5]), (n_steps, n_robots, 2))
@@ -202,12 +206,33 @@ def main():
             one, two = (fusion_steps_per_second(level, threads, mapping, guard) for threads in (1, 2))
             yes_no = ("yes" if mapping else "no", "yes" if guard else "no")
             print(f"{level:>9s} {yes_no[0]:>5s} {yes_no[1]:>6s} {one:10,.0f} {two:10,.0f}")
+    grid_arenas()
     from sim import load_env
 
     walls = load_env(os.path.join(os.path.dirname(__file__), "..", "conf", "env", "walls.yaml"))
     print("\nPyBullet, B = 1, real-time factor (median of 5 x 20 s)")
     for label, arena in (("bench arena (9 static, 2 moving)", bench_arena()), ("walls (paper arena, static)", walls)):
         print(f"  {label:34s} {real_time_factor(arena):6.0f}x")
+
+
+def grid_arenas() -> None:
+    """The bench arena as an occupancy grid (``sim.maps.rasterize``), its blocked cells the merged boxes an
+    arena file's ``map`` becomes: exact cones, 100 robots, one thread, beside the shapes."""
+    from dataclasses import replace
+
+    from sim.maps import grid_boxes, rasterize
+
+    shapes = bench_arena()
+    reference = compiled_steps_per_second(100, 200, "cones", 1)
+    print("\noccupancy-grid arenas: the bench arena rasterized, cones, 100 robots, 1 thread, robot-steps/s")
+    print(f"{'cells':>11s} {'boxes':>6s} {'steps/s':>10s} {'of shapes':>10s}")
+    print(f"{'(shapes)':>11s} {len(shapes.circles) + len(shapes.boxes):6d} {reference:10,.0f} {1:10.0%}")
+    for cell_cm in (1.0, 0.5, 0.25):
+        grid = rasterize(shapes, cell_cm)
+        boxes = tuple(grid_boxes(grid))
+        rate = compiled_steps_per_second(100, 200, "cones", 1, replace(shapes, circles=(), boxes=boxes))
+        rows, columns = grid.cells.shape
+        print(f"{f'{columns} x {rows}':>11s} {len(boxes):6d} {rate:10,.0f} {rate / reference:10.1%}")
 
 
 def drop_stale_caches() -> None:

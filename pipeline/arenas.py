@@ -64,3 +64,13 @@ def folder_suite(folder: str) -> list[Arena]:
         except ArenaError as error:
             raise ConfigError(str(error)) from None
     return arenas
+
+
+def scenario_suite(scen: str, cell_cm: float, count: int) -> list[Arena]:
+    """The first ``count`` scenarios of a MovingAI ``.scen`` file on its map (``sim.loading.movingai_suite``)."""
+    from sim.loading import movingai_suite
+
+    try:
+        return movingai_suite(Path(scen).expanduser(), cell_cm, count)
+    except ArenaError as error:
+        raise ConfigError(str(error)) from None

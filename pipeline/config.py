@@ -202,20 +202,26 @@ class TrackingConf:
 
 @dataclass
 class SuiteConf:
-    """``task=suite``: the controller over generated arenas held out from tuning and validation, or over every
-    arena file in the folder ``dir`` (then ``level`` and ``count`` are not used).  ``benchmark``: the held-out
+    """``task=suite``: the controller over generated arenas held out from tuning and validation, over every
+    arena file in the folder ``dir`` (then ``level`` and ``count`` are not used), or over the first ``count``
+    scenarios of the MovingAI file ``scen`` (its map's cells of ``cell_cm``).  ``benchmark``: the held-out
     benchmark's first ``count`` arenas for every level (sparse and dense too); ``physics``: also drive the
     first that many arenas under PyBullet with the ``khepera_real`` profile."""
 
     level: Level = Level.sparse
     count: int = 50
     dir: Optional[str] = None
+    scen: Optional[str] = None  # a MovingAI .scen file: its first ``count`` scenarios on its map
+    cell_cm: float = 20.0  # scen: the map's cell
     benchmark: bool = False
     physics: int = 0
 
     def __post_init__(self):
         at_least("suite.count", self.count, 1)
         at_least("suite.physics", self.physics, 0)
+        positive("suite.cell_cm", self.cell_cm)
+        if self.dir and self.scen:
+            raise ConfigError("suite.dir and suite.scen name two suites: give one")
         if (self.benchmark or LEVELS[self.level].suite_seed is None) and self.count > BENCHMARK_SIZE:
             # the other levels' suites are the held-out benchmark's first arenas (sim.suite_arenas)
             raise ConfigError(f"suite.count must be <= {BENCHMARK_SIZE} for level {self.level}, got {self.count}")

@@ -129,6 +129,8 @@ def _plan(conf: Config, arena, ctx: JobContext) -> Plan:
         s = conf.suite
         if s.dir:
             suite = arena_pool.folder_suite(s.dir)
+        elif s.scen:
+            suite = arena_pool.scenario_suite(s.scen, s.cell_cm, s.count)
         elif s.benchmark:
             suite = benchmark_arenas(s.level, s.count)
         else:
@@ -396,7 +398,7 @@ def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
         summary.update(_physics_check(conf, suite[: s.physics], theta, run, out))
     run.log_metrics({k: v for k, v in summary.items() if math.isfinite(v)})
     print(
-        f"{c.label} on {n} {s.dir or s.level} arenas ({conf.sim.backend}, {conf.sensors}): "
+        f"{c.label} on {n} {s.dir or s.scen or s.level} arenas ({conf.sim.backend}, {conf.sensors}): "
         f"reached {summary['reached_rate']:.0%}, "
         f"collided {summary['collided_rate']:.0%}, timeout {summary['timeout_rate']:.0%} "
         f"(trapped {summary['trapped_rate']:.0%}), gave up {summary['gave_up_rate']:.0%}, "

@@ -42,7 +42,7 @@ def drove_job_arena(conf: Config) -> bool:
 
 def run_name(conf: Config, arena, job_num: int | None) -> str:
     """``[task ·] controller · where · backend · seed N [· #k]``."""
-    where = f"{conf.suite.dir or conf.suite.level} suite" if conf.task == Task.suite else arena.name
+    where = f"{conf.suite.dir or conf.suite.scen or conf.suite.level} suite" if conf.task == Task.suite else arena.name
     if conf.task == Task.tune and not conf.controller.in_arena:
         where = "training pools"
     backend = "kinematic" if conf.task == Task.tune else conf.sim.backend
@@ -75,7 +75,7 @@ def run_tags(conf: Config, arena, *, experiment: str, sweep_id: str, overrides: 
     if drove_job_arena(conf):
         tags.update(env=arena.name, figure=arena.figure or "")
     if kind == "suite":
-        tags["suite_level"] = "dir" if conf.suite.dir else str(conf.suite.level)
+        tags["suite_level"] = "dir" if conf.suite.dir else "scen" if conf.suite.scen else str(conf.suite.level)
         if conf.suite.physics:
             tags["physics_check"] = PHYSICS_CHECK
     return tags

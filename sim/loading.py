@@ -6,12 +6,14 @@ when ``check_reachable`` is on (the default).
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
 
 import yaml
 
+from . import maps
 from .arena import Arena, ArenaError, parse_arena
 from .geometry import point_clearance
 from .maps import with_map
@@ -75,3 +77,28 @@ def load_env(
     if check_reachable:
         optimal_path(arena, robot_radius_cm=radius)  # raises ArenaError when unreachable
     return arena
+
+
+def movingai_suite(scen_path, cell_cm: float, count: int | None = None, max_time_s: float = 300.0) -> list:
+    """The first ``count`` scenarios (all when None) of a MovingAI ``.scen`` file as arenas on its map (cells of
+    ``cell_cm``), each from its start cell's centre heading to its goal cell's centre (a 5 cm goal)."""
+    map_path, scenarios = maps.read_movingai_scenarios(scen_path)
+    grid = maps.read_movingai(map_path, cell_cm)
+    rows = grid.cells.shape[0]
+    width, height = grid.size_cm
+    obstacles = [{"type": "box", "x": b.x, "y": b.y, "w": b.w, "h": b.h} for b in maps.grid_boxes(grid)]
+    arenas = []
+    for i, (sx, sy, gx, gy) in enumerate(scenarios[:count]):
+        start = ((sx + 0.5) * grid.cell_cm, (rows - sy - 0.5) * grid.cell_cm)
+        goal = ((gx + 0.5) * grid.cell_cm, (rows - gy - 0.5) * grid.cell_cm)
+        heading = math.degrees(math.atan2(goal[1] - start[1], goal[0] - start[0]))
+        data = {
+            "name": f"{map_path.stem}_{i}",
+            "arena": {"width": width, "height": height},
+            "start": {"x": start[0], "y": start[1], "heading_deg": heading},
+            "goal": {"x": goal[0], "y": goal[1], "radius": 5.0},
+            "obstacles": obstacles,
+            "max_time_s": max_time_s,
+        }
+        arenas.append(load_env(data, source_name=f"{scen_path}: scenario {i}"))
+    return arenas

@@ -335,3 +335,26 @@ def export_arena(arena, folder, cell_cm: float = 1.0) -> tuple[Path, Path]:
     arena_path = folder / f"{arena.name}_arena.yaml"
     arena_path.write_text(yaml.safe_dump(data, sort_keys=False))
     return map_path, arena_path
+
+
+def read_movingai_scenarios(path) -> tuple[Path, list[tuple[int, int, int, int]]]:
+    """A MovingAI ``.scen`` file (``version 1``, then one line a scenario: bucket, map, width, height, start
+    x, start y, goal x, goal y, optimal length; x a column, y a row from the top): (its map's path, relative to
+    the ``.scen`` file, and each scenario's (start x, start y, goal x, goal y) in cells)."""
+    path = Path(path)
+    try:
+        lines = [line for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+    except (OSError, UnicodeDecodeError) as error:
+        raise ArenaError(f"{path}: cannot read the scenario file ({error})") from None
+    if not lines or not lines[0].startswith("version"):
+        raise ArenaError(f"{path}: version: the first line must be 'version 1'")
+    maps, scenarios = set(), []
+    for number, line in enumerate(lines[1:], start=2):
+        fields = line.split("\t") if "\t" in line else line.split()
+        if len(fields) != 9 or not all(f.isdigit() for f in fields[4:8]):
+            raise ArenaError(f"{path}: line {number}: expected 9 fields, start and goal whole cells, got {line!r}")
+        maps.add(fields[1])
+        scenarios.append(tuple(int(f) for f in fields[4:8]))
+    if len(maps) != 1:
+        raise ArenaError(f"{path}: map: the scenarios name {len(maps)} maps ({sorted(maps)[:3]}); one is read")
+    return path.parent / Path(maps.pop()).name, scenarios

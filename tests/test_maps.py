@@ -169,22 +169,6 @@ def test_a_movingai_map_whose_size_does_not_match_its_header_fails(tmp_path):
         read_movingai(tmp_path / "odd.map", 10.0)
 
 
-@pytest.mark.slow
-def test_a_folder_of_map_arenas_is_a_suite_and_a_bad_map_stops_the_job_before_any_run(tmp_path):
-    suite = tmp_path / "maps"
-    suite.mkdir()
-    ros_map(suite, SHADES)
-    arena_file(suite)
-    done = pipeline(tmp_path, "task=suite", f"suite.dir={suite}", "controller=fusion_wdo", "sim=kinematic")
-    assert done.returncode == 0, done.stderr[-2000:]
-    (run,) = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
-    assert run.info.status == "FINISHED" and run.data.metrics["reached_rate"] == 1.0
-    (suite / "room.pgm").unlink()
-    failed = pipeline(tmp_path / "again", "task=suite", f"suite.dir={suite}", "controller=fusion_wdo", "sim=kinematic")
-    assert failed.returncode == 2 and "room.yaml: image: no such file" in failed.stderr
-    assert "Traceback" not in failed.stderr
-
-
 @pytest.mark.parametrize("level", ["dense", "cluttered"])
 def test_an_arena_exported_as_a_map_and_read_back_has_the_same_optimal_path_within_one_cell(tmp_path, level):
     import shapely
@@ -216,13 +200,59 @@ def test_a_wall_thinner_than_a_cell_cannot_be_rasterized(tmp_path):
 
 
 @pytest.mark.slow
-def test_task_export_map_writes_a_map_and_an_arena_file_that_drive_as_a_suite(tmp_path):
+def test_task_export_map_writes_a_map_and_an_arena_file_that_drive_as_a_suite_until_the_map_is_bad(tmp_path):
     out = tmp_path / "exported"
     done = pipeline(tmp_path, "task=export_map", "env=walls", f"export.out={out}", store=False)
     assert done.returncode == 0, done.stderr[-2000:]
     assert sorted(p.name for p in out.iterdir()) == ["walls.pgm", "walls.yaml", "walls_arena.yaml"]
     assert read_ros_map(out / "walls.yaml").cells.shape == (250, 265)
-    suite = pipeline(tmp_path, "task=suite", f"suite.dir={out}", "controller=expert", "sim=kinematic")
-    assert suite.returncode == 0, suite.stderr[-2000:]
+    suite = ["task=suite", f"suite.dir={out}", "controller=fusion_wdo", "sim=kinematic"]  # the map file left out
+    assert pipeline(tmp_path, *suite).returncode == 0
+    (run,) = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    assert run.info.status == "FINISHED" and run.data.metrics["arenas"] == 1 and run.data.metrics["reached_rate"] == 1
     bad = pipeline(tmp_path, "task=export_map", "env=walls", f"export.out={out}", "export.cell_cm=5", store=False)
     assert bad.returncode == 2 and bad.stderr.strip().splitlines()[-1].startswith("error: export.cell_cm must be")
+    (out / "walls.pgm").unlink()
+    failed = pipeline(tmp_path / "again", *suite)
+    assert failed.returncode == 2 and "walls.yaml: image: no such file" in failed.stderr
+    assert "Traceback" not in failed.stderr and runs(f"sqlite:///{tmp_path / 'again' / 'mlflow.db'}") == []
+
+
+ROOM = ["@@@@@@@@@@@@", "@..........@", "@....@@....@", "@....@@....@", "@....@@....@", "@..........@", "@@@@@@@@@@@@"]
+
+
+def movingai_files(folder: Path, scenarios=((1, 3, 10, 3), (2, 1, 9, 5), (10, 5, 1, 1))) -> Path:
+    (folder / "room.map").write_text("type octile\nheight 7\nwidth 12\nmap\n" + "\n".join(ROOM) + "\n")
+    lines = ["version 1"] + [f"0\troom.map\t12\t7\t{sx}\t{sy}\t{gx}\t{gy}\t9.0" for sx, sy, gx, gy in scenarios]
+    (folder / "room.map.scen").write_text("\n".join(lines) + "\n")
+    return folder / "room.map.scen"
+
+
+def test_a_movingai_scenario_file_is_a_suite_of_its_start_goal_pairs_on_its_map(tmp_path):
+    from sim.loading import movingai_suite
+
+    arenas = movingai_suite(movingai_files(tmp_path), cell_cm=20.0)
+    assert [a.name for a in arenas] == ["room_0", "room_1", "room_2"] and (arenas[0].width, arenas[0].height) == (
+        240,
+        140,
+    )
+    assert arenas[0].start[:2] == (30.0, 70.0) and arenas[0].goal[:2] == (210.0, 70.0)  # row 3 of 7 from the top
+    assert arenas[0].start[2] == 0.0 and len(movingai_suite(tmp_path / "room.map.scen", 20.0, count=2)) == 2
+    for arena in arenas:
+        ep = run_episode(ExpertPolicy(arena), arena)
+        assert ep.metrics["reached"] == 1 and ep.metrics["collided"] == 0, arena.name
+    (tmp_path / "bad.scen").write_text("version 1\n0\troom.map\t12\t7\t1\t3\t10\n")
+    with pytest.raises(ArenaError, match=r"bad.scen: line 2: expected 9 fields"):
+        movingai_suite(tmp_path / "bad.scen", 20.0)
+
+
+@pytest.mark.slow
+def test_task_suite_drives_a_movingai_scenario_file(tmp_path):
+    scen = movingai_files(tmp_path)
+    done = pipeline(
+        tmp_path, "task=suite", f"suite.scen={scen}", "suite.cell_cm=20", "controller=expert", "sim=kinematic"
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    (run,) = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    assert run.data.tags["suite_level"] == "scen" and run.data.metrics["arenas"] == 3
+    assert run.data.metrics["reached_rate"] == 1.0
