@@ -69,20 +69,3 @@ def _quiet_skfuzzy():
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", module="skfuzzy")
         yield
-
-
-# The two longest modules go to the workers first, one each; the rest, most tests first, fill in behind them.
-# With xdist's own order (by number of tests) the shipped tuning's one test ran last, alone, on one worker.
-LONGEST_FIRST = ("test_experiments.py", "test_shipped.py")
-
-
-def pytest_collection_modifyitems(items):
-    counts = {}
-    for item in items:
-        counts[item.path.name] = counts.get(item.path.name, 0) + 1
-
-    def rank(item):
-        name = item.path.name
-        return (LONGEST_FIRST.index(name) if name in LONGEST_FIRST else len(LONGEST_FIRST), -counts[name], name)
-
-    items.sort(key=rank)  # stable: each module's tests keep their order
