@@ -6,6 +6,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from sim import Arena, ArenaError, load_env
+from sim.loading import movingai_suite
 from sim.maps import is_ros_map
 
 from .errors import ConfigError
@@ -68,8 +69,6 @@ def folder_suite(folder: str) -> list[Arena]:
 
 def scenario_suite(scen: str, cell_cm: float, count: int) -> list[Arena]:
     """The first ``count`` scenarios of a MovingAI ``.scen`` file on its map (``sim.loading.movingai_suite``)."""
-    from sim.loading import movingai_suite
-
     try:
         return movingai_suite(Path(scen).expanduser(), cell_cm, count)
     except ArenaError as error:

@@ -126,10 +126,13 @@ def suite_outcomes(table: pd.DataFrame) -> dict:
         lo, hi = wilson(k, n)
         summary.update({f"{key}_rate": k / n, f"{key}_rate_lo": lo, f"{key}_rate_hi": hi})
     reached = table[table["reached"] == 1]
-    for key, column in (("median_path_ratio", "path_ratio"), ("median_time_s", "time_s")):
+    medians = (
+        ("median_path_ratio", "path_ratio"),
+        ("median_time_s", "time_s"),
+        ("median_smoothness_rad", "smoothness"),
+    )
+    for key, column in medians:
         summary[key] = float(reached[column].median()) if len(reached) else math.nan
-    if "smoothness" in table:
-        summary["median_smoothness_rad"] = float(reached["smoothness"].median()) if len(reached) else math.nan
     summary["spl"] = float(table["spl"].mean())
     return summary
 

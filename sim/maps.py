@@ -62,8 +62,7 @@ def _fail(path, key: str, fault: str):
     raise ArenaError(f"{path}: {key}: {fault}")
 
 
-def _number(path, data: dict, key: str, default=None) -> float:
-    value = data.get(key, default)
+def _number(path, key: str, value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
         _fail(path, key, f"expected a finite number, got {value!r}")
     return float(value)
@@ -84,8 +83,9 @@ def read_ros_map(path) -> OccupancyGrid:
     for key in ("image", "resolution", "origin"):
         if key not in data:
             _fail(path, key, "missing")
-    resolution = _number(path, data, "resolution")
-    occupied, free = _number(path, data, "occupied_thresh", 0.65), _number(path, data, "free_thresh", 0.196)
+    resolution = _number(path, "resolution", data["resolution"])
+    occupied = _number(path, "occupied_thresh", data.get("occupied_thresh", 0.65))
+    free = _number(path, "free_thresh", data.get("free_thresh", 0.196))
     if resolution <= 0:
         _fail(path, "resolution", f"must be > 0 m per pixel, got {resolution:g}")
     if not 0 <= free < occupied <= 1:
@@ -96,7 +96,7 @@ def read_ros_map(path) -> OccupancyGrid:
     origin = data["origin"]
     if not isinstance(origin, list) or len(origin) != 3:
         _fail(path, "origin", f"expected [x, y, yaw], got {origin!r}")
-    origin = tuple(_number(path, {"origin": v}, "origin") for v in origin)
+    origin = tuple(_number(path, "origin", v) for v in origin)
     negate = data.get("negate", 0)
     if negate not in (0, 1, True, False):
         _fail(path, "negate", f"expected 0 or 1, got {negate!r}")
@@ -276,9 +276,7 @@ def _in_arena_frame(point, grid: OccupancyGrid, key: str, extra: str, source: st
     if set(point) - allowed or not {"x_m", "y_m"} <= set(point):
         raise ArenaError(f"{source}: {key}: in the map's frame it takes {sorted(allowed)}, got {sorted(point)}")
     for name in set(point) - {"frame"}:
-        value = point[name]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-            raise ArenaError(f"{source}: {key}.{name}: expected a finite number, got {value!r}")
+        _number(source, f"{key}.{name}", point[name])
     x, y = grid.to_arena_cm(point["x_m"], point["y_m"])
     if extra == "radius_m":
         return {"x": x, "y": y, "radius": point.get("radius_m", 0.05) * 100.0}
