@@ -79,6 +79,9 @@ class TrainingConf:
     cluttered: int = 0
     trap: int = 0
     moving: int = 0
+    narrow: int = 0
+    office: int = 0
+    crowd: int = 0
     starts_per_arena: int = 2
     jitter_cm: float = 5.0
     jitter_deg: float = 15.0
@@ -88,6 +91,9 @@ class TrainingConf:
     validation_cluttered: int = 0
     validation_trap: int = 0
     validation_moving: int = 0
+    validation_narrow: int = 0
+    validation_office: int = 0
+    validation_crowd: int = 0
 
     def __post_init__(self):
         for key in (*LEVELS, *(f"validation_{level}" for level in LEVELS)):
@@ -126,8 +132,9 @@ class BoundsConf:
 @dataclass
 class FusionBudget:
     """How the fusion navigator is tuned (it has more parameters than the T1-SFLS): its budget and its pools,
-    ``training_per_level`` arenas of every benchmark level (plus ``training.arenas``) and
-    ``validation_per_level`` of every level for the winner of ``seeds`` (no worse than the start on any level:
+    ``training_per_level`` arenas of every trained benchmark level (``sim.levels.Level.trained``; plus
+    ``training.arenas``) and ``validation_per_level`` of each for the winner of ``seeds`` (no worse than the
+    start on any level:
     ``tuning.every_level``), ``max_time_s`` each; a collision costs ``collision_penalty`` (a time-out
     ``tuning.failure_penalty``)."""
 

@@ -256,7 +256,8 @@ class FusionController(Tunable):
             )
         f = tuning.fusion
         n, v = f.training_per_level, f.validation_per_level
-        levels = {level: n for level in LEVELS} | {f"validation_{level}": v for level in LEVELS}
+        trained = [name for name, level in LEVELS.items() if level.trained]
+        levels = {level: n for level in trained} | {f"validation_{level}": v for level in trained}
         training = replace(tuning.training, starts_per_arena=1, max_time_s=f.max_time_s, **levels)
         return replace(
             tuning,

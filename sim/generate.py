@@ -23,13 +23,15 @@ Levels (their definitions, with their seeds, are ``sim.levels.LEVELS``):
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
 from .arena import Arena, ArenaError, Box, Circle, MovingCircle, arena_yaml, wall_box
 from .geometry import point_clearance
 from .levels import level as level_named
-from .planner import optimal_path
+from .narrow import generate_narrow
+from .planner import solvable
 from .robot import KHEPERA3
 
 WALL_THICKNESS_CM = 3.0
@@ -91,6 +93,8 @@ def generate_env(
         2-4, at least this many).
     """
     spec = level_named(level)
+    if spec.generator != "scatter":
+        return _other_generator(spec, seed)
     rng = np.random.default_rng(seed)
     margin = KHEPERA3.radius_cm + 10.0
     for _ in range(max_tries):
@@ -117,13 +121,15 @@ def generate_env(
         if spec.moving is not None:
             n_moving = max(n_moving, int(rng.integers(spec.moving[0], spec.moving[1] + 1)))
         moving = []
-        for _k in range(n_moving):
-            along_x = rng.random() < 0.5
-            c = rng.uniform(0.3, 0.7) * (height if along_x else width)
-            a, b = (20.0, c), (width - 20.0, c)
-            if not along_x:
-                a, b = (c, 20.0), (c, height - 20.0)
-            moving.append(MovingCircle(rng.uniform(5, 10), (a, b), rng.uniform(3, 8), "pingpong"))
+        head_on = round(spec.head_on * n_moving)
+        for k in range(n_moving):
+            if k < head_on:
+                track = _head_on_track(rng, (sx, sy), (gx, gy))
+            else:
+                along_x = rng.random() < 0.5
+                c = rng.uniform(0.3, 0.7) * (height if along_x else width)
+                track = ((20.0, c), (width - 20.0, c)) if along_x else ((c, 20.0), (c, height - 20.0))
+            moving.append(MovingCircle(rng.uniform(5, 10), track, rng.uniform(*spec.mover_speed), "pingpong"))
         arena = Arena(
             name=f"{level}_{seed}",
             width=width,
@@ -136,21 +142,25 @@ def generate_env(
             max_time_s=max_time_s,
             source=f"generate_env(seed={seed}, level={level!r})",
         )
-        if _solvable(arena, margin):
+        if solvable(arena, margin):
             return arena
     raise ArenaError(f"generate_env(seed={seed}, level={level!r}): no solvable arena in {max_tries} tries")
 
 
-def _solvable(arena: Arena, margin_cm: float) -> bool:
-    """Whether start and goal keep ``margin_cm`` clear of every obstacle and the planner finds a way."""
-    (sx, sy, _), (gx, gy, _) = arena.start, arena.goal
-    if point_clearance(arena, sx, sy)[0] < margin_cm or point_clearance(arena, gx, gy)[0] < margin_cm:
-        return False
-    try:
-        optimal_path(arena)
-    except ArenaError:
-        return False
-    return True
+def _head_on_track(rng, start, goal):
+    """A mover's track along the line from the goal to the start, a little to one side: from 85 % of the way
+    (it sets off near the goal) back to 15 %, clear of the robot's start."""
+    (sx, sy), (gx, gy) = start, goal
+    length = math.hypot(gx - sx, gy - sy)
+    nx, ny = (sy - gy) / length, (gx - sx) / length
+    offset = rng.uniform(-15.0, 15.0)
+    return tuple((sx + f * (gx - sx) + offset * nx, sy + f * (gy - sy) + offset * ny) for f in (0.85, 0.15))
+
+
+def _other_generator(spec, seed: int) -> Arena:
+    """An arena of a level with its own generator (``narrow``, ``office``), named after the level."""
+    arena = generate_narrow(seed) if spec.generator == "narrow" else generate_office(seed)
+    return replace(arena, name=f"{spec.name}_{seed}")
 
 
 def generate_suite(level: str, n: int, *, seed: int = 0, **kwargs) -> list[Arena]:
@@ -262,7 +272,7 @@ def generate_office(
             max_time_s=max_time_s,
             source=f"generate_office(seed={seed})",
         )
-        if _solvable(arena, margin):
+        if solvable(arena, margin):
             return arena
     raise ArenaError(f"generate_office(seed={seed}): no solvable office in 200 tries")
 

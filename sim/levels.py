@@ -43,6 +43,15 @@ class Level:
         A U-shaped cup of thin walls across the line from start to goal.
     moving : (low, high) or None
         Moving circles crossing the arena.
+    mover_speed : (low, high), cm/s
+        A mover's speed.
+    head_on : float
+        The share of the movers (rounded) that drive along the line from goal to start, at the robot.
+    generator : str
+        ``scatter`` (the shapes above in a 2.5 m square, ``sim.generate.generate_env``), ``narrow``
+        (``sim.narrow.generate_narrow``) or ``office`` (``sim.generate.generate_office``).
+    trained : bool
+        Whether the fusion navigator's default tuning draws arenas of this level.
     held_out_seed : int or None
         The held-out benchmark's suite seed; None: ``1000 + name_seed(name) % 9000``.
     pool_offset : int or None
@@ -58,6 +67,10 @@ class Level:
     shapes: dict | None = field(default=None, hash=False)
     cup: bool = False
     moving: tuple[int, int] | None = None
+    mover_speed: tuple[float, float] = (3.0, 8.0)
+    head_on: float = 0.0
+    generator: str = "scatter"
+    trained: bool = True
     held_out_seed: int | None = None
     pool_offset: int | None = None
     suite_seed: int | None = None
@@ -85,6 +98,10 @@ LEVELS = _levels(
     ),
     Level("trap", (2, 4), cup=True, held_out_seed=104, pool_offset=1500),
     Level("moving", (8, 12), moving=(2, 4), held_out_seed=102, pool_offset=2000),
+    # harder levels, which the shipped tuning has not seen
+    Level("narrow", (0, 0), generator="narrow", trained=False),
+    Level("office", (0, 0), generator="office", trained=False),
+    Level("crowd", (8, 12), moving=(8, 16), mover_speed=(4.0, 16.7), head_on=0.25, trained=False),
 )
 
 

@@ -25,6 +25,7 @@ from shapely.geometry import box as shapely_box
 from shapely.ops import nearest_points, unary_union
 
 from .arena import Arena, ArenaError, box_polygon
+from .geometry import point_clearance
 from .robot import KHEPERA3
 
 QUAD_SEGS = 8  # segments per quarter circle in the inflated shapes
@@ -140,3 +141,15 @@ def _optimal_path_cached(arena: Arena, radius: float) -> Path:
             f"{arena.source}: goal not reachable by a robot of radius {radius:g} cm (no collision-free path)"
         ) from None
     return Path(float(length), nodes[route])
+
+
+def solvable(arena: Arena, margin_cm: float) -> bool:
+    """Whether start and goal keep ``margin_cm`` clear of every obstacle and the planner finds a way."""
+    (sx, sy, _), (gx, gy, _) = arena.start, arena.goal
+    if point_clearance(arena, sx, sy)[0] < margin_cm or point_clearance(arena, gx, gy)[0] < margin_cm:
+        return False
+    try:
+        optimal_path(arena)
+    except ArenaError:
+        return False
+    return True

@@ -32,7 +32,7 @@ def test_the_held_out_benchmark_is_disjoint_from_every_seed_tuning_may_use():
     assert [a.name for a in first] == [f"trap_{104 * 100_003 + i}" for i in range(2)]
     with pytest.raises(ValueError, match="1..200 arenas"):
         benchmark_arenas("trap", 201)
-    with pytest.raises(ValueError, match="level must be one of sparse, dense, cluttered, trap, moving, got 'maze'"):
+    with pytest.raises(ValueError, match="level must be one of sparse, dense, cluttered, trap, moving, narrow, office, crowd, got 'maze'"):
         benchmark_arenas("maze", 2)
 
 
@@ -44,8 +44,11 @@ def test_todays_levels_keep_their_seeds():
         "moving": 102,
         "sparse": 103,
         "trap": 104,
+        "narrow": 8842,  # derived from the names (the harder levels came later)
+        "office": 5866,
+        "crowd": 6962,
     }
-    assert [lv.pool_offset for lv in LEVELS.values()] == [0, 500, 1000, 1500, 2000]
+    assert [lv.pool_offset for lv in LEVELS.values()] == [0, 500, 1000, 1500, 2000, 8500, 5500, 6000]
     assert [a.name for a in suite_arenas("dense", 2)] == [f"dense_{2 * 100_003 + i}" for i in range(2)]
     assert [a.name for a in pool("cluttered", 1, TRAINING_SEED, 3)] == [f"cluttered_{11_003 * 100_003}"]
 

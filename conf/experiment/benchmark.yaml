@@ -19,4 +19,4 @@ hydra:
   sweeper:
     params:
       controller: t1sfls,fwdo,fwdo_paper,faisal2013,cherroun2013,dwa,apf,bug2,tangentbug,straight,expert,fusion,fusion_wdo,fusion_wdo_no_goal,fusion_wdo_no_following,fusion_wdo_no_memory,fusion_wdo_no_map
-      suite.level: sparse,dense,cluttered,trap,moving
+      suite.level: sparse,dense,cluttered,trap,moving,narrow,office,crowd
