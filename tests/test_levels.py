@@ -32,7 +32,10 @@ def test_the_held_out_benchmark_is_disjoint_from_every_seed_tuning_may_use():
     assert [a.name for a in first] == [f"trap_{104 * 100_003 + i}" for i in range(2)]
     with pytest.raises(ValueError, match="1..200 arenas"):
         benchmark_arenas("trap", 201)
-    with pytest.raises(ValueError, match="level must be one of sparse, dense, cluttered, trap, moving, narrow, office, crowd, got 'maze'"):
+    with pytest.raises(
+        ValueError,
+        match="level must be one of sparse, dense, cluttered, trap, moving, narrow, office, crowd, got 'maze'",
+    ):
         benchmark_arenas("maze", 2)
 
 
