@@ -11,6 +11,7 @@ from the newest finished sweep that makes it.
 
 from __future__ import annotations
 
+import math
 import os
 import socket
 from pathlib import Path
@@ -29,16 +30,18 @@ SIZE_FILE = ".sweep_jobs"  # in a multirun's sweep dir: how many jobs it has (fo
 
 
 def sweep_size(config: DictConfig) -> int:
-    """How many jobs the basic sweeper makes of the command line's and the experiment's sweeps."""
+    """How many jobs the basic sweeper makes of the experiment's and the command line's sweeps (a key on the
+    command line replaces the experiment's, as in the sweeper)."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
-    given = list(config.hydra.overrides.task)
-    given += [f"{k}={v}" for k, v in (config.hydra.sweeper.get("params") or {}).items()]
-    size = 1
+    given = [f"{k}={v}" for k, v in (config.hydra.sweeper.get("params") or {}).items()]
+    given += list(config.hydra.overrides.task)
+    values = {}
     for override in OverridesParser.create().parse_overrides(given):
-        if override.is_sweep_override():
-            size *= len(list(override.sweep_string_iterator()))
-    return size
+        values[override.get_key_element()] = (
+            len(list(override.sweep_string_iterator())) if override.is_sweep_override() else 1
+        )
+    return math.prod(values.values())
 
 
 class ParentRun(Callback):

@@ -10,6 +10,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import ConfigCompositionException
+from omegaconf import OmegaConf
 from servers import empty_store
 
 from hydra_plugins.covering_sweeper import covering_jobs
@@ -141,6 +142,18 @@ def test_the_sweeper_checks_one_job_per_new_value_before_launch():
     assert {o for job in checked for o in job} == {o for job in grid for o in job}
     assert covering_jobs([["env=a"], ["env=a"]]) == [["env=a"]]
     assert composed(hydra_config=True).hydra.sweeper._target_ == "hydra_plugins.covering_sweeper.CoveringSweeper"
+
+
+def test_a_sweep_on_the_command_line_replaces_the_experiments_sweep_of_that_key():
+    from pipeline.callbacks import sweep_size
+
+    def size(overrides: list[str]) -> int:
+        hydra = {"overrides": {"task": overrides}, "sweeper": {"params": {"controller": "a,b,c", "suite.level": "x,y"}}}
+        return sweep_size(OmegaConf.create({"hydra": hydra}))
+
+    assert size([]) == 6
+    assert size(["suite.level=x,y,z"]) == 9  # the experiment's two levels replaced, not multiplied
+    assert size(["controller=a", "seed=0,1"]) == 4
 
 
 @pytest.mark.parametrize("launcher", ["basic", "joblib", "slurm", "ray"])
