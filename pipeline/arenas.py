@@ -18,7 +18,7 @@ def job_arena(env) -> Arena:
     """The arena of the job's ``env`` config (one line naming the fault if it is bad)."""
     data = {k: v for k, v in asdict(env).items() if v is not None}
     try:
-        return load_env(data, source_name=f"env {env.name!r}")
+        return load_env(data, source_name=f"env {env.name!r}", map_dir=CONF_DIR / "env")
     except ArenaError as error:
         raise ConfigError(str(error)) from None
 

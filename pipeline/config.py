@@ -36,11 +36,15 @@ COMPONENTS = ("controller", "sim", "optimiser")  # the groups whose options name
 
 @dataclass
 class EnvConf:
-    """An arena in the format of docs/simulation.md (cm, s, degrees); ``sim.load_env`` checks it."""
+    """An arena in the format of docs/simulation.md (cm, s, degrees); ``sim.load_env`` checks it.  ``map``
+    (docs/maps.md) is relative to ``conf/env``."""
 
     name: str = MISSING
     figure: Optional[str] = None
-    arena: Any = MISSING
+    arena: Any = None  # required unless a map gives the size
+    map: Optional[str] = None
+    map_unknown: Optional[str] = None
+    cell_cm: Optional[float] = None
     start: Any = MISSING
     goal: Any = MISSING
     obstacles: List[Any] = field(default_factory=list)

@@ -22,11 +22,17 @@ from .robot import KHEPERA3
 
 
 def load_env(
-    source, *, robot_radius_cm: float | None = None, check_reachable: bool = True, source_name: str = "<mapping>"
+    source,
+    *,
+    robot_radius_cm: float | None = None,
+    check_reachable: bool = True,
+    source_name: str = "<mapping>",
+    map_dir=None,
 ) -> Arena:
     """Load an arena from a YAML file path or a mapping, and check it.
 
-    ``source_name`` names a mapping in error messages (a file names itself).
+    ``source_name`` names a mapping in error messages (a file names itself).  A mapping's ``map`` is
+    relative to ``map_dir`` (default: the working directory); a file's, to the file's folder.
 
     Checks: the format (unknown keys, missing fields, sizes > 0), start and
     goal inside the arena and clear of every static obstacle for a robot of
@@ -40,7 +46,8 @@ def load_env(
     """
     radius = KHEPERA3.radius_cm if robot_radius_cm is None else float(robot_radius_cm)
     if isinstance(source, Mapping):
-        data = with_map(dict(source), Path.cwd(), source_name) if "map" in source else source
+        base = Path.cwd() if map_dir is None else Path(map_dir)
+        data = with_map(dict(source), base, source_name) if "map" in source else source
         arena = parse_arena(data, source_name)
     else:
         path = os.fspath(source)

@@ -11,6 +11,7 @@ import yaml
 from PIL import Image
 from test_pipeline import pipeline, runs
 
+from pipeline.errors import ConfigError
 from sim import ArenaError, generate_suite, load_env, run_episode
 from sim.maps import (
     FREE,
@@ -256,3 +257,24 @@ def test_task_suite_drives_a_movingai_scenario_file(tmp_path):
     (run,) = runs(f"sqlite:///{tmp_path / 'mlflow.db'}")
     assert run.data.tags["suite_level"] == "scen" and run.data.metrics["arenas"] == 3
     assert run.data.metrics["reached_rate"] == 1.0
+
+
+def test_the_shipped_map_arena_is_what_its_export_command_writes_and_drives_as_env(tmp_path):
+    from test_configs import composed
+
+    from pipeline.arenas import CONF_DIR, job_arena
+    from pipeline.config import load
+
+    office = load_env(CONF_DIR / "env" / "office_1.yaml")
+    export_arena(office, tmp_path, cell_cm=2.0)  # what task=export_map writes (the command in the env file)
+    for name in ("office_1.yaml", "office_1.pgm", "office_1_arena.yaml"):
+        assert (tmp_path / name).read_bytes() == (CONF_DIR / "maps" / name).read_bytes(), name
+    exported = yaml.safe_load((tmp_path / "office_1_arena.yaml").read_text())
+    shipped = yaml.safe_load((CONF_DIR / "env" / "office_1_map.yaml").read_text())
+    assert (shipped["start"], shipped["goal"]) == (exported["start"], exported["goal"])
+    arena = job_arena(load(composed("env=office_1_map")).env)  # Hydra's env group, the map relative to conf/env
+    assert (arena.width, arena.height) == (600, 600) and len(arena.boxes) > len(office.boxes)
+    assert np.allclose(arena.start, office.start, atol=1e-4) and np.allclose(arena.goal, office.goal, atol=1e-4)
+    assert abs(optimal_path(arena).length_cm - optimal_path(office).length_cm) <= 2 * 2.0
+    with pytest.raises(ConfigError, match=r"nowhere.yaml: cannot read the map file"):
+        job_arena(load(composed("env=office_1_map", "env.map=nowhere.yaml")).env)
