@@ -96,3 +96,15 @@ def _off_line(points, a, b) -> float:
     (ax, ay), (bx, by) = a, b
     length = math.hypot(bx - ax, by - ay)
     return max(abs((bx - ax) * (py - ay) - (by - ay) * (px - ax)) / length for px, py in points)
+
+
+def test_the_expert_plans_on_a_finer_grid_where_its_coarse_one_misses_the_passage():
+    from sim.policies import ExpertPolicy
+
+    arena = next(a for a in (generate_narrow(seed) for seed in range(40)) if ExpertPolicy(a).cell < 2.0)
+    policy = ExpertPolicy(arena)
+    assert np.isfinite(policy.cost_at(*arena.start[:2])).all()
+    coarse = ExpertPolicy.__new__(ExpertPolicy)
+    coarse.env, coarse.robot = arena, KHEPERA3
+    coarse._plan(2.0, 8.0)
+    assert not np.isfinite(coarse.cost_at(*arena.start[:2])).any()  # the 2 cm grid has no way

@@ -30,7 +30,8 @@ class ExpertPolicy:
     Parameters
     ----------
     env : Arena
-    cell_cm : float, grid spacing of the cost-to-go field.
+    cell_cm : float, grid spacing of the cost-to-go field; halved, and halved again, when it finds no way
+        (a grid too coarse misses a passage little wider than the robot).
     margin_cm : float, clearance beyond the robot's radius below which cells cost more.
     lookahead_cm : float, how far along the field's descent the steering point lies.
     gain_per_rad : float, turn gain (the turn saturates at 1 / gain rad of heading error).
@@ -52,7 +53,18 @@ class ExpertPolicy:
     ):
         self.env, self.robot = env, robot
         self.horizon_s = float(horizon_s)
-        self.cell, self.lookahead, self.gain = float(cell_cm), float(lookahead_cm), float(gain_per_rad)
+        self.lookahead, self.gain = float(lookahead_cm), float(gain_per_rad)
+        for cell in (float(cell_cm), cell_cm / 2.0, cell_cm / 4.0):  # a coarse grid can miss a narrow passage
+            self._plan(cell, margin_cm)
+            if np.isfinite(self.cost[tuple(self._cell(*env.start[:2]))]):
+                break
+        else:
+            raise ArenaError(f"{env.source}: the expert finds no path from the start")
+
+    def _plan(self, cell_cm: float, margin_cm: float):
+        """The grid of ``cell_cm`` over the arena: its free and safe points and the cost-to-go of each."""
+        env, robot = self.env, self.robot
+        self.cell = cell_cm
         nx_, ny_ = int(math.ceil(env.width / cell_cm)) + 1, int(math.ceil(env.height / cell_cm)) + 1
         xs, ys = np.arange(nx_) * cell_cm, np.arange(ny_) * cell_cm
         gx, gy = np.meshgrid(xs, ys, indexing="ij")
@@ -68,8 +80,6 @@ class ExpertPolicy:
         weight = 1.0 + 4.0 * np.clip(1.0 - (clear - robot.radius_cm) / margin_cm, 0.0, 1.0)
         self.free, self.xs, self.ys = free, xs, ys
         self.cost = self._cost_to_go(free, weight, gx, gy)
-        if not np.isfinite(self.cost[tuple(self._cell(*env.start[:2]))]):
-            raise ArenaError(f"{env.source}: the expert finds no path from the start")
 
     def _cell(self, x, y):
         i = np.clip(np.rint(np.asarray(x) / self.cell).astype(int), 0, len(self.xs) - 1)
