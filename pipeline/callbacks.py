@@ -104,7 +104,10 @@ class ParentRun(Callback):
         if marker.exists():
             mlflow_client = tracking.client(tracking.tracking_uri(config.tracking.uri))
             parent = marker.read_text().strip()
-            mlflow_client.set_tag(parent, "error", tracking.first_line(error))
+            # a job's user error has printed its line and exited
+            exited = isinstance(error, SystemExit)
+            why = f"a job exited with status {error.code}" if exited else tracking.first_line(error)
+            mlflow_client.set_tag(parent, "error", why)
             mlflow_client.set_terminated(parent, "FAILED")
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:

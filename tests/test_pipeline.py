@@ -199,6 +199,18 @@ def test_a_sweep_with_a_value_that_does_not_compose_fails_before_any_job(tmp_pat
 
 
 @pytest.mark.slow
+@pytest.mark.slow
+def test_a_sweep_whose_job_fails_ends_its_parent_run_failed(tmp_path):
+    bad = tmp_path / "arenas"
+    bad.mkdir()
+    (bad / "a.yaml").write_text("name: a\narena: {width: 100, height: 100}\n")  # no start, no goal
+    sweep = ["task=suite", f"suite.dir={bad}", "controller=straight,apf", "sim=kinematic"]
+    done = pipeline(tmp_path, *sweep, multirun=True)
+    assert done.returncode == 2 and "start" in done.stderr.strip().splitlines()[-1]
+    (parent,) = [r for r in runs(f"sqlite:///{tmp_path / 'mlflow.db'}") if r.data.tags.get("kind") == "sweep"]
+    assert parent.info.status == "FAILED" and parent.data.tags["error"] == "a job exited with status 2"
+
+
 def test_a_multirun_is_a_parent_run_with_its_jobs_as_children(tmp_path):
     done = pipeline(tmp_path, "env=walls,ref24_many", "controller=t1sfls", "sim=kinematic", multirun=True)
     assert done.returncode == 0, done.stderr

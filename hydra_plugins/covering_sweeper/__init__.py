@@ -3,12 +3,13 @@
 Hydra's basic sweeper composes every job's config before it launches any (0.14 s each here, 10 s of an
 ``experiment=paper`` of 72 jobs) and each job composes its own again.  An option that does not compose
 fails with any job that names it, so checking one job per new value finds the same errors up front;
-the jobs compose their own configs as before.  A sweep that fails here ends its parent run FAILED.
+the jobs compose their own configs as before.  A sweep that fails here, or whose job fails, ends its parent
+run FAILED.
 """
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Sequence
 
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 
@@ -25,10 +26,13 @@ def covering_jobs(batch: Sequence[Sequence[str]]) -> list[Sequence[str]]:
 
 class CoveringSweeper(BasicSweeper):
     def validate_batch_is_legal(self, batch: Sequence[Sequence[str]]) -> None:
+        super().validate_batch_is_legal(covering_jobs(batch))
+
+    def sweep(self, arguments: list[str]) -> Any:
         try:
-            super().validate_batch_is_legal(covering_jobs(batch))
-        except Exception as error:
+            return super().sweep(arguments)
+        except BaseException as error:  # a value that does not compose, or a job that failed
             from pipeline.callbacks import ParentRun
 
-            ParentRun.fail(self.config, error)  # its parent run exists already: not left RUNNING
+            ParentRun.fail(self.config, error)  # Hydra calls no on_multirun_end then: not left RUNNING
             raise
