@@ -32,15 +32,17 @@ LEVELS = ("narrow", "office", "crowd")
 
 
 def corridor_passage(arena) -> float:
-    """The widest passage of a corridor, measured on its boxes at 1 cm (``sim.narrow.widest_passage_cm``)."""
+    """The widest passage of a corridor, measured on its boxes at 0.5 cm (``sim.narrow.widest_passage_cm``),
+    not on the generator's cells."""
     from sim.narrow import widest_passage_cm
 
-    rows, columns = round(arena.height), round(arena.width)
-    y, x = np.mgrid[0:rows, 0:columns] + 0.5
+    pixel = 0.5
+    rows, columns = round(arena.height / pixel), round(arena.width / pixel)
+    y, x = (np.mgrid[0:rows, 0:columns] + 0.5) * pixel
     blocked = np.zeros((rows, columns), dtype=bool)
     for b in arena.boxes:
         blocked |= (np.abs(x - b.x) < b.w / 2) & (np.abs(y - b.y) < b.h / 2)
-    return widest_passage_cm(blocked, 1.0, arena.start[:2], arena.goal[:2])
+    return widest_passage_cm(blocked, pixel, arena.start[:2], arena.goal[:2], pixel_cm=pixel)
 
 
 def spread(values) -> str:

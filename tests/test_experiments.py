@@ -9,6 +9,8 @@ import pytest
 import yaml
 from test_pipeline import pipeline, runs
 
+from sim import LEVELS
+
 CONF = Path(__file__).parents[1] / "conf" / "experiment"
 TINY = [
     "tuning.pop_size=4",
@@ -93,7 +95,7 @@ def test_the_report_builds_every_table_from_the_runs(store):
         assert (out / f"{table}.csv").exists(), table
     board = pd.read_csv(out / "leaderboard.csv")  # every controller on every level, best first
     assert len(board) == sweep_size("benchmark") and (board["arenas"] == 3).all()
-    assert set(board["level"]) == {"sparse", "dense", "cluttered", "trap", "moving"}
+    assert set(board["level"]) == set(LEVELS)  # the harder levels too
     for _, level in board.groupby("level", sort=False):
         assert list(level["success"]) == sorted(level["success"], reverse=True)
     assert board["physics_success"].notna().all()
