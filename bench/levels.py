@@ -4,8 +4,8 @@
 
 Prints, per level (``narrow``, ``office``, ``crowd``), over its held-out arenas: the size, the boxes,
 circles and movers, the optimal path against the straight line, for ``narrow`` the widest passage in
-robot diameters, for ``crowd`` the movers' speeds, and the time to draw them.  The figure
-``docs/img/hard_levels.png`` is the first held-out arena of each with the shipped fusion navigator's path
+robot diameters (``sim.narrow.arena_passage_cm``: on its boxes at 0.5 cm), for ``crowd`` the movers'
+speeds, and the time to draw them.  The figure ``docs/img/hard_levels.png`` is the first held-out arena of each with the shipped fusion navigator's path
 (kinematic, ``groups`` sensing) and the planner's optimum.
 """
 
@@ -24,25 +24,12 @@ import numpy as np  # noqa: E402
 from pipeline.controllers import SHIPPED_DIR, FusionController  # noqa: E402
 from sim import KHEPERA3, benchmark_arenas, optimal_path, run_episode  # noqa: E402
 from sim.benchmark import OUTCOMES  # noqa: E402
+from sim.narrow import arena_passage_cm  # noqa: E402
 from sim.plots import plot_episodes  # noqa: E402
 from sim.policies import FusionPolicy  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 LEVELS = ("narrow", "office", "crowd")
-
-
-def corridor_passage(arena) -> float:
-    """The widest passage of a corridor, measured on its boxes at 0.5 cm (``sim.narrow.widest_passage_cm``),
-    not on the generator's cells."""
-    from sim.narrow import widest_passage_cm
-
-    pixel = 0.5
-    rows, columns = round(arena.height / pixel), round(arena.width / pixel)
-    y, x = (np.mgrid[0:rows, 0:columns] + 0.5) * pixel
-    blocked = np.zeros((rows, columns), dtype=bool)
-    for b in arena.boxes:
-        blocked |= (np.abs(x - b.x) < b.w / 2) & (np.abs(y - b.y) < b.h / 2)
-    return widest_passage_cm(blocked, pixel, arena.start[:2], arena.goal[:2], pixel_cm=pixel)
 
 
 def spread(values) -> str:
@@ -60,7 +47,7 @@ def describe(level: str) -> None:
     print(f"  circles {spread([len(a.circles) for a in arenas])}, movers {spread([len(a.moving) for a in arenas])}")
     print(f"  optimal path / straight line {spread(ratio)}")
     if level == "narrow":
-        passages = [corridor_passage(a) / (2 * KHEPERA3.radius_cm) for a in arenas]
+        passages = [arena_passage_cm(a) / (2 * KHEPERA3.radius_cm) for a in arenas]
         print(f"  widest passage in robot diameters {spread(passages)}")
     if level == "crowd":
         print(f"  mover speed cm/s {spread([m.speed for a in arenas for m in a.moving])}")

@@ -66,6 +66,17 @@ def widest_passage_cm(blocked: np.ndarray, cell_cm: float, start, goal, pixel_cm
     return 2.0 * float(levels[lo]) if lo >= 0 else 0.0
 
 
+def arena_passage_cm(arena: Arena, pixel_cm: float = 0.5) -> float:
+    """:func:`widest_passage_cm` measured on an arena's own boxes (axis-aligned), rasterized at ``pixel_cm``,
+    not on the cells they came from."""
+    rows, columns = round(arena.height / pixel_cm), round(arena.width / pixel_cm)
+    y, x = (np.mgrid[0:rows, 0:columns] + 0.5) * pixel_cm
+    blocked = np.zeros((rows, columns), dtype=bool)
+    for b in arena.boxes:
+        blocked |= (np.abs(x - b.x) < b.w / 2) & (np.abs(y - b.y) < b.h / 2)
+    return widest_passage_cm(blocked, pixel_cm, arena.start[:2], arena.goal[:2], pixel_cm=pixel_cm)
+
+
 def generate_narrow(
     seed: int, *, length_cm: float = 450.0, width_cm: float = 200.0, max_time_s: float = 120.0, max_tries: int = 500
 ) -> Arena:

@@ -11,7 +11,7 @@ from sim import KHEPERA3, optimal_path
 from sim.generate import generate_suite
 from sim.geometry import point_clearance
 from sim.levels import LEVELS
-from sim.narrow import NARROW, cellular_automaton, generate_narrow, widest_passage_cm
+from sim.narrow import NARROW, arena_passage_cm, cellular_automaton, generate_narrow, widest_passage_cm
 
 DIAMETER = 2 * KHEPERA3.radius_cm
 
@@ -51,19 +51,8 @@ def test_a_corridor_is_seeded_solvable_and_no_wider_than_twice_the_robot():
         assert optimal_path(arena).length_cm > arena.width - 40
         assert len(arena.boxes) >= 10
         assert all(min(b.w, b.h) >= NARROW["cell"][0] for b in arena.boxes)  # whole cells
-    widths = [_widest(arena) for arena in (generate_narrow(seed) for seed in range(8))]
+    widths = [arena_passage_cm(generate_narrow(seed), 1.0) for seed in range(8)]  # on the boxes, not the cells
     assert all(1.1 * DIAMETER - 1.0 <= w <= 2.0 * DIAMETER + 1.0 for w in widths), widths
-
-
-def _widest(arena) -> float:
-    """The widest passage measured on the arena's own boxes, at 1 cm (not on the generator's cells)."""
-    cell = 1.0
-    rows, columns = round(arena.height / cell), round(arena.width / cell)
-    y, x = (np.mgrid[0:rows, 0:columns] + 0.5) * cell
-    blocked = np.zeros((rows, columns), dtype=bool)
-    for b in arena.boxes:
-        blocked |= (np.abs(x - b.x) < b.w / 2) & (np.abs(y - b.y) < b.h / 2)
-    return widest_passage_cm(blocked, cell, arena.start[:2], arena.goal[:2])
 
 
 def test_the_harder_levels_draw_through_the_benchmarks_generator():
