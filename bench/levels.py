@@ -5,8 +5,9 @@
 Prints, per level (``narrow``, ``office``, ``crowd``), over its held-out arenas: the size, the boxes,
 circles and movers, the optimal path against the straight line, for ``narrow`` the widest passage in
 robot diameters (``sim.narrow.arena_passage_cm``: on its boxes at 0.5 cm), for ``crowd`` the movers'
-speeds, and the time to draw them.  The figure ``docs/img/hard_levels.png`` is the first held-out arena of each with the shipped fusion navigator's path
-(kinematic, ``groups`` sensing) and the planner's optimum.
+speeds, and the time to draw them.  The figure ``docs/img/hard_levels.png`` is the first held-out arena
+of each with the shipped fusion navigator's path (kinematic, ``groups`` sensing) and the planner's
+optimum.
 """
 
 from __future__ import annotations
