@@ -135,6 +135,8 @@ def _plan(conf: Config, arena, ctx: JobContext) -> Plan:
             suite = benchmark_arenas(s.level, s.count)
         else:
             suite = suite_arenas(s.level, s.count)
+        if s.max_time_s is not None:
+            suite = [replace(a, max_time_s=min(a.max_time_s, s.max_time_s)) for a in suite]
     return Plan(tunable, tuning_conf, task, suite)
 
 

@@ -30,6 +30,7 @@ TINY = [
     "episodes.count=2",
     "suite.count=3",
     "suite.physics=1",
+    "suite.max_time_s=30",  # the offices' 300 s under PyBullet, for every controller that fails, cost minutes
     "episodes.held_out=2",
 ]
 pytestmark = pytest.mark.slow  # every experiment end to end: minutes
