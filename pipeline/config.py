@@ -217,7 +217,8 @@ class SuiteConf:
     arena file in the folder ``dir`` (then ``level`` and ``count`` are not used), or over the first ``count``
     scenarios of the MovingAI file ``scen`` (its map's cells of ``cell_cm``).  ``benchmark``: the held-out
     benchmark's first ``count`` arenas for every level (sparse and dense too); ``physics``: also drive the
-    first that many arenas under PyBullet with the ``khepera_real`` profile."""
+    first that many arenas under PyBullet with the ``khepera_real`` profile.  ``max_time_s``: at most this
+    long per episode (default each arena's own limit), for quick checks."""
 
     level: Level = Level.sparse
     count: int = 50
@@ -226,10 +227,13 @@ class SuiteConf:
     cell_cm: float = 20.0  # scen: the map's cell
     benchmark: bool = False
     physics: int = 0
+    max_time_s: Optional[float] = None
 
     def __post_init__(self):
         at_least("suite.count", self.count, 1)
         at_least("suite.physics", self.physics, 0)
+        if self.max_time_s is not None:
+            positive("suite.max_time_s", self.max_time_s)
         positive("suite.cell_cm", self.cell_cm)
         if self.dir and self.scen:
             raise ConfigError("suite.dir and suite.scen name two suites: give one")
@@ -321,7 +325,7 @@ def build(node, where: str):
     with open_dict(typed):
         typed["_target_"] = target
     try:
-        return instantiate(typed, _convert_="object")
+        return instantiate(typed, _convert_="object", _recursive_=False)  # a nested _target_ is the component's
     except InstantiationException as error:  # the class refused a value: its own one-line error
         cause = error.__cause__
         raise (cause if isinstance(cause, ConfigError) else ConfigError(f"{where}: {cause or error}")) from None

@@ -11,6 +11,8 @@ budget (``search_space``, ``tuning_for``), how a population of it drives
 
 from __future__ import annotations
 
+import functools
+import importlib
 import inspect
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
@@ -33,7 +35,7 @@ from fuzzy import (
 from fuzzy.engine import AND_OPS, DEFUZZ_MODES
 from sim import LEVELS
 
-from .errors import ConfigError, positive
+from .errors import ConfigError, at_least, positive
 
 Defuzz = StrEnum("Defuzz", list(DEFUZZ_MODES))
 AndOp = StrEnum("AndOp", list(AND_OPS))
@@ -196,6 +198,68 @@ class Baseline(Controller):
 
 
 @dataclass
+class GymController(Controller):
+    """A Gymnasium-side policy (``sim.gym.GymPolicy``): ``acts._target_`` names an importable callable that maps
+    the env's observations of N robots (docs/gym.md) to actions (N, 2) cm/s, and the other keys of ``acts``
+    are bound to it as keyword arguments.  A class named there is built with them, and its instance acts."""
+
+    acts: Dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        self._act()  # a bad target or settings fail now, before the job begins a run
+
+    def _act(self):
+        settings = dict(self.acts)
+        target = settings.pop("_target_", None)
+        if not target:
+            raise ConfigError(
+                f"controller {self.name!r}: acts needs a _target_ naming a callable (observations -> actions)"
+            )
+        where = f"controller {self.name!r}: acts._target_={target}"
+        module, _, name = str(target).rpartition(".")
+        try:  # not Hydra's get_object: it logs a traceback-like error of its own
+            act = getattr(importlib.import_module(module), name)
+        except (ImportError, AttributeError, ValueError) as error:
+            raise ConfigError(f"{where}: cannot import it ({type(error).__name__}: {error})") from None
+        if not callable(act):
+            raise ConfigError(f"{where}: not callable")
+        try:
+            return act(**settings) if inspect.isclass(act) else functools.partial(act, **settings)
+        except (TypeError, ValueError) as error:  # the class refused its settings
+            raise ConfigError(f"{where}: {error}") from None
+
+    def policy(self, arena, theta=None, dt_s=0.1):
+        from sim.gym import GymPolicy
+
+        return GymPolicy(self._act())
+
+
+def rollout_tuning(tuning, name: str):
+    """The tuning of a navigator tuned by rollout with ``tuning.fusion``'s budget and pools (every trained
+    benchmark level): the fusion navigator's, and at equal budget the learned baseline's."""
+    if str(tuning.fitness) != "rollout":
+        raise ConfigError(
+            f"tuning.fitness={tuning.fitness} fits the T1-SFLS's wheel speeds to an expert's; "
+            f"controller {name!r} tunes by rollout"
+        )
+    f = tuning.fusion
+    n, v = f.training_per_level, f.validation_per_level
+    trained = [level_name for level_name, level in LEVELS.items() if level.trained]
+    levels = {level: n for level in trained} | {f"validation_{level}": v for level in trained}
+    training = replace(tuning.training, starts_per_arena=1, max_time_s=f.max_time_s, **levels)
+    return replace(
+        tuning,
+        pop_size=f.pop_size,
+        max_iter=f.max_iter,
+        seeds=list(f.seeds),
+        collision_penalty=f.collision_penalty,
+        every_level=True,
+        worst_level=f.worst_level,
+        training=training,
+    )
+
+
+@dataclass
 class FusionController(Tunable):
     """The fusion navigator: goal seeking, avoidance and boundary following fused by a fuzzy system, with a
     memory per robot (``sim.policies.FusionPolicy``; docs/fusion.md).  ``params``: ``initial`` (the values
@@ -249,26 +313,7 @@ class FusionController(Tunable):
         }
 
     def tuning_for(self, tuning):
-        if str(tuning.fitness) != "rollout":
-            raise ConfigError(
-                f"tuning.fitness={tuning.fitness} fits the T1-SFLS's wheel speeds to an expert's; "
-                f"controller {self.name!r} tunes by rollout"
-            )
-        f = tuning.fusion
-        n, v = f.training_per_level, f.validation_per_level
-        trained = [name for name, level in LEVELS.items() if level.trained]
-        levels = {level: n for level in trained} | {f"validation_{level}": v for level in trained}
-        training = replace(tuning.training, starts_per_arena=1, max_time_s=f.max_time_s, **levels)
-        return replace(
-            tuning,
-            pop_size=f.pop_size,
-            max_iter=f.max_iter,
-            seeds=list(f.seeds),
-            collision_penalty=f.collision_penalty,
-            every_level=True,
-            worst_level=f.worst_level,
-            training=training,
-        )
+        return rollout_tuning(tuning, self.name)
 
     def search_space(self, tuning) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         from sim.policies.fusion import fusion_layout
@@ -309,3 +354,68 @@ class FusionController(Tunable):
         from sim.policies.fusion_files import theta_from_yaml
 
         return theta_from_yaml(path)
+
+
+@dataclass
+class MLPController(Tunable):
+    """The learned baseline: a multilayer perceptron of ``hidden`` tanh units on the same observations, with
+    no memory (``sim.policies.MLPPolicy``).  Tuned like the fusion navigator (``params=tuned``: the
+    ``optimiser`` group's tuner, the rollout fitness, ``tuning.fusion``'s budget and pools); ``initial``:
+    the start of the search, which steers at the goal and sees nothing."""
+
+    hidden: int = 8
+
+    def __post_init__(self):
+        super().__post_init__()
+        at_least("controller.hidden", self.hidden, 1)
+        if self.params in (Params.published, Params.shipped):
+            raise ConfigError(f"controller.params={self.params}: the MLP has initial or tuned parameters")
+        if self.tune_on == TuneOn.job_arena:
+            raise ConfigError("the MLP tunes on training levels (tune_on=training)")
+
+    @property
+    def n_parameters(self) -> int:
+        from sim.policies.mlp import mlp_layout
+
+        return len(mlp_layout(self.hidden).names)
+
+    def preset(self) -> np.ndarray | None:
+        from sim.policies.mlp import mlp_start
+
+        return mlp_start(self.hidden)[0] if self.params == Params.initial else None
+
+    def tuning_settings(self) -> dict:
+        return {"controller": "mlp", "hidden": self.hidden, "parameters": self.n_parameters}
+
+    def tuning_for(self, tuning):
+        return rollout_tuning(tuning, self.name)
+
+    def search_space(self, tuning) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        from sim.policies.mlp import mlp_start
+
+        return mlp_start(self.hidden)
+
+    def population(self, thetas: np.ndarray):
+        from sim.policies.mlp import MLPPolicy
+
+        return MLPPolicy(thetas, hidden=self.hidden)
+
+    def policy(self, arena, theta=None, dt_s=0.1):
+        from sim.policies.mlp import MLPPolicy
+
+        return MLPPolicy(self.preset() if theta is None else theta, hidden=self.hidden)
+
+    def theta_names(self) -> tuple[str, ...]:
+        from sim.policies.mlp import mlp_layout
+
+        return mlp_layout(self.hidden).names
+
+    def theta_text(self, theta) -> str:
+        from sim.policies.mlp import theta_to_yaml
+
+        return theta_to_yaml(theta, self.hidden)
+
+    def theta_from_file(self, path) -> np.ndarray:
+        from sim.policies.mlp import theta_from_yaml
+
+        return theta_from_yaml(path, self.hidden)
