@@ -79,6 +79,8 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["suite.level=trap", "suite.count=201"], "suite.count must be <= 200 for level trap"),
         (["suite.benchmark=true", "suite.count=201"], "suite.count must be <= 200 for level sparse"),
         (["suite.physics=-1"], "suite.physics must be >= 0"),
+        (["suite.max_time_s=0"], "suite.max_time_s must be > 0"),
+        (["suite.max_time_s=nan"], "suite.max_time_s must be > 0"),
         (["episodes.held_out=201"], "episodes.held_out must be <= 200"),
         (["episodes.held_out=-2"], "episodes.held_out must be >= 0"),
         (["animation=maybe"], "animation"),
@@ -100,6 +102,13 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["controller=fusion_wdo", "controller.shipped=nowhere.yaml"], "controller.shipped=nowhere.yaml: no such file"),
         (["controller=fusion_wdo", "controller.tune_on=job_arena"], "tunes on training levels"),
         (["tuning.fusion.training_per_level=-1"], "tuning.fusion.training_per_level must be >= 0"),
+        (["controller=mlp_wdo", "controller.hidden=0"], "controller.hidden must be >= 1"),
+        (["controller=mlp_wdo", "controller.params=published"], "the MLP has initial or tuned parameters"),
+        (["controller=gym_policy", "~controller.acts._target_"], "acts needs a _target_ naming a callable"),
+        (
+            ["controller=gym_policy", "controller.acts._target_=sim.gym.ENV_ID"],
+            "acts._target_=sim.gym.ENV_ID: not callable",
+        ),
         (["tuning.fusion.collision_penalty=0"], "tuning.fusion.collision_penalty must be > 0"),
         (["+tuning.collision_penalty=nan"], "tuning.collision_penalty must be > 0 and finite"),
     ],
@@ -317,3 +326,18 @@ def test_a_suite_of_the_users_own_arena_files(tmp_path):
         jobs.run_job(job_config(tmp_path, "task=suite", f"suite.dir={tmp_path / 'empty'}"))
     with pytest.raises(ConfigError, match="no such folder"):
         jobs.run_job(job_config(tmp_path, "task=suite", f"suite.dir={tmp_path / 'missing'}"))
+
+
+@pytest.mark.slow
+def test_suite_max_time_caps_every_episode(tmp_path):
+    """suite.max_time_s shortens each arena's own limit: no episode runs past it."""
+    from mlflow.tracking import MlflowClient
+
+    from pipeline import jobs
+
+    capped = ["task=suite", "suite.level=sparse", "suite.count=3", "suite.max_time_s=2", "controller=t1sfls"]
+    summary = jobs.run_job(job_config(tmp_path, *capped, "threads=1"))
+    client = MlflowClient(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    (run,) = client.search_runs([client.get_experiment_by_name("fuzzy-wdo").experiment_id])
+    table = __import__("pandas").read_csv(client.download_artifacts(run.info.run_id, "suite.csv", str(tmp_path)))
+    assert len(table) == 3 and (table["time_s"] <= 2.0).all() and summary["reached_rate"] == 0.0
