@@ -360,14 +360,17 @@ class FusionController(Tunable):
 class MLPController(Tunable):
     """The learned baseline: a multilayer perceptron of ``hidden`` tanh units on the same observations, with
     no memory (``sim.policies.MLPPolicy``).  Tuned like the fusion navigator (``params=tuned``: the
-    ``optimiser`` group's tuner, the rollout fitness, ``tuning.fusion``'s budget and pools); ``initial``:
-    the start of the search, which steers at the goal and sees nothing."""
+    ``optimiser`` group's tuner, the rollout fitness, ``tuning.fusion``'s budget and pools, or ``max_iter``
+    iterations of its own); ``initial``: the start of the search, which steers at the goal and sees nothing."""
 
     hidden: int = 8
+    max_iter: Optional[int] = None  # instead of tuning.fusion.max_iter: a budget of its own
 
     def __post_init__(self):
         super().__post_init__()
         at_least("controller.hidden", self.hidden, 1)
+        if self.max_iter is not None:
+            at_least("controller.max_iter", self.max_iter, 1)
         if self.params in (Params.published, Params.shipped):
             raise ConfigError(f"controller.params={self.params}: the MLP has initial or tuned parameters")
         if self.tune_on == TuneOn.job_arena:
@@ -388,7 +391,8 @@ class MLPController(Tunable):
         return {"controller": "mlp", "hidden": self.hidden, "parameters": self.n_parameters}
 
     def tuning_for(self, tuning):
-        return rollout_tuning(tuning, self.name)
+        tuned = rollout_tuning(tuning, self.name)
+        return tuned if self.max_iter is None else replace(tuned, max_iter=self.max_iter)
 
     def search_space(self, tuning) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         from sim.policies.mlp import mlp_start
