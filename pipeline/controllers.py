@@ -371,6 +371,8 @@ class MLPController(Tunable):
         at_least("controller.hidden", self.hidden, 1)
         if self.max_iter is not None:
             at_least("controller.max_iter", self.max_iter, 1)
+        if not self.label.endswith(" parameters)"):  # the leaderboard shows its size
+            self.label = f"{self.label} ({self.n_parameters} parameters)"
         if self.params in (Params.published, Params.shipped):
             raise ConfigError(f"controller.params={self.params}: the MLP has initial or tuned parameters")
         if self.tune_on == TuneOn.job_arena:

@@ -250,7 +250,8 @@ class KheperaNavVectorEnv(_Robots, VectorEnv):
     ``autoreset_mode``: ``NEXT_STEP`` (the default: the step after an episode ends resets that robot and
     ignores its action), ``SAME_STEP`` (it resets in the step that ended it; the last observation is in
     ``info["final_obs"]``) or ``DISABLED`` (``reset(options={"reset_mask": mask})`` resets robots).
-    ``threads``: threads the robots are sensed on (default every core); the results do not depend on it.
+    ``threads``: threads the robots are sensed on; the results do not depend on it.  The default, one, is the
+    fastest for up to about 2,000 robots: a step of a few hundred robots is shorter than the hand-off.
     Other settings as :class:`KheperaNavEnv`.
     """
 
@@ -270,7 +271,7 @@ class KheperaNavVectorEnv(_Robots, VectorEnv):
         dt_s: float = 0.1,
         wheel_limits_cm_s=None,
         autoreset_mode=AutoresetMode.NEXT_STEP,
-        threads: int | None = None,
+        threads: int = 1,
     ):
         if not (isinstance(num_envs, int) and num_envs >= 1):
             raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")

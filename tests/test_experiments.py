@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from servers import empty_store
 from test_pipeline import pipeline, runs
 
 from sim import LEVELS
@@ -61,14 +62,22 @@ def test_every_experiment_file_is_listed():
 
 @pytest.fixture(scope="module")
 def store(tmp_path_factory):
-    """A store that every experiment swept into, in the order listed (paper last), and what each sweep made."""
+    """A store that every experiment swept into (the benchmark beside the others, two sweeps at a time, so that
+    one sweep's start-up overlaps the other's jobs; paper last), and what each sweep made."""
+    from concurrent.futures import ThreadPoolExecutor
+
     store = tmp_path_factory.mktemp("experiments")
-    uri = f"sqlite:///{store / 'mlflow.db'}"
-    made = {}
-    for name in EXPERIMENTS:
-        before = {r.info.run_id for r in runs(uri)}
-        done = pipeline(store, f"experiment={name}", *TINY, f"hydra.sweep.dir={store / name}", uri=uri)
-        made[name] = (done, [r for r in runs(uri) if r.info.run_id not in before])
+    uri = empty_store(f"sqlite:///{store / 'mlflow.db'}")
+
+    def sweep(names):
+        return [pipeline(store, f"experiment={n}", *TINY, f"hydra.sweep.dir={store / n}", uri=uri) for n in names]
+
+    others = [n for n in EXPERIMENTS if n not in ("benchmark", "paper")]
+    with ThreadPoolExecutor(2) as pool:
+        streams = list(pool.map(sweep, [others, ["benchmark"]]))
+    done = dict(zip([*others, "benchmark", "paper"], [*streams[0], *streams[1], *sweep(["paper"])]))
+    every = runs(uri)
+    made = {n: (done[n], [r for r in every if r.data.tags.get("experiment") == n]) for n in EXPERIMENTS}
     return store, made
 
 
@@ -84,11 +93,18 @@ def test_the_experiment_runs_as_one_sweep_of_finished_jobs(store, name):
     assert all(c.data.tags["experiment"] == name and c.data.tags["sweep_id"] == name for c in children)
 
 
-def test_the_report_builds_every_table_from_the_runs(store):
+@pytest.fixture(scope="module")
+def report(store):
+    """``task=report`` on the experiments' store before any other job joins it: its folder and the command."""
+    store = store[0]
+    out = store / "report"
+    return out, pipeline(store, "task=report", f"report.out_dir={out}", uri=f"sqlite:///{store / 'mlflow.db'}")
+
+
+def test_the_report_builds_every_table_from_the_runs(store, report):
     store = store[0]
     uri = f"sqlite:///{store / 'mlflow.db'}"
-    out = store / "report"
-    done = pipeline(store, "task=report", f"report.out_dir={out}", uri=uri)
+    out, done = report
     import pandas as pd
 
     assert done.returncode == 0, done.stderr[-3000:]
@@ -97,6 +113,7 @@ def test_the_report_builds_every_table_from_the_runs(store):
     board = pd.read_csv(out / "leaderboard.csv")  # every controller on every level, best first
     assert len(board) == sweep_size("benchmark") and (board["arenas"] == 3).all()
     assert set(board["level"]) == set(LEVELS)  # the harder levels too
+    assert (board["controller"] == "MLP-WDO (178 parameters)").sum() == len(LEVELS)  # the learned baseline, sized
     for _, level in board.groupby("level", sort=False):
         assert list(level["success"]) == sorted(level["success"], reverse=True)
     assert board["physics_success"].notna().all()
@@ -135,11 +152,11 @@ def test_the_report_builds_every_table_from_the_runs(store):
     assert "Sweep `paper` (experiment=paper)" in text and "Sweep `tuners` (experiment=tuners)" in text
 
 
-def test_an_ad_hoc_job_after_a_sweep_changes_no_table(store):
+def test_an_ad_hoc_job_after_a_sweep_changes_no_table(store, report):
     store = store[0]
     uri = f"sqlite:///{store / 'mlflow.db'}"
-    before, after = store / "report_before", store / "report_after"
-    assert pipeline(store, "task=report", f"report.out_dir={before}", uri=uri).returncode == 0
+    (before, made), after = report, store / "report_after"
+    assert made.returncode == 0
     for job in (
         ["env=obstacles", "controller=t1sfls", "sim=kinematic"],
         ["env=walls", "controller=fwdo", "sim=kinematic", *TINY],

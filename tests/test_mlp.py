@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from sim import benchmark_arenas, load_env, rollout, run_episode
 from sim.policies.mlp import INPUT_NAMES, MLPPolicy, mlp_layout, mlp_start, theta_from_yaml, theta_to_yaml
@@ -20,8 +19,12 @@ def test_the_layout_names_every_parameter_once_and_the_label_counts_them():
         F = len(INPUT_NAMES)
         assert len(layout.names) == len(set(layout.names)) == hidden * F + hidden + 2 * hidden + 2
         assert layout.output_bias.stop == len(layout.names)
-    label = yaml.safe_load((CONF / "controller" / "mlp_wdo.yaml").read_text())["label"]
-    assert f"({len(mlp_layout(8).names)} parameters)" in label
+    from pipeline.controllers import MLPController
+
+    assert MLPController(name="m", label="MLP-WDO").label == f"MLP-WDO ({len(mlp_layout(8).names)} parameters)"
+    wide = MLPController(name="m", label="MLP-WDO", hidden=16)
+    assert wide.label == "MLP-WDO (354 parameters)"
+    assert wide.labelled_for("CMA-ES").label == "MLP-CMA-ES (354 parameters)"
 
 
 def test_the_start_steers_at_the_goal_and_the_weights_are_read_by_name():

@@ -6,7 +6,7 @@ defaults:
   - /schema/controller@_here_: MLPController
   - _self_
 name: mlp_wdo
-label: MLP-WDO (178 parameters)
+label: MLP-WDO  # the label gets the parameter count: MLP-WDO (178 parameters)
 colour: olive
 params: tuned
 hidden: 8
