@@ -350,24 +350,36 @@ class LabPolicy:
     """A lab policy (``sim.policies``, or a controller's ``policy(...)``) acting on ``env``'s observations.
 
     Called with one robot's observation it gives its action (2,); with a vector env's, the actions (N, 2)
-    cm/s.  A policy that keeps memory is reset by :meth:`reset` (call it when the env resets; a vector
-    env's robots then share one reset); one that reads the map gets the env's arenas.  A policy's
+    cm/s.  A robot whose episode is at its first step (after ``reset`` or an autoreset) starts with a clean
+    memory, as in the lab's loops; a policy that reads the map gets the env's arenas.  A policy's
     ``gave_up`` is not passed on: the env has no such ending.  Its actions are clipped to the policy's own
     ``wheel_limits_cm_s`` (the lab's loops clip to those): make the env with the same limits.
     """
 
     def __init__(self, policy, env):
-        base = getattr(env, "unwrapped", env)
-        self.n_robots = len(base.arena_of)
-        self.policy = policy.for_arenas(base.arenas, base.arena_of) if hasattr(policy, "for_arenas") else policy
-        self.wheel_limits_cm_s = getattr(self.policy, "wheel_limits_cm_s", base.wheel_limits_cm_s)
+        self.env = getattr(env, "unwrapped", env)
+        self.n_robots = len(self.env.arena_of)
+        bound = policy.for_arenas(self.env.arenas, self.env.arena_of) if hasattr(policy, "for_arenas") else policy
+        self.policy = bound
+        self.wheel_limits_cm_s = getattr(bound, "wheel_limits_cm_s", self.env.wheel_limits_cm_s)
         self.reset()
 
     def reset(self) -> None:
+        """Every robot's memory cleared."""
         if hasattr(self.policy, "reset"):
             self.policy.reset(self.n_robots)
 
     def __call__(self, obs: dict) -> np.ndarray:
+        fleet = self.env.fleet
+        fresh = fleet.step_count == 0 if fleet is not None else np.ones(self.n_robots, dtype=bool)
+        if fresh.any() and hasattr(self.policy, "reset"):
+            memory = getattr(self.policy, "memory", None)  # a compiled step's rows: zero is a clean start
+            if fresh.all():
+                self.reset()
+            elif memory is not None and memory.shape[0] == self.n_robots:
+                memory[fresh] = 0.0
+            else:
+                raise ValueError(f"{type(self.policy).__name__} cannot clear one robot's memory of several")
         command = self.policy(from_gym(obs))
         actions = np.clip(np.column_stack([np.ravel(command[0]), np.ravel(command[1])]), *self.wheel_limits_cm_s)
         return actions[0] if np.ndim(obs["pose"]) == 1 else actions

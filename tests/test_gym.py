@@ -40,7 +40,6 @@ def test_an_arena_by_file_and_a_held_out_draw():
 def _drive(env, policy, seed=0):
     """Poses (T, 3) and rewards of one episode of ``policy`` (a LabPolicy) through ``env``."""
     obs, _ = env.reset(seed=seed)
-    policy.reset()
     poses, rewards, done = [obs["pose"]], [], False
     while not done:
         obs, reward, terminated, truncated, info = env.step(policy(obs))
@@ -161,3 +160,23 @@ def test_a_gymnasium_policy_drives_a_lab_episode():
         obs, *_ = env.step(toward_goal(obs))
         poses.append(obs["pose"])
     assert np.array_equal(np.array(poses), episode.trajectory[["x", "y", "heading"]].to_numpy())
+
+
+def test_a_lab_controller_in_the_vector_env_starts_each_episode_with_a_clean_memory():
+    """NEXT_STEP autoreset: the fusion navigator's second episode in walls (its map cleared for that robot
+    alone) drives the poses of its first, while the other robot, started later, drives on."""
+    envs = _vector(2, arena="walls", wheel_limits_cm_s=(-16.7, 16.7))
+    policy = LabPolicy(FusionPolicy(fusion_layout()[1]), envs)
+    obs, _ = envs.reset(seed=0)
+    poses, ends = [obs["pose"]], []
+    for step in range(500):
+        actions = policy(obs)
+        if step < 40:
+            actions[1] = [-16.7, 16.7]  # robot 1 turns in place first: its episode runs behind robot 0's
+        obs, _, terminated, truncated, _ = envs.step(actions)
+        poses.append(obs["pose"])
+        ends.append(terminated[0] or truncated[0])
+    poses, first_end = np.array(poses), ends.index(True) + 1
+    length = first_end + 1  # the final pose included
+    second = poses[first_end + 1 : first_end + 1 + length, 0]
+    assert np.array_equal(second[: length - 1], poses[: length - 1, 0])
