@@ -6,29 +6,20 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from .fusion import fusion_layout, fusion_system
+from .theta_files import named_from_yaml, named_to_yaml
 
 
 def theta_to_yaml(theta) -> str:
     """``theta`` (D,) as YAML, ``name: value`` in the layout's order (:func:`fusion_layout`)."""
-    names = fusion_layout()[0]
-    return yaml.safe_dump({n: float(v) for n, v in zip(names, np.asarray(theta, dtype=float))}, sort_keys=False)
+    return named_to_yaml(fusion_layout()[0], theta)
 
 
 def theta_from_yaml(path) -> np.ndarray:
     """The parameters (D,) a file of :func:`theta_to_yaml` holds; ValueError unless it names every parameter
     and nothing else, each finite."""
-    names = fusion_layout()[0]
-    data = yaml.safe_load(Path(path).read_text())
-    if not isinstance(data, dict) or set(data) != set(names):
-        missing = sorted(set(names) - set(data or {}))[:3]
-        raise ValueError(f"not the fusion navigator's parameters (missing {missing}, ...)")
-    theta = np.array([float(data[n]) for n in names])
-    if not np.isfinite(theta).all():
-        raise ValueError("non-finite parameter")
-    return theta
+    return named_from_yaml(fusion_layout()[0], path, "the fusion navigator's parameters")
 
 
 def write_figures(theta, out: Path) -> list[Path]:

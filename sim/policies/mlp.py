@@ -10,20 +10,18 @@ The step is compiled (``sim.closed_loop``): a tuning's rollouts run it with no P
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
-import yaml
 from numba import njit
 
 from ..observation import D_F, GOAL_BEARING, GOAL_DISTANCE, RANGES
 from ..robot import KHEPERA3
 from ..sensors import D_MAX_CM
 from .ranging import CompiledStepPolicy
+from .theta_files import named_from_yaml, named_to_yaml
 
 HIDDEN = 8
-N_SENSORS = len(KHEPERA3.sensors)
 DISTANCE_SCALE_CM = 100.0
 INPUT_NAMES = ("d_f", "d_l", "d_r", "goal_bearing", "goal_distance") + tuple(s.name for s in KHEPERA3.sensors)
 
@@ -61,12 +59,16 @@ def mlp_start(hidden: int = HIDDEN) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 class MLPParams(NamedTuple):
-    """``weights`` (R, D): one row for every robot, or one for all; ``max_range`` (S,) cm; ``v_max`` cm/s."""
+    """``weights`` (R, D): one row for every robot, or one for all; ``max_range`` (S,) cm; ``v_max`` cm/s; where
+    the hidden biases, output weights and output biases start in a row (:func:`mlp_layout`)."""
 
     weights: np.ndarray
     hidden: int
     max_range: np.ndarray
     v_max: float
+    hidden_bias_at: int
+    output_weights_at: int
+    output_bias_at: int
 
 
 @njit(cache=True, error_model="numpy")
@@ -84,15 +86,14 @@ def mlp_step(params, b, obs, memory, out):
         x[5 + s] = obs[RANGES + s] / params.max_range[s]
     hidden = np.empty(H)
     for h in range(H):
-        z = w[H * F + h]
+        z = w[params.hidden_bias_at + h]
         for f in range(F):
-            z += w[h * F + f] * x[f]
+            z += w[h * F + f] * x[f]  # the hidden weights start the row
         hidden[h] = math.tanh(z)
-    at = H * F + H
     for wheel in range(2):
-        z = w[at + 2 * H + wheel]
+        z = w[params.output_bias_at + wheel]
         for h in range(H):
-            z += w[at + wheel * H + h] * hidden[h]
+            z += w[params.output_weights_at + wheel * H + h] * hidden[h]
         out[wheel] = params.v_max * math.tanh(z)
 
 
@@ -106,24 +107,17 @@ class MLPPolicy(CompiledStepPolicy):
             raise ValueError(f"an MLP of {hidden} hidden units has {len(layout.names)} finite parameters per row")
         max_range = np.array([s.max_range_cm for s in KHEPERA3.sensors])
         self.step, self.memory_size = mlp_step, 1
-        self.params = MLPParams(np.ascontiguousarray(weights), int(hidden), max_range, float(v_max_cm_s))
+        blocks = (layout.hidden_bias.start, layout.output_weights.start, layout.output_bias.start)
+        self.params = MLPParams(np.ascontiguousarray(weights), int(hidden), max_range, float(v_max_cm_s), *blocks)
         self.wheel_limits_cm_s = (-float(v_max_cm_s), float(v_max_cm_s))
         self.memory = np.zeros((0, 1))
 
 
 def theta_to_yaml(theta, hidden: int = HIDDEN) -> str:
     """``theta`` (D,) as YAML, ``name: value`` in the layout's order."""
-    names = mlp_layout(hidden).names
-    return yaml.safe_dump({n: float(v) for n, v in zip(names, np.asarray(theta, dtype=float))}, sort_keys=False)
+    return named_to_yaml(mlp_layout(hidden).names, theta)
 
 
 def theta_from_yaml(path, hidden: int = HIDDEN) -> np.ndarray:
     """The parameters (D,) a file of :func:`theta_to_yaml` holds; ValueError unless it names every one, finite."""
-    names = mlp_layout(hidden).names
-    data = yaml.safe_load(Path(path).read_text())
-    if not isinstance(data, dict) or set(data) != set(names):
-        raise ValueError(f"not the parameters of an MLP of {hidden} hidden units")
-    theta = np.array([float(data[n]) for n in names])
-    if not np.isfinite(theta).all():
-        raise ValueError("non-finite parameter")
-    return theta
+    return named_from_yaml(mlp_layout(hidden).names, path, f"the parameters of an MLP of {hidden} hidden units")
