@@ -27,5 +27,7 @@ hydra:
   sweeper:  # Hydra's basic sweeper, checking one job per value before launch instead of every job
     _target_: hydra_plugins.covering_sweeper.CoveringSweeper
   callbacks:
+    places:
+      _target_: pipeline.callbacks.Places
     mlflow_parent:
       _target_: pipeline.callbacks.ParentRun

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import os
 import socket
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +43,39 @@ def sweep_size(config: DictConfig) -> int:
             len(list(override.sweep_string_iterator())) if override.is_sweep_override() else 1
         )
     return math.prod(values.values())
+
+
+def nearest_existing(path: Path) -> Path:
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def check_places(config: DictConfig, job_dir: str) -> None:
+    """Exit 2 in one line, before Hydra makes the job's folder, when it or the SQLite store's folder cannot be
+    written (the store itself is made by the job: a config error should not wait for MLflow)."""
+    from . import store, tracking
+    from .errors import ConfigError
+
+    uri = tracking.tracking_uri(config.tracking.uri)
+    try:
+        job_base = nearest_existing(Path(job_dir).absolute())
+        store.check_folder(job_base, make=False, what=f"the job's folder {job_dir} cannot be made:")
+        if (db := store.sqlite_file(uri)) is not None:
+            store.check_folder(db.parent, make=uri == tracking.DEFAULT_URI, what="the tracking store's folder")
+    except ConfigError as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(2)
+
+
+class Places(Callback):
+    """Where a run or a sweep writes, checked before Hydra makes its folder (it would fail there in a traceback)."""
+
+    def on_run_start(self, config: DictConfig, **kwargs: Any) -> None:
+        check_places(config, config.hydra.run.dir)
+
+    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        check_places(config, config.hydra.sweep.dir)
 
 
 class ParentRun(Callback):

@@ -16,9 +16,11 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Mapping
 
+from . import store
 from .errors import ConfigError, TrackingError
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_URI = f"sqlite:///{PROJECT_ROOT / 'outputs' / 'mlflow.db'}"
 os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")  # a bar per downloaded file floods logs
 PARENT_FILE = ".mlflow_parent_run"  # in a multirun's sweep dir: the parent run's id
 JOURNAL, SYNCED = "tracking.jsonl", "tracking.synced"  # in a job's folder: what it logged, how much reached the store
@@ -40,15 +42,14 @@ def tracking_uri(configured: str | None) -> str:
         return configured
     if os.environ.get("MLFLOW_TRACKING_URI"):
         return os.environ["MLFLOW_TRACKING_URI"]
-    return f"sqlite:///{PROJECT_ROOT / 'outputs' / 'mlflow.db'}"
+    return DEFAULT_URI
 
 
 def client(uri: str):
-    """A client on the store, creating the folder of a new SQLite file first."""
+    """A client on the store; an SQLite one is made whole first (the default one's folder made too)."""
     from mlflow.tracking import MlflowClient
 
-    if uri.startswith("sqlite:///"):
-        Path(uri[len("sqlite:///") :]).parent.mkdir(parents=True, exist_ok=True)
+    store.ready(uri, make_folder=uri == DEFAULT_URI)
     return MlflowClient(tracking_uri=uri)
 
 
@@ -258,7 +259,9 @@ def how_to_open(uri: str, experiment_id: str, run_id: str) -> str:
 
 
 def check_store(uri: str) -> None:
-    """Fail fast, naming the URI, when a tracking server does not answer its health check."""
+    """Fail fast, naming the URI, when a tracking server does not answer its health check; an SQLite store
+    is made whole here, before the job's work (:func:`store.ready`)."""
+    store.ready(uri, make_folder=uri == DEFAULT_URI)
     if not uri.startswith(("http://", "https://")):
         return
     import requests

@@ -1,0 +1,195 @@
+"""The SQLite store: made whole under a lock whatever starts at once or dies, broken ones repaired or named."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mlflow.tracking import MlflowClient
+from servers import empty_store
+from test_pipeline import ROOT, pipeline, runs
+
+from pipeline import store
+
+OPEN_STORE = "import sys; from pipeline import tracking; tracking.client(sys.argv[1]).search_experiments()"
+RUN_JOB = ("env=walls", "controller=t1sfls", "sim=kinematic", "animation=false")
+
+
+def opener(uri: str) -> subprocess.Popen:
+    """A process that opens the store as every job does, and reads it."""
+    return subprocess.Popen(
+        [sys.executable, "-c", OPEN_STORE, uri], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+
+
+def assert_whole(db: Path) -> None:
+    assert store.inspect(db).whole(store.head_revision()), store.inspect(db)
+    names = {e.name for e in MlflowClient(f"sqlite:///{db}").search_experiments()}
+    assert "Default" in names
+
+
+def test_six_processes_opening_a_fresh_store_at_once_all_work(tmp_path):
+    db = tmp_path / "mlflow.db"
+    started = [opener(f"sqlite:///{db}") for _ in range(6)]
+    done = [(p.wait(timeout=180), p.stderr.read()) for p in started]
+    assert [code for code, _ in done] == [0] * 6, [err.strip().splitlines()[-1:] for _, err in done]
+    outs = [p.stdout.read() for p in started]
+    assert sum("making the tracking store" in out for out in outs) == 1  # one made it, the others waited
+    assert_whole(db)
+    assert not list(tmp_path.glob(".mlflow.db.part*"))
+
+
+def test_a_process_killed_while_it_makes_the_store_leaves_nothing_the_next_one_trips_on(tmp_path):
+    rng = np.random.default_rng(44)
+    for k, after_s in enumerate(rng.uniform(0.0, 0.5, size=3)):  # making it takes about 0.55 s here
+        db = tmp_path / f"kill{k}" / "mlflow.db"
+        db.parent.mkdir()
+        maker = opener(f"sqlite:///{db}")
+        deadline = time.time() + 60
+        while not (db.exists() or db.with_name(".mlflow.db.part").exists()):  # it has begun making the store
+            assert maker.poll() is None and time.time() < deadline, "the store was made before it could be killed"
+            time.sleep(0.005)
+        time.sleep(after_s)
+        os.kill(maker.pid, signal.SIGKILL)
+        maker.wait()
+        # killed while making it, or just after: no store in place, or a whole one
+        assert not db.exists() or store.inspect(db).whole(store.head_revision()), f"killed {after_s:.2f} s in"
+        again = opener(f"sqlite:///{db}")
+        assert again.wait(timeout=120) == 0, again.stderr.read()
+        assert_whole(db)
+
+
+def half_made(db: Path, revision: str) -> None:
+    """A store as MLflow leaves it when its migrations stop at ``revision``: its first tables, part migrated."""
+    import sqlalchemy
+    from alembic import command
+    from mlflow.store.db.utils import _get_alembic_config
+    from mlflow.store.tracking.dbmodels.initial_models import Base as InitialBase
+
+    engine = sqlalchemy.create_engine(f"sqlite:///{db}")
+    InitialBase.metadata.create_all(engine)
+    config = _get_alembic_config(str(engine.url))
+    with engine.begin() as connection:
+        config.attributes["connection"] = connection
+        command.upgrade(config, revision)
+    engine.dispose()
+
+
+def store_with_a_run(db: Path) -> str:
+    empty_store(f"sqlite:///{db}")
+    client = MlflowClient(f"sqlite:///{db}")
+    return client.create_run(client.create_experiment("kept")).info.run_id
+
+
+def set_revision(db: Path, revision: str, *statements: str) -> None:
+    with sqlite3.connect(db) as connection:
+        connection.execute("UPDATE alembic_version SET version_num = ?", (revision,))
+        for statement in statements:
+            connection.execute(statement)
+
+
+def previous_revision(revision: str) -> str:
+    from alembic.script import ScriptDirectory
+    from mlflow.store.db.utils import _get_alembic_config
+
+    return ScriptDirectory.from_config(_get_alembic_config("")).get_revision(revision).down_revision
+
+
+def test_a_half_made_store_that_holds_no_run_is_made_anew(tmp_path, capsys):
+    db = tmp_path / "mlflow.db"
+    half_made(db, "451aebb31d03")  # an early migration of MLflow's
+    assert not store.inspect(db).whole(store.head_revision())
+    store.ready(f"sqlite:///{db}")
+    assert "was half-made (schema 451aebb31d03" in capsys.readouterr().out
+    assert_whole(db)
+
+
+def test_a_store_of_an_older_schema_that_holds_runs_is_migrated_and_kept_as_it_was(tmp_path, capsys):
+    db = tmp_path / "mlflow.db"
+    run_id = store_with_a_run(db)
+    older = previous_revision(store.head_revision())
+    set_revision(db, older)
+    store.ready(f"sqlite:///{db}")
+    assert f"migrated; the file as it was is {db}.before-{older}" in capsys.readouterr().out
+    assert_whole(db)
+    assert MlflowClient(f"sqlite:///{db}").get_run(run_id).info.experiment_id
+    assert store.inspect(db.with_name(f"mlflow.db.before-{older}")).revisions == (older,)
+
+
+def test_a_broken_store_that_holds_runs_is_named_in_one_line_with_its_fix(tmp_path):
+    db = tmp_path / "mlflow.db"
+    store_with_a_run(db)
+    # what four jobs at once left on an older version: a migration cut short in a store holding a run
+    set_revision(db, "0584bdc529eb", "CREATE TABLE _alembic_tmp_latest_metrics (key VARCHAR(250))")
+    before = db.read_bytes()
+    done = pipeline(tmp_path, *RUN_JOB, store=False)
+    assert done.returncode == 2, done.stderr
+    (line,) = done.stderr.strip().splitlines()
+    assert line.startswith(f"error: the tracking store {db} is broken (schema 0584bdc529eb where MLflow here")
+    assert "_alembic_tmp_latest_metrics" in line and "holds 1 runs" in line
+    assert line.endswith(f"move it aside to start a new one: mv {db} {db}.broken")
+    assert db.read_bytes() == before and not list(tmp_path.glob(".mlflow.db.part*"))
+    shutil.move(db, f"{db}.broken")  # the fix it names
+    fixed = pipeline(tmp_path, *RUN_JOB, store=False)
+    assert fixed.returncode == 0, fixed.stderr
+
+
+def test_a_file_that_is_not_a_database_is_named_in_one_line(tmp_path):
+    db = tmp_path / "mlflow.db"
+    db.write_text("not a database\n" * 100)
+    done = pipeline(tmp_path, *RUN_JOB, store=False)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        f"error: the tracking store {db} is not an SQLite database (file is not a database); "
+        f"move it aside to start a new one: mv {db} {db}.broken"
+    ]
+
+
+@pytest.mark.parametrize(
+    "place, message",
+    [
+        ("store_folder_missing", "error: the tracking store's folder {tmp}/nowhere does not exist"),
+        ("store_folder_unwritable", "error: the tracking store's folder /proc cannot be written"),
+        ("outputs_a_file", "error: the job's folder {tmp}/outputs/hydra/run cannot be made: {tmp}/outputs is not a"),
+    ],
+)
+def test_a_place_that_cannot_be_written_fails_at_start_in_one_line(tmp_path, place, message):
+    uri = {"store_folder_missing": f"sqlite:///{tmp_path}/nowhere/mlflow.db", "store_folder_unwritable": None}
+    uri = uri.get(place, f"sqlite:///{tmp_path}/mlflow.db") or "sqlite:////proc/mlflow.db"
+    (tmp_path / "outputs").write_text("a file where the outputs folder would be")
+    run_dir = f"hydra.run.dir={tmp_path}/outputs/hydra/run" if place == "outputs_a_file" else f"hydra.run.dir={tmp_path}/r"
+    began = time.perf_counter()
+    done = pipeline(tmp_path, *RUN_JOB, run_dir, uri=uri, store=False)
+    assert done.returncode == 2 and time.perf_counter() - began < 20
+    (line,) = done.stderr.strip().splitlines()
+    assert line.startswith(message.format(tmp=tmp_path)), line
+    assert not (tmp_path / "nowhere").exists() and not (tmp_path / "r").exists()
+
+
+@pytest.mark.slow
+def test_four_jobs_started_at_once_on_a_fresh_store_all_finish(tmp_path):
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    env = {**os.environ, "MLFLOW_TRACKING_URI": uri}
+    jobs = [
+        subprocess.Popen(
+            [sys.executable, "-m", "pipeline", *RUN_JOB, f"hydra.run.dir={tmp_path / f'run{i}'}"],
+            cwd=ROOT,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for i in range(4)
+    ]
+    done = [job.communicate(timeout=300) for job in jobs]
+    assert [job.returncode for job in jobs] == [0] * 4, [err.strip().splitlines()[-1:] for _, err in done]
+    assert [run.info.status for run in runs(uri)] == ["FINISHED"] * 4
+    assert {run.data.metrics["path_length_cm"] for run in runs(uri)} == {runs(uri)[0].data.metrics["path_length_cm"]}
