@@ -154,20 +154,22 @@ def test_a_file_that_is_not_a_database_is_named_in_one_line(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "place, message",
+    "store_file, job_dir, message",
     [
-        ("store_folder_missing", "error: the tracking store's folder {tmp}/nowhere does not exist"),
-        ("store_folder_unwritable", "error: the tracking store's folder /proc cannot be written"),
-        ("outputs_a_file", "error: the job's folder {tmp}/outputs/hydra/run cannot be made: {tmp}/outputs is not a"),
+        ("{tmp}/nowhere/mlflow.db", "{tmp}/r", "error: the tracking store's folder {tmp}/nowhere does not exist"),
+        ("/proc/mlflow.db", "{tmp}/r", "error: the tracking store's folder /proc cannot be written"),
+        (
+            "{tmp}/mlflow.db",
+            "{tmp}/outputs/hydra/run",
+            "error: the job's folder {tmp}/outputs/hydra/run cannot be made: {tmp}/outputs is not a folder",
+        ),
     ],
 )
-def test_a_place_that_cannot_be_written_fails_at_start_in_one_line(tmp_path, place, message):
-    uri = {"store_folder_missing": f"sqlite:///{tmp_path}/nowhere/mlflow.db", "store_folder_unwritable": None}
-    uri = uri.get(place, f"sqlite:///{tmp_path}/mlflow.db") or "sqlite:////proc/mlflow.db"
+def test_a_place_that_cannot_be_written_fails_at_start_in_one_line(tmp_path, store_file, job_dir, message):
     (tmp_path / "outputs").write_text("a file where the outputs folder would be")
-    run_dir = f"hydra.run.dir={tmp_path}/outputs/hydra/run" if place == "outputs_a_file" else f"hydra.run.dir={tmp_path}/r"
+    uri = "sqlite:///" + store_file.format(tmp=tmp_path)
     began = time.perf_counter()
-    done = pipeline(tmp_path, *RUN_JOB, run_dir, uri=uri, store=False)
+    done = pipeline(tmp_path, *RUN_JOB, f"hydra.run.dir={job_dir.format(tmp=tmp_path)}", uri=uri, store=False)
     assert done.returncode == 2 and time.perf_counter() - began < 20
     (line,) = done.stderr.strip().splitlines()
     assert line.startswith(message.format(tmp=tmp_path)), line
