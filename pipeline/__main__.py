@@ -9,6 +9,7 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig
 
+from . import phases
 from .errors import Terminated
 from .schemas import register
 
@@ -57,10 +58,12 @@ def cli() -> None:
     the same host marked it KILLED."""
     started = []
     signal.signal(signal.SIGTERM, terminate)
+    phases.enter("compose")
 
     @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
     def main(cfg: DictConfig):
         started.append(True)
+        phases.enter("job")
         return job(cfg)
 
     try:

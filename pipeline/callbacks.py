@@ -131,22 +131,28 @@ class ParentRun(Callback):
     @staticmethod
     def fail(config: DictConfig, error: BaseException) -> None:
         """End the parent run FAILED, naming ``error``: the sweep stopped before its jobs (Hydra calls no
-        ``on_multirun_end`` then)."""
+        ``on_multirun_end`` then).  When the store cannot be reached the parent stays RUNNING, and the next
+        job on this host marks it KILLED (its process is gone)."""
         from . import tracking
 
         marker = Path(config.hydra.sweep.dir) / tracking.PARENT_FILE
-        if marker.exists():
+        if not marker.exists():
+            return
+        parent = marker.read_text().strip()
+        # a job's user error has printed its line and exited
+        exited = isinstance(error, SystemExit)
+        why = f"a job exited with status {error.code}" if exited else tracking.first_line(error)
+        try:
             mlflow_client = tracking.client(tracking.tracking_uri(config.tracking.uri))
-            parent = marker.read_text().strip()
-            # a job's user error has printed its line and exited
-            exited = isinstance(error, SystemExit)
-            why = f"a job exited with status {error.code}" if exited else tracking.first_line(error)
             mlflow_client.set_tag(parent, "error", why)
             mlflow_client.set_terminated(parent, "FAILED")
+        except Exception:  # noqa: BLE001 - the store is what failed: the next job marks the parent KILLED
+            pass
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
-        from . import tracking
+        from . import phases, tracking
 
+        phases.enter("sweep_end")
         marker = Path(config.hydra.sweep.dir) / tracking.PARENT_FILE
         if not marker.exists():
             return

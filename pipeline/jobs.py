@@ -17,7 +17,7 @@ from sim import METRICS, benchmark_arenas, drive_suite, jittered_starts, suite_a
 from sim.benchmark import physics_check
 
 from . import arenas as arena_pool
-from . import labels, tracking, tuning
+from . import labels, phases, tracking, tuning
 from .callbacks import SIZE_FILE, job_overrides
 from .config import Config, Task
 from .errors import ConfigError
@@ -321,6 +321,7 @@ def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.
 
 def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool, animate: bool) -> dict:
     """``episodes.count`` episodes from jittered starts with seeded noise; mean and spread logged."""
+    phases.enter("episodes")
     e = conf.episodes
     model = conf.sensor_model(noise_sd_cm=e.noise_sd_cm)
     rng = np.random.default_rng(conf.seed)
@@ -351,9 +352,10 @@ def _episodes(conf: Config, arena, theta, run, out: Path, *, membership: bool, a
     if animate:
         from sim.animation import animate_episode
 
+        phases.enter("gif")
         title = f"{conf.controller.label} in {arena.name} ({conf.sim.backend})"
-        gif = animate_episode(arena, episodes[0].trajectory, out / "episode.gif", sensors=model, title=title)
-        run.log_artifact(gif)
+        part = animate_episode(arena, episodes[0].trajectory, out / ".episode.part.gif", sensors=model, title=title)
+        run.log_artifact(part.replace(out / "episode.gif"))  # seconds of writing: a kill leaves no GIF cut short
     _print_summary(conf.controller.label, arena.name, conf.sim.backend, summary)
     return summary
 
@@ -384,6 +386,7 @@ def _drive_all(conf: Config, arenas, theta, *, backend: bool = True) -> pd.DataF
 
 def _suite(conf: Config, suite, theta, run, out: Path) -> dict:
     """The controller over the suite's arenas on the job's backend (kinematic: batched)."""
+    phases.enter("episodes")
     s, c = conf.suite, conf.controller
     table = _drive_all(conf, suite, theta)
     table.to_csv(out / "suite.csv", index=False)

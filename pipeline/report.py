@@ -22,7 +22,7 @@ import pandas as pd
 from fuzzy import theta_from_yaml
 from sim import LEVELS, suite_outcomes
 
-from . import tracking
+from . import phases, tracking
 
 # The paper's published numbers (docs/paper.md): (path cm, time s) per (table, arena, controller).
 PAPER = {
@@ -538,6 +538,7 @@ LEADERBOARD_NOTE = (
 
 def build_report(conf) -> dict:
     """Write the report; returns {"tables": number written}."""
+    phases.enter("report")
     uri = tracking.tracking_uri(conf.tracking.uri)
     out = Path(conf.report.out_dir)
     if not out.is_absolute():

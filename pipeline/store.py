@@ -22,6 +22,7 @@ from contextlib import closing, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import phases
 from .errors import ConfigError
 
 SQLITE = "sqlite:///"
@@ -71,6 +72,7 @@ def ready(uri: str, *, make_folder: bool = False) -> None:
     if inspect(path).whole(head):  # a whole store stays whole: no lock needed to use it
         return
     with locked(path):
+        phases.enter("store")
         state = inspect(path)  # another job may have made it while this one waited
         if state.whole(head):
             return

@@ -10,13 +10,16 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import socket
 import time
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Mapping
+from urllib.parse import urlparse
+from urllib.request import url2pathname
 
-from . import store
+from . import phases, store
 from .errors import ConfigError, TrackingError
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
@@ -136,6 +139,7 @@ class JobRun:
 
     def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None:
         """Log a file of the run's folder (kept there: :func:`sync` may send it later)."""
+        phases.enter("artifacts")
         relative = Path(path).resolve().relative_to(self.folder.resolve())
         self._do({"op": "artifact", "path": relative.as_posix(), "artifact_path": artifact_path})
 
@@ -189,9 +193,24 @@ def push(mlflow_client, run_id: str, folder: Path, entry: dict) -> None:
     elif op == "tags":
         mlflow_client.log_batch(run_id, tags=[RunTag(k, v) for k, v in entry["tags"].items()])
     elif op == "artifact":
-        mlflow_client.log_artifact(run_id, str(folder / entry["path"]), entry["artifact_path"])
+        upload(mlflow_client, run_id, folder / entry["path"], entry["artifact_path"])
     elif op == "end":
         mlflow_client.set_terminated(run_id, entry["status"])
+
+
+def upload(mlflow_client, run_id: str, path: Path, artifact_path: str | None) -> None:
+    """Log one file as an artifact.  Into a local artifact folder it goes whole: copied beside the run's
+    artifacts, then moved among them (MLflow copies in place, so a kill would list a file cut short)."""
+    root = mlflow_client.get_run(run_id).info.artifact_uri
+    if not root.startswith("file:"):
+        mlflow_client.log_artifact(run_id, str(path), artifact_path)
+        return
+    artifacts = Path(url2pathname(urlparse(root).path))
+    folder = artifacts / (artifact_path or "")
+    folder.mkdir(parents=True, exist_ok=True)
+    part = artifacts.parent / f".{path.name}.part"
+    shutil.copyfile(path, part)
+    os.replace(part, folder / path.name)
 
 
 def sync(folder: Path) -> tuple[str, str, str, int]:

@@ -33,6 +33,7 @@ from sim.levels import TRAINING_SEED, VALIDATION_SEED
 from wdo.budget import EvaluationLog, run_budgeted
 
 from . import arenas as arena_pool
+from . import phases
 from .config import Fitness, TrainingConf, TuningConf
 from .errors import ConfigError
 
@@ -248,6 +249,7 @@ def tune(
     check = None if validation is None else rollout_fitness(tuning, controller, sensors, validation, base_seed, threads)
     runs = []
     for seed in (base_seed + s for s in tuning.seeds):
+        phases.enter("tuning")
         fun = fitness_for(tuning, controller, sensors, task, seed, threads, x0)
         x, history, nfev = x0, [], 0
         for stage in range(rounds + 1):

@@ -3,9 +3,16 @@
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
 import pytest
 from servers import MlflowServer, Postgres
-from test_pipeline import pipeline, runs
+from test_pipeline import ROOT, pipeline, runs
 
 EIGHT = ["env=walls,obstacles,ref24_many,ref23_four", "controller=t1sfls,straight", "sim=kinematic", "threads=1"]
 FOUR = ["env=walls,obstacles", "controller=t1sfls,straight", "sim=kinematic", "threads=1"]
@@ -56,3 +63,58 @@ def test_the_cluster_launchers_run_locally_a_4_job_sweep_into_one_server(tmp_pat
         done = pipeline(tmp_path, *FOUR, *LAUNCHERS[launcher], uri=server.uri, multirun=True)
         assert done.returncode == 0, done.stderr
         assert_whole(server.uri, 4)
+
+
+def start_job(tmp_path, uri: str, name: str, *overrides, phases: Path | None = None) -> subprocess.Popen:
+    env = {**os.environ, "MLFLOW_TRACKING_URI": uri, **({"PIPELINE_PHASES": str(phases)} if phases else {})}
+    dirs = [f"hydra.run.dir={tmp_path / name}", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
+    return subprocess.Popen(
+        [sys.executable, "-m", "pipeline", *overrides, *dirs],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+@pytest.mark.slow
+def test_eight_jobs_started_at_once_on_a_fresh_postgresql_backed_server_all_finish(tmp_path):
+    with Postgres() as db, MlflowServer(db.uri, tmp_path / "artifacts", workers=2) as server:
+        jobs = [
+            start_job(tmp_path, server.uri, f"job{i}", f"env={env}", "controller=t1sfls", "sim=kinematic")
+            for i, env in enumerate(["walls", "obstacles", "ref24_many", "ref23_four"] * 2)
+        ]
+        done = [job.communicate(timeout=300) for job in jobs]
+        assert [job.returncode for job in jobs] == [0] * 8, [err.strip().splitlines()[-1:] for _, err in done]
+        found = runs(server.uri)
+        assert len(found) == 8 and {r.info.status for r in found} == {"FINISHED"}
+
+
+@pytest.mark.slow
+def test_a_server_restarted_in_the_middle_of_a_sweep_loses_nothing_once_the_sweep_is_resumed(tmp_path):
+    phases = tmp_path / "phases.txt"
+    with Postgres() as db, MlflowServer(db.uri, tmp_path / "artifacts") as server:
+        sweep = start_job(tmp_path, server.uri, "run", "-m", *EIGHT, phases=phases)
+        while sweep.poll() is None and len(phases_of(phases, "job")) < 3:  # the third job has begun
+            time.sleep(0.01)
+        sweep.send_signal(signal.SIGSTOP)  # held while the server goes down: its next call meets it down
+        server.stop()
+        sweep.send_signal(signal.SIGCONT)
+        _, stderr = sweep.communicate(timeout=300)
+        assert sweep.returncode == 3, stderr  # the job in flight says the store failed, in one line
+        assert stderr.strip().splitlines()[-1].startswith("error: tracking s"), stderr[-2000:]
+        assert "Traceback" not in stderr
+        server.start()  # the same port, the same database
+        resumed = start_job(tmp_path, server.uri, "run", "-m", *EIGHT, "resume=sweep")
+        out, err = resumed.communicate(timeout=300)
+        assert resumed.returncode == 0, err[-2000:]
+        assert "sweep sweep: 8 of 8 jobs FINISHED" in out
+        found, parent, children = sweep_runs(server.uri)
+        assert parent.info.status == "FINISHED" and "RUNNING" not in {r.info.status for r in found}
+        finished = [c.data.tags["overrides"] for c in children if c.info.status == "FINISHED"]
+        assert len(finished) == len(set(finished)) == 8  # each job once, none lost
+
+
+def phases_of(path: Path, phase: str) -> list[str]:
+    return [line for line in path.read_text().splitlines() if line.endswith(f" {phase}")] if path.exists() else []
