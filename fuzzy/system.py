@@ -296,7 +296,7 @@ def scratch_size(system):
     return n_in * n_terms + system.antecedents.shape[0] + n_out * n_centres
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def infer_row(system, q, x, scratch, out):
     """Weighted-average inference of candidate ``q`` of ``system`` (a :class:`Compiled`; row 0 when it has
     one) from numba code: inputs ``x`` (I,), ``scratch`` (:func:`scratch_size`,), outputs ``out`` (O,)."""

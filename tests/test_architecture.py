@@ -92,3 +92,41 @@ def test_every_policy_reads_the_observation_row_by_name():
                 if isinstance(index, ast.Constant) and isinstance(index.value, int):
                     by_number.append(f"{path.relative_to(ROOT)}:{node.lineno}")
     assert not by_number, by_number
+
+
+def compiled_functions() -> dict[str, tuple[str, set, bool, set]]:
+    """Every module-level ``@njit`` function of fuzzy, wdo and sim: name -> (file, its decorator's keywords,
+    inlined always, the names it calls)."""
+    found = {}
+    for path in (p for package in PACKAGES for p in (ROOT / package).rglob("*.py")):
+        for node in ast.parse(path.read_text(), str(path)).body:
+            for decorator in getattr(node, "decorator_list", []):
+                if isinstance(decorator, ast.Call) and getattr(decorator.func, "id", None) == "njit":
+                    keywords = {k.arg: k.value for k in decorator.keywords}
+                    inline = getattr(keywords.get("inline"), "value", None) == "always"
+                    called = (n.func for n in ast.walk(node) if isinstance(n, ast.Call))
+                    calls = {f.id for f in called if isinstance(f, ast.Name)}
+                    found[node.name] = (path.relative_to(ROOT).as_posix(), set(keywords), inline, calls)
+    return found
+
+
+@pytest.mark.parametrize("option", ["fastmath", "error_model"])
+def test_a_kernel_called_by_one_that_sets_fastmath_or_error_model_sets_its_own(option):
+    """numba compiles a callee with its caller's fastmath and error_model unless it sets them, and caches it
+    under its signature alone: whichever caller compiled it first, in any process, decided its numbers for
+    every later one (the shipped tuning moved in the last digits when a baseline compiled one first)."""
+    kernels = compiled_functions()
+    inheriting = set()
+
+    def visit(name: str, seen: set) -> None:
+        for callee in kernels[name][3] & set(kernels) - seen:
+            seen.add(callee)
+            path, keywords, inline, _ = kernels[callee]
+            if option not in keywords and not inline:
+                inheriting.add(f"{path}: {callee}")
+            visit(callee, seen)
+
+    for name, (_, keywords, _, _) in kernels.items():
+        if option in keywords:
+            visit(name, set())
+    assert not inheriting, sorted(inheriting)

@@ -89,7 +89,7 @@ def map_frame(width_cm: float, height_cm: float) -> tuple[float, float, float, f
     return 0.5 * (width_cm - cells * cell_cm), 0.5 * (height_cm - cells * cell_cm), cell_cm, float(cells)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _grid_starts(n2):
     """Where in a map's slots each grid of ``n2`` cells begins: distance, evidence, stamp, parent, mask, end."""
     distance = HEAD_SIZE
@@ -165,7 +165,7 @@ def _centre(grid, c):
     return head.x0 + (c // n + 0.5) * head.cell_cm, head.y0 + (c % n + 0.5) * head.cell_cm
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def start_map(row, frame, x, y, goal_x, goal_y):
     """Place an empty grid (the row is zero) at ``frame`` (:func:`map_frame`), or when its corner is NaN
     centred between the robot at (x, y) and the goal (cm)."""
@@ -207,7 +207,7 @@ def map_rays(g, cones) -> MapRays:
     )
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def record(row, g, rays, ranges, x, y, heading):
     """Add the readings ``ranges`` (S,) cm taken at pose (x, y, heading) to the evidence along ``rays``
     (:class:`MapRays`) of the sensors ``g`` (:class:`sim.policies.ranging.Ranging`); marks the plan out of
@@ -246,7 +246,7 @@ def record(row, g, rays, ranges, x, y, heading):
         grid.head.stale = 1.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _close(grid, inflate_cm, forget_steps):
     """Close the cells within ``inflate_cm`` of an occupied one, open the others (of a :data:`MAP` record); it
     keeps the step at which the first ultrasonic-only cell counted here will be forgotten."""
@@ -317,7 +317,7 @@ def _pop(heap, slot, f, distance, n):
     return first
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
     """The shortest way (8-connected, in cells) over the open cells from the goal's cell to the robot's at (x, y),
     or to the nearest open cell within two of it when the robot stands inside a closed margin: A* searched from
@@ -374,7 +374,7 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
                     _sift_up(heap, slot, estimate, distance, slot[nc])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def occupied_along(row, x, y, direction, start_cm, end_cm):
     """Whether a cell the evidence holds occupied lies on the segment from ``start_cm`` to ``end_cm`` out
     of (x, y) along world ``direction`` (rad), sampled every half cell; cells outside the grid are free."""
@@ -404,7 +404,7 @@ def _in_sight(grid, x0, y0, x1, y1):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def waypoint(row, x, y, goal_x, goal_y):
     """Where to head from (x, y) cm: ``(wx, wy, rest)``, the farthest cell of the planned way still in sight
     (at most :data:`LOOKAHEAD_CELLS` along) and the way from it to the goal (cm); NaN when the goal is in sight,
@@ -428,7 +428,7 @@ def waypoint(row, x, y, goal_x, goal_y):
     return wx, wy, grid.distance[target] * grid.head.cell_cm
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def map_waypoint(row, g, rays, ranges, x, y, heading, goal_x, goal_y, inflate_cm, forget_steps):
     """One step of the map (module docstring): record the readings (``rays``: :class:`MapRays`), replan when
     due, and return the waypoint as :func:`waypoint` does.  ``forget_steps``: how long an occupied cell only

@@ -82,7 +82,7 @@ def across_cone(ox, oy, ci, si, r, offset):
     return ox + r * (ci * co - si * so), oy + r * (si * co + ci * so)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def mover_echo(g, cones, ranges, x, y, heading, snaps, ticks):
     """The nearest echo that moved in since one of the snapshots (module docstring).
 
@@ -119,7 +119,7 @@ def take_snapshot(snap, ranges, x, y, heading, goal_dist):
     snap[HEAD:] = ranges
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def runs_into_echo(g, cones, snaps, ticks, x, y, heading, v_r, v_l, dt_s, ahead, clearance_cm):
     """Whether wheels (v_r, v_l) cm/s held for ``len(ahead)`` steps of ``dt_s`` bring the robot's body nearer
     than ``clearance_cm`` to an infrared echo of the snapshots (the last LAG steps' readings, this one's too),

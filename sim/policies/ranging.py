@@ -66,13 +66,13 @@ def khepera_ranging(gain_per_rad: float = 2.5) -> Ranging:
     )
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def wrap(angle):
     """``angle`` (rad) in [-pi, pi)."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def steer(phi, slow, g):
     """Wheel speeds (v_r, v_l) cm/s that turn toward direction ``phi`` (rad) and drive at ``slow`` (0..1) of the
     top speed when it lies ahead (none when it lies abeam or behind: the robot turns in place)."""
@@ -93,7 +93,7 @@ def steer_either_way(phi, slow, g):
     return spin - forward, -spin - forward
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def arc(speed, radius_cm, side, g):
     """Wheel speeds for a circle of ``radius_cm`` (centre to centre) at ``speed`` cm/s, turning left for side +1."""
     k = side * g.half_axle / radius_cm
@@ -173,7 +173,7 @@ def seen_free(g, ranges, theta, half_angle):
     return free if seen else 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def follow(reading, angle, side, want_cm, lost_cm, g):
     """Wheel speeds that follow the boundary at ``want_cm`` from the surface, keeping it on ``side`` (+1:
     left).  ``reading``, ``angle``: the nearest echo.  The robot drives along the tangent to the nearest echo,
@@ -186,7 +186,7 @@ def follow(reading, angle, side, want_cm, lost_cm, g):
     return steer(phi, min(max(reading / want_cm, 0.5), 1.0), g)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def goal_position(obs):
     """The goal's position (cm) from the observation: the pose plus its distance along its bearing."""
     angle = obs[HEADING] + obs[GOAL_BEARING]
