@@ -1,12 +1,10 @@
-"""Hydra callbacks: the parent MLflow run of a multirun.
+"""Hydra callbacks: the places a run writes, checked first; the parent MLflow run of a multirun.
 
 Hydra turns a callback's exceptions into warnings, so the jobs do their own
 logging and only look here for a parent: a job finds the parent run's id in
-the sweep directory and runs as its child.  The store is created here, once,
-before parallel jobs start (MLflow 3.18 races when parallel jobs create a new
-SQLite store at once).  The parent carries the experiment's name and the
-report tables it makes (its ``tables`` setting): the report builds each table
-from the newest finished sweep that makes it.
+the sweep directory and runs as its child.  The parent carries the experiment's
+name and the report tables it makes (its ``tables`` setting): the report builds
+each table from the newest finished sweep that makes it.
 """
 
 from __future__ import annotations

@@ -12,6 +12,7 @@ works.
 from __future__ import annotations
 
 import fcntl
+import logging
 import os
 import shutil
 import sqlite3
@@ -162,7 +163,13 @@ def create(path: Path) -> None:
     from mlflow.store.tracking.sqlalchemy_store import SqlAlchemyStore
 
     part = _part(path)
-    made = SqlAlchemyStore(f"{SQLITE}{part}", (path.parent / "mlartifacts").as_uri())  # tables, migrations
+    mlflow_log = logging.getLogger("mlflow.store.db.utils")
+    level = mlflow_log.level
+    mlflow_log.setLevel(logging.WARNING)  # its "Creating initial MLflow database tables..." lines: said above
+    try:
+        made = SqlAlchemyStore(f"{SQLITE}{part}", (path.parent / "mlartifacts").as_uri())  # tables, migrations
+    finally:
+        mlflow_log.setLevel(level)
     made.engine.dispose()
     _move_into_place(part, path)
 

@@ -7,6 +7,7 @@ must equal the one built without the crash.  The harness is tests/crashes.py.
 
 from __future__ import annotations
 
+import re
 import shutil
 from pathlib import Path
 
@@ -17,10 +18,11 @@ from test_pipeline import runs
 
 JOB = ("env=walls", "controller=fwdo", "sim=kinematic", "tuning.checkpoint_every=1", "animation=true")
 JOB_PHASES = ("compose", "store", "job", "tuning", "episodes", "artifacts", "gif")
-SWEEP = ("-m", "experiment=table6", "env=walls", "controller=t1sfls,fwdo", *TINY, "threads=1")
+SWEEP = ("-m", "experiment=table6", "env=walls", "controller=fwdo", *TINY, "hydra/launcher=basic")  # one job: it tunes
 SWEEP_PHASES = ("job", "tuning", "episodes", "sweep_end")
 REPORT = ("task=report",)
 REPORT_PHASES = ("report", "artifacts")
+RUN_ID = re.compile(rb"\b[0-9a-f]{32}\b")
 
 
 def reference(folder: Path, overrides) -> tuple[dict[str, float], object]:
@@ -79,10 +81,11 @@ class TestTheJobKilledInEveryPhase:
 
 
 def report_files(folder: Path) -> dict[str, bytes]:
-    """The report's files, the store's path in them made neutral (it names its store)."""
+    """The report's files, with the store's path and the run ids in them made neutral (a table names the run
+    of each cell)."""
     out = folder / "report"
     return {
-        p.name: p.read_bytes().replace(str(folder).encode(), b"<trial>")
+        p.name: RUN_ID.sub(b"<run>", p.read_bytes().replace(str(folder).encode(), b"<trial>"))
         for p in sorted(out.iterdir())
         if p.name not in ("tracking.jsonl", "tracking.synced")
     }
