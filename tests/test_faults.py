@@ -5,14 +5,13 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 import time
 
 import pytest
 import yaml
 from mlflow.tracking import MlflowClient
 from servers import FailingProxy, MlflowServer, empty_store, free_port
-from test_pipeline import ROOT, pipeline, runs
+from test_pipeline import launch, pipeline, runs
 
 # a tuning that lasts several seconds and checkpoints every two iterations
 LONG_TUNING = [
@@ -77,16 +76,9 @@ def test_sync_without_a_job_folder_is_one_line(tmp_path):
 
 
 def start(tmp_path, *overrides, stderr=subprocess.DEVNULL):
-    env = {**os.environ, "MLFLOW_TRACKING_URI": empty_store(f"sqlite:///{tmp_path / 'mlflow.db'}")}
+    uri = empty_store(f"sqlite:///{tmp_path / 'mlflow.db'}")
     dirs = [f"hydra.run.dir={tmp_path / 'run'}", f"checkpoints={tmp_path / 'checkpoints'}"]
-    return subprocess.Popen(
-        [sys.executable, "-m", "pipeline", *overrides, *dirs],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=stderr,
-        text=True,
-    )
+    return launch(*overrides, *dirs, uri=uri, stdout=subprocess.DEVNULL, stderr=stderr)
 
 
 def tuned_theta(uri, run_id, dst):

@@ -47,6 +47,19 @@ def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None, st
     return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
 
 
+def launch(*args, uri: str, env=None, stdout=subprocess.PIPE, stderr=subprocess.PIPE) -> subprocess.Popen:
+    """``python -m pipeline ARGS`` started into the store ``uri`` (``env``: more variables), for a test that
+    waits on it, stops it or starts others beside it."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "pipeline", *args],
+        cwd=ROOT,
+        env={**os.environ, "MLFLOW_TRACKING_URI": uri, **(env or {})},
+        stdout=stdout,
+        stderr=stderr,
+        text=True,
+    )
+
+
 def runs(uri, experiment="fuzzy-wdo"):
     from mlflow.tracking import MlflowClient
 

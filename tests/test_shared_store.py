@@ -3,16 +3,14 @@
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 from servers import MlflowServer, Postgres
-from test_pipeline import ROOT, pipeline, runs
+from test_pipeline import launch, pipeline, runs
 
 EIGHT = ["env=walls,obstacles,ref24_many,ref23_four", "controller=t1sfls,straight", "sim=kinematic", "threads=1"]
 FOUR = ["env=walls,obstacles", "controller=t1sfls,straight", "sim=kinematic", "threads=1"]
@@ -66,16 +64,8 @@ def test_the_cluster_launchers_run_locally_a_4_job_sweep_into_one_server(tmp_pat
 
 
 def start_job(tmp_path, uri: str, name: str, *overrides, phases: Path | None = None) -> subprocess.Popen:
-    env = {**os.environ, "MLFLOW_TRACKING_URI": uri, **({"PIPELINE_PHASES": str(phases)} if phases else {})}
     dirs = [f"hydra.run.dir={tmp_path / name}", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
-    return subprocess.Popen(
-        [sys.executable, "-m", "pipeline", *overrides, *dirs],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    return launch(*overrides, *dirs, uri=uri, env={"PIPELINE_PHASES": str(phases)} if phases else None)
 
 
 @pytest.mark.slow

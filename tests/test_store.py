@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from mlflow.tracking import MlflowClient
 from servers import empty_store
-from test_pipeline import ROOT, pipeline, runs
+from test_pipeline import ROOT, launch, pipeline, runs
 
 from pipeline import store
 
@@ -179,18 +179,7 @@ def test_a_place_that_cannot_be_written_fails_at_start_in_one_line(tmp_path, sto
 @pytest.mark.slow
 def test_four_jobs_started_at_once_on_a_fresh_store_all_finish(tmp_path):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
-    env = {**os.environ, "MLFLOW_TRACKING_URI": uri}
-    jobs = [
-        subprocess.Popen(
-            [sys.executable, "-m", "pipeline", *RUN_JOB, f"hydra.run.dir={tmp_path / f'run{i}'}"],
-            cwd=ROOT,
-            env=env,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
-        for i in range(4)
-    ]
+    jobs = [launch(*RUN_JOB, f"hydra.run.dir={tmp_path / f'run{i}'}", uri=uri) for i in range(4)]
     done = [job.communicate(timeout=300) for job in jobs]
     assert [job.returncode for job in jobs] == [0] * 4, [err.strip().splitlines()[-1:] for _, err in done]
     assert [run.info.status for run in runs(uri)] == ["FINISHED"] * 4
