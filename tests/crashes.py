@@ -2,25 +2,34 @@
 
 A job notes each phase it enters in the file ``$PIPELINE_PHASES`` names (``pipeline.phases``).  A trial
 waits for its phase to begin, sleeps a seeded random part of the time that phase took in an uninterrupted
-run, and kills the process group.  Then the same command must succeed, and :func:`check_store` must find
+run, and kills the process group.  Each command runs in a child forked from the test's process, from the
+entry point of ``python -m pipeline``: a new interpreter would spend most of a short job on its imports.
+Then the same command must succeed, and :func:`check_store` must find
 no run left RUNNING and no artifact in the store that differs from the file its job logged.
 """
 
 from __future__ import annotations
 
 import os
+import runpy
 import signal
-import subprocess
 import sys
 import time
+import traceback
+import warnings
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlparse
 
 import numpy as np
+from hydra.core.global_hydra import GlobalHydra
 from mlflow.tracking import MlflowClient
 from test_pipeline import ROOT, runs
+
+import pipeline.__main__  # noqa: F401 - imported here once, not by each attempt
+import pipeline.jobs  # noqa: F401
+import pipeline.report  # noqa: F401
 
 PHASE_FILE = "phases.txt"
 
@@ -34,15 +43,16 @@ class Attempt:
     stderr: str = ""
 
 
-def command(folder: Path, overrides, attempt: int) -> list[str]:
-    """The command of a trial in ``folder``: its store, checkpoints and sweep there, a job folder per attempt."""
+def arguments(folder: Path, overrides, attempt: int) -> list[str]:
+    """The arguments of a trial's command in ``folder``: its store, checkpoints and sweep there, a job folder per
+    attempt."""
     dirs = [
         f"hydra.run.dir={folder / 'jobs' / f'a{attempt}'}",
         f"hydra.sweep.dir={folder / 'sweep'}",
         f"checkpoints={folder / 'checkpoints'}",
         f"report.out_dir={folder / 'report'}",
     ]
-    return [sys.executable, "-m", "pipeline", *overrides, *dirs]
+    return [*overrides, *dirs]
 
 
 def phases_of(path: Path) -> list[tuple[float, str]]:
@@ -60,35 +70,67 @@ def durations(trace: list[tuple[float, str]], end_s: float) -> dict[str, float]:
     return took
 
 
+def forked(args, env: dict, out: Path, err: Path) -> int:
+    """``python -m pipeline ARGS`` from its entry point in a child of this process, its session's leader; its
+    pid.  The child starts with this process's imports done (seconds a new interpreter spends on MLflow, Hydra
+    and numba's kernels), and is a process of its own: killed, it dies whole."""
+    pid = os.fork()
+    if pid:
+        return pid
+    code = 1
+    try:
+        os.setsid()
+        os.chdir(ROOT)
+        for fd, path in ((1, out), (2, err)):
+            os.dup2(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644), fd)
+        sys.stdout, sys.stderr = open(1, "w", closefd=False), open(2, "w", closefd=False)
+        os.environ.update(env)
+        sys.argv = ["pipeline", *args]
+        warnings.filterwarnings("ignore", category=RuntimeWarning, module="runpy")  # pipeline.__main__ imported
+        GlobalHydra.instance().clear()  # a test of this process may have composed a config
+        runpy.run_module("pipeline", run_name="__main__", alter_sys=True)  # what python -m pipeline runs
+        code = 0
+    except SystemExit as stop:
+        code = stop.code if isinstance(stop.code, int) else int(stop.code is not None)
+    except BaseException:  # noqa: BLE001 - the child reports what ended it and exits, whatever it was
+        traceback.print_exc()
+    finally:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+
+
 def attempt(folder: Path, overrides, number: int, kill: tuple[str, float] | None = None, timeout_s=600) -> Attempt:
     """Run the trial's command once; with ``kill`` = (phase, delay s), SIGKILL it that long after it enters the
     phase (if it ends first, it was not killed)."""
     folder.mkdir(parents=True, exist_ok=True)
-    trace = folder / f"{PHASE_FILE}.{number}"
-    env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{folder / 'mlflow.db'}", "PIPELINE_PHASES": str(trace)}
-    job = subprocess.Popen(
-        command(folder, overrides, number),
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE if kill is None else subprocess.DEVNULL,
-        stderr=subprocess.PIPE if kill is None else subprocess.DEVNULL,
-        text=True,
-        start_new_session=True,  # its process group: a sweep's workers die with it
-    )
-    if kill is None:
-        out, err = job.communicate(timeout=timeout_s)
-        return Attempt(job.returncode, None, time.time(), out, err)
-    phase, delay_s = kill
+    trace, out, err = (folder / f"{name}.{number}" for name in (PHASE_FILE, "stdout", "stderr"))
+    env = {"MLFLOW_TRACKING_URI": f"sqlite:///{folder / 'mlflow.db'}", "PIPELINE_PHASES": str(trace)}
+    pid = forked(arguments(folder, overrides, number), env, out, err)
     deadline = time.time() + timeout_s
-    while job.poll() is None and phase not in (name for _, name in phases_of(trace)):
-        assert time.time() < deadline, f"{phase} did not begin"
-        time.sleep(0.002)
-    time.sleep(delay_s)
-    if job.poll() is not None:
-        return Attempt(job.returncode, None, time.time())
-    os.killpg(job.pid, signal.SIGKILL)
-    job.wait()
-    return Attempt(-signal.SIGKILL, phases_of(trace)[-1][1], time.time())
+    status: list[int] = []  # the child's wait status, once reaped
+
+    def running() -> bool:
+        if not status:
+            reaped, code = os.waitpid(pid, os.WNOHANG)
+            if reaped:
+                status.append(code)
+        return not status
+
+    killed_in = None
+    if kill is not None:
+        phase, delay_s = kill
+        while running() and phase not in (name for _, name in phases_of(trace)):
+            assert time.time() < deadline, f"{phase} did not begin"
+            time.sleep(0.002)
+        time.sleep(delay_s)
+        if running():
+            os.killpg(pid, signal.SIGKILL)
+            killed_in = phases_of(trace)[-1][1]
+    while running():
+        assert time.time() < deadline, "the command did not end"
+        time.sleep(0.005)
+    return Attempt(os.waitstatus_to_exitcode(status[0]), killed_in, time.time(), out.read_text(), err.read_text())
 
 
 @dataclass

@@ -16,7 +16,7 @@ from crashes import Plan, attempt, check_store, durations, phases_of, summary
 from test_experiments import TINY
 from test_pipeline import runs
 
-JOB = ("env=walls", "controller=fwdo", "sim=kinematic", "tuning.checkpoint_every=1", "animation=true")
+JOB = ("env=walls", "controller=fwdo", "sim=kinematic", "tuning.checkpoint_every=1", "animation=true", "figures=false")
 JOB_PHASES = ("compose", "store", "job", "tuning", "episodes", "artifacts", "gif")
 SWEEP = ("-m", "experiment=table6", "env=walls", "controller=fwdo", *TINY, "hydra/launcher=basic")  # one job: it tunes
 SWEEP_PHASES = ("job", "tuning", "episodes", "sweep_end")
