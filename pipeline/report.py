@@ -23,6 +23,7 @@ from fuzzy import theta_from_yaml
 from sim import LEVELS, suite_outcomes
 
 from . import phases, tracking
+from .errors import ConfigError
 
 # The paper's published numbers (docs/paper.md): (path cm, time s) per (table, arena, controller).
 PAPER = {
@@ -543,15 +544,14 @@ def build_report(conf) -> dict:
     out = Path(conf.report.out_dir)
     if not out.is_absolute():
         out = tracking.PROJECT_ROOT / out
-    out.mkdir(parents=True, exist_ok=True)
     runs = Runs(uri, conf.tracking.experiment, conf.report.sweep)
-    if not runs.sweeps:
+    if not runs.sweeps:  # nothing to report: a user error, and no empty folder left behind
         which = f"sweep {conf.report.sweep!r}" if conf.report.sweep else "finished sweeps"
-        print(
-            f"no {which} in {uri} (experiment {conf.tracking.experiment!r}): run an experiment first, "
-            "e.g. python -m pipeline experiment=paper"
+        raise ConfigError(
+            f"task=report: no {which} in {uri} (experiment {conf.tracking.experiment!r}): run an experiment "
+            "first, e.g. python -m pipeline experiment=paper"
         )
-        return {"tables": 0}
+    out.mkdir(parents=True, exist_ok=True)
     report = _Sections(runs, out, [INTRO[0], INTRO[1].format(uri=uri)])
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
@@ -566,7 +566,7 @@ def build_report(conf) -> dict:
             if path.name not in (tracking.JOURNAL, tracking.SYNCED):
                 run.log_artifact(path, "report")
         run.log_metrics({"tables": report.written})
-    print(f"report: {report.written} tables in {out / 'report.md'}")
+    print(f"report: {report.written} table{'' if report.written == 1 else 's'} in {out / 'report.md'}")
     return {"tables": report.written}
 
 

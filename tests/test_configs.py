@@ -341,3 +341,12 @@ def test_suite_max_time_caps_every_episode(tmp_path):
     (run,) = client.search_runs([client.get_experiment_by_name("fuzzy-wdo").experiment_id])
     table = __import__("pandas").read_csv(client.download_artifacts(run.info.run_id, "suite.csv", str(tmp_path)))
     assert len(table) == 3 and (table["time_s"] <= 2.0).all() and summary["reached_rate"] == 0.0
+
+
+def test_the_readme_counts_the_benchmark_its_experiment_file_sweeps():
+    import yaml
+
+    root = Path(__file__).parents[1]
+    params = yaml.safe_load((root / "conf" / "experiment" / "benchmark.yaml").read_text())["hydra"]["sweeper"]["params"]
+    controllers, levels = (len(str(params[key]).split(",")) for key in ("controller", "suite.level"))
+    assert f"the leaderboard: {controllers} controllers x {levels} levels" in (root / "README.md").read_text()

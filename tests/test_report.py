@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pandas as pd
 import pytest
+from test_pipeline import pipeline
 
 from pipeline import report
 
@@ -52,3 +53,14 @@ def test_the_gap_table_sets_simulation_against_experiment():
     gaps = report.gap_table(RUNS).set_index(["arena", "controller"])
     assert gaps.loc[("walls", "t1sfls"), "path_gap_pct"] == pytest.approx(2.0)
     assert gaps.loc[("obstacles", "fwdo"), "real_path"] == 100.0
+
+
+def test_a_report_with_nothing_to_report_is_one_line_exit_2_and_writes_nothing(tmp_path):
+    out = tmp_path / "report"
+    done = pipeline(tmp_path, "task=report", f"report.out_dir={out}")
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.strip().splitlines() == [
+        f"error: task=report: no finished sweeps in sqlite:///{tmp_path / 'mlflow.db'} (experiment 'fuzzy-wdo'): "
+        "run an experiment first, e.g. python -m pipeline experiment=paper"
+    ]
+    assert not out.exists()
