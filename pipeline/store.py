@@ -12,6 +12,7 @@ works.
 from __future__ import annotations
 
 import fcntl
+import functools
 import logging
 import os
 import shutil
@@ -104,6 +105,7 @@ def check_folder(folder: Path, *, make: bool, what: str) -> None:
         raise ConfigError(f"{what} {folder} cannot be written ({error.strerror})") from None
 
 
+@functools.cache  # every tracking client asks; alembic reads its scripts each time (about 20 ms)
 def head_revision() -> str:
     """The newest schema migration of the installed MLflow."""
     from mlflow.store.db.utils import _get_latest_schema_revision
