@@ -15,6 +15,7 @@ defaults:
   - optional experiment: null
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none
+  - override hydra/help: menu
 
 hydra:
   job:

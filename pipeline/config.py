@@ -26,7 +26,15 @@ from sim import BENCHMARK_SIZE, LEVELS, SENSINGS, SENSOR_MODELS, SensorModel, se
 
 from .errors import ConfigError, at_least, positive
 
-Task = StrEnum("Task", ["run", "tune", "suite", "report", "sync", "export_map"])
+TASKS = {  # task=...: what each does, in a line (python -m pipeline --help lists them)
+    "run": "drive the controller's episodes in env (tuning it first when it is tuned and the store has no winner yet)",
+    "tune": "tune the controller and log its winner, driving nothing",
+    "suite": "drive the controller over a level's held-out arenas (suite.level), a folder of arena files or a scenario",
+    "report": "build the tables and figures from the store's finished runs into outputs/report",
+    "sync": "log what a job's folder (run_dir=...) holds and its store has not got, as after a store fault",
+    "export_map": "write the job's arena as a ROS map pair and an arena file naming it (export.out=...)",
+}
+Task = StrEnum("Task", list(TASKS))
 Sensors = StrEnum("Sensors", list(SENSOR_MODELS))
 Sensing = StrEnum("Sensing", list(SENSINGS))
 Fitness = StrEnum("Fitness", ["rollout", "crmse"])

@@ -5,7 +5,7 @@ from __future__ import annotations
 from hydra.core.config_store import ConfigStore
 from omegaconf import OmegaConf, open_dict
 
-from . import controllers, optimisers, simulators
+from . import controllers, menu, optimisers, simulators
 from .config import Config
 
 
@@ -18,6 +18,8 @@ def register() -> None:
     config, typed, with its default, and overridable, beside the ``_target_`` that ``config.build`` makes.
     """
 
+    if not OmegaConf.has_resolver("menu"):  # the help template (conf/hydra/help/menu.yaml)
+        OmegaConf.register_new_resolver("menu", menu.menu)
     store = ConfigStore.instance()
     store.store(name="schema", node=Config)
     for group, module, base in (

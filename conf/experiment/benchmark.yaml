@@ -1,6 +1,6 @@
 # @package _global_
-# Beyond the paper: the navigation benchmark.  Every controller on every level's 200 held-out arenas
-# (kinematic, batched), and the first 20 of each under PyBullet with the khepera_real profile.  The
+# Beyond the paper: the navigation benchmark, every controller on every level's 200 held-out arenas
+# (kinematic, batched); the first 20 of each also under PyBullet with the khepera_real profile.  The
 # report's leaderboard gives, per level and controller, success with its 95 % interval, collisions,
 # the outcome classes, SPL, path / optimal and time on successes, smoothness, and the physics check.
 defaults:
