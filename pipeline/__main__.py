@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import io
 import signal
 import sys
+from contextlib import contextmanager, redirect_stdout
 from pathlib import Path
 
 import hydra
 from omegaconf import DictConfig
 
-from . import phases
+from . import phases, progress
 from .errors import Terminated
 from .schemas import register
 
@@ -36,14 +38,38 @@ def job(cfg: DictConfig):
         output_dir=Path(hydra_cfg.runtime.output_dir),
         overrides=tuple(hydra_cfg.overrides.task),
     )
+    status = 1  # what the sweep's progress is told if the job ends otherwise (a crash, Ctrl-C)
     try:
-        return run_job(load(cfg), context)
+        with whole_block(multirun), progress.compiling():
+            summary = run_job(load(cfg), context)
+        status = 0
+        return summary
     except ConfigError as error:
+        status = 2
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)
     except TrackingError as error:
+        status = 3
         print(f"error: {error}", file=sys.stderr)
         sys.exit(3)
+    finally:
+        progress.job_ended(context.sweep_dir, status)
+
+
+@contextmanager
+def whole_block(buffered: bool):
+    """Within: with ``buffered`` (a sweep's job, beside others), stdout is held and written in one piece at the
+    end, so that parallel jobs' lines do not interleave."""
+    if not buffered:
+        yield
+        return
+    held = io.StringIO()
+    try:
+        with redirect_stdout(held):
+            yield
+    finally:
+        sys.stdout.write(held.getvalue())
+        sys.stdout.flush()
 
 
 def terminate(signum, frame):

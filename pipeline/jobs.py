@@ -17,7 +17,7 @@ from sim import METRICS, benchmark_arenas, drive_suite, jittered_starts, suite_a
 from sim.benchmark import physics_check
 
 from . import arenas as arena_pool
-from . import labels, phases, tracking, tuning
+from . import labels, phases, progress, tracking, tuning
 from .callbacks import SIZE_FILE, job_overrides
 from .config import Config, Task
 from .errors import ConfigError
@@ -369,19 +369,28 @@ def _held_out(conf: Config, theta, n: int) -> dict:
 
 def _drive_all(conf: Config, arenas, theta, *, backend: bool = True) -> pd.DataFrame:
     """One episode per arena from its start (``sim.drive_suite``) at the job's step and sensors, on the job's
-    backend and profile (``backend=False``: kinematic and ideal)."""
+    backend and profile (``backend=False``: kinematic and ideal), with a bar of the arenas done on a terminal."""
     c, dt, sim = conf.controller, conf.sim.dt_s, conf.sim
     on = dict(backend=sim.backend, profile=str(sim.profile), physics=sim.physics()) if backend else {}
-    return drive_suite(
-        lambda arena: c.policy(arena, theta, dt),
-        arenas,
-        per_arena=c.needs_map,
-        dt_s=dt,
-        sensors=conf.sensor_model(),
-        seed=conf.seed,
-        threads=conf.threads,
-        **on,
-    )
+    reached = []
+    with progress.bar(len(arenas), f"{c.label} on {len(arenas)} arenas", unit=" arenas") as arenas_done:
+
+        def on_episode(row) -> None:
+            reached.append(row["reached"])
+            arenas_done.set_postfix(reached=f"{sum(reached) / len(reached):.0%}", refresh=False)
+            arenas_done.update(1)
+
+        return drive_suite(
+            lambda arena: c.policy(arena, theta, dt),
+            arenas,
+            per_arena=c.needs_map,
+            dt_s=dt,
+            sensors=conf.sensor_model(),
+            seed=conf.seed,
+            threads=conf.threads,
+            on_episode=on_episode,
+            **on,
+        )
 
 
 def _suite(conf: Config, suite, theta, run, out: Path) -> dict:

@@ -61,6 +61,7 @@ def run_tags(conf: Config, arena, *, experiment: str, sweep_id: str, overrides: 
         "kind": kind,
         "controller": conf.controller.name,
         "controller_label": conf.controller.label,
+        "controller_colour": conf.controller.colour,
         "sensors": str(conf.sensors),
         "sensing": str(conf.sensing),
         "git_commit": git_commit(),

@@ -22,7 +22,7 @@ import pandas as pd
 from fuzzy import theta_from_yaml
 from sim import LEVELS, suite_outcomes
 
-from . import phases, tracking
+from . import phases, progress, tracking
 from .errors import ConfigError
 
 # The paper's published numbers (docs/paper.md): (path cm, time s) per (table, arena, controller).
@@ -444,8 +444,34 @@ def _markdown(title: str, table: pd.DataFrame, note: str = "") -> str:
     return f"## {title}\n\n{note}\n\n{text}\n" if note else f"## {title}\n\n{text}\n"
 
 
-def _trajectory_figure(runs: Runs, tmp: Path, out: Path) -> bool:
-    """The first episode of each controller on each paper arena, from the sweep of that arena's table."""
+PAPER_PANELS = ("table6", "fig10", "table7", "table8")  # the tables whose arenas the trajectory figure draws
+
+
+def trajectory_panels(runs: Runs) -> list[tuple[str, str, str | None, list]]:
+    """(arena, sim, profile, its cells) for each paper arena its table's sweep drove, a cell (the newest job) per
+    controller driven in it, T1-SFLS and Fuzzy-WDO first."""
+    panels = []
+    for table in PAPER_PANELS:
+        envs, _, sim, profile = TABLES[table]
+        jobs = runs.of(table)
+        for env in envs:
+            names = set(jobs.loc[(jobs["kind"] == "episodes") & (jobs["env"] == env), "controller"])
+            names = sorted(names, key=lambda name: (name not in ("t1sfls", "fwdo"), name != "t1sfls", name))
+            cells = [cell for name in names if (cell := _cell(jobs, env, name, sim, profile)) is not None]
+            if cells:
+                panels.append((env, sim, profile, cells))
+    return panels
+
+
+def _tag(cell: pd.Series, key: str, default: str) -> str:
+    """A job's tag, or ``default`` for a job logged before the tag existed."""
+    value = cell.get(key)
+    return value if isinstance(value, str) and value else default
+
+
+def trajectory_figure(runs: Runs, tmp: Path):
+    """The first episode of every controller driven on each paper arena, a panel per arena driven (none empty);
+    None when no paper arena was driven."""
     from matplotlib.figure import Figure
 
     from sim import plot_episodes
@@ -453,34 +479,26 @@ def _trajectory_figure(runs: Runs, tmp: Path, out: Path) -> bool:
 
     from .arenas import named_arena
 
-    controllers = (
-        ("t1sfls", "T1-SFLS", "green"),
-        ("fwdo", "Fuzzy-WDO", "red"),
-        ("faisal2013", "[23] re-impl.", "tab:blue"),
-        ("cherroun2013", "[24] re-impl.", "tab:purple"),
-    )
-    fig = Figure(figsize=(15, 10))
-    axes = fig.subplots(2, 3)
-    drawn = False
-    panels = [(env, table) for table in ("table6", "fig10", "table7", "table8") for env in TABLES[table][0]]
-    for ax, (env, table) in zip(axes.ravel(), panels):
-        _, _, sim, profile = TABLES[table]
-        eps, labels, colours = [], [], []
-        for ctrl, label, colour in controllers:
-            cell = _cell(runs.of(table), env, ctrl, sim, profile)
-            if cell is None:
-                continue
+    panels = trajectory_panels(runs)
+    if not panels:
+        return None
+    columns = min(3, math.ceil(math.sqrt(len(panels))))
+    rows = math.ceil(len(panels) / columns)
+    fig = Figure(figsize=(5 * columns, 5 * rows))
+    axes = fig.subplots(rows, columns, squeeze=False).ravel()
+    for ax, (env, sim, profile, cells) in zip(axes, panels):
+        episodes = []
+        for cell in cells:
             path = tracking.download(runs.uri, cell["run_id"], "trajectories/trajectory_0.csv", tmp / cell["run_id"])
-            eps.append(Episode(pd.read_csv(path), {}))
-            labels.append(label)
-            colours.append(colour)
-        plot_episodes(named_arena(env), eps, labels, colours=colours, ax=ax)
+            episodes.append(Episode(pd.read_csv(path), {}))
+        labels = [_tag(cell, "controller_label", cell["controller"]) for cell in cells]
+        colours = [_tag(cell, "controller_colour", "0.3") for cell in cells]
+        plot_episodes(named_arena(env), episodes, labels, colours=colours, ax=ax)
         ax.set_title(f"{env} ({sim}{'' if profile is None else ', ' + profile})")
-        drawn = drawn or bool(eps)
-    if drawn:
-        fig.tight_layout()
-        fig.savefig(out / "trajectories.png", dpi=100)
-    return drawn
+    for ax in axes[len(panels) :]:
+        fig.delaxes(ax)
+    fig.tight_layout()
+    return fig
 
 
 def _tuning_figures(runs: Runs, run_id: str, theta: np.ndarray, out: Path) -> list[str]:
@@ -553,19 +571,25 @@ def build_report(conf) -> dict:
         )
     out.mkdir(parents=True, exist_ok=True)
     report = _Sections(runs, out, [INTRO[0], INTRO[1].format(uri=uri)])
-    with tempfile.TemporaryDirectory() as tmp_name:
+    with tempfile.TemporaryDirectory() as tmp_name, progress.bar(4, "report", unit=" parts") as parts_done:
         tmp = Path(tmp_name)
         _paper_sections(report, tmp)
+        parts_done.update(1)
         _benchmark_sections(report, uri, tmp)
-        if _trajectory_figure(runs, tmp, out):
+        parts_done.update(1)
+        if (fig := trajectory_figure(runs, tmp)) is not None:
+            fig.savefig(out / "trajectories.png", dpi=100)
             report.figures.insert(0, "trajectories.png")
-    parts = report.parts + [f"![{f}]({f})\n" for f in report.figures]
-    (out / "report.md").write_text("\n".join(parts))
-    with tracking.JobRun(uri, conf.tracking.experiment, run_name="report", tags={"kind": "report"}, folder=out) as run:
-        for path in sorted(out.iterdir()):
-            if path.name not in (tracking.JOURNAL, tracking.SYNCED):
-                run.log_artifact(path, "report")
-        run.log_metrics({"tables": report.written})
+        parts_done.update(1)
+        parts = report.parts + [f"![{f}]({f})\n" for f in report.figures]
+        (out / "report.md").write_text("\n".join(parts))
+        with tracking.JobRun(
+            uri, conf.tracking.experiment, run_name="report", tags={"kind": "report"}, folder=out
+        ) as run:
+            for path in sorted(out.iterdir()):
+                if path.name not in (tracking.JOURNAL, tracking.SYNCED):
+                    run.log_artifact(path, "report")
+            run.log_metrics({"tables": report.written})
     print(f"report: {report.written} table{'' if report.written == 1 else 's'} in {out / 'report.md'}")
     return {"tables": report.written}
 

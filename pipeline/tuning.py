@@ -20,7 +20,6 @@ from __future__ import annotations
 import hashlib
 import json
 import shutil
-import sys
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -36,6 +35,7 @@ from . import arenas as arena_pool
 from . import phases
 from .config import Fitness, TrainingConf, TuningConf
 from .errors import ConfigError
+from .progress import bar
 
 CODE_PACKAGES = ("fuzzy", "wdo", "sim")
 
@@ -136,34 +136,6 @@ def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed:
     return hashlib.sha256(json.dumps(described, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
 
-class _LogProgress:
-    """Progress for a log (stderr not a terminal): a line at each quarter of the ``total`` iterations."""
-
-    def __init__(self, total: int, what: str):
-        self.total, self.what, self.done, self.best = total, what, 0, ""
-
-    def set_postfix(self, best: str) -> None:
-        self.best = best
-
-    def update(self, n: int) -> None:
-        before, self.done = self.done, self.done + n
-        if 4 * self.done // self.total > 4 * before // self.total:
-            line = f"{self.what}: {self.done}/{self.total} iterations, best cost {self.best}"
-            print(line, file=sys.stderr, flush=True)
-
-    def close(self) -> None:
-        pass
-
-
-def _progress(total: int, what: str):
-    """A bar on a terminal, a line at each quarter in a log."""
-    if not sys.stderr.isatty():
-        return _LogProgress(total, what)
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=what, unit="it", leave=False)
-
-
 def run_tuner(
     fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, progress, checkpoint: Path | None = None
 ):
@@ -172,8 +144,12 @@ def run_tuner(
     path) its evaluations are saved there every ``tuning.checkpoint_every`` iterations and when it ends, and
     a run that finds the file resumes from it (a finished one replays without evaluating anything)."""
 
+    populations = []
+
     def on_iteration(best: float) -> None:
-        progress.update(1)
+        populations.append(best)
+        if len(populations) > 1:  # the first population is the start, not an iteration
+            progress.update(1)
         progress.set_postfix(best=f"{best:.3f}")
 
     algorithm = optimiser.algorithm(tuning.pop_size, x0, lower, upper, np.random.default_rng(seed))
@@ -243,8 +219,9 @@ def tune(
     """
     x0, lower, upper = controller.search_space(tuning)
     rounds = tuning.dagger_rounds if tuning.fitness == Fitness.crmse else 0
-    iterations = len(tuning.seeds) * (rounds + 1) * (tuning.max_iter + 1)
-    progress = _progress(iterations, f"tuning ({optimiser.name})")
+    restarts = len(tuning.seeds) * (rounds + 1)
+    what = f"tuning ({optimiser.name}): {tuning.max_iter} iterations x {restarts} run{'s' * (restarts > 1)}"
+    progress = bar(restarts * tuning.max_iter, what)
     # every candidate is validated on the same rollout seed (the same sensor noise, if any): comparable costs
     check = None if validation is None else rollout_fitness(tuning, controller, sensors, validation, base_seed, threads)
     runs = []

@@ -82,6 +82,7 @@ def drive_suite(
     backend: str = "kinematic",
     profile="ideal",
     physics=None,
+    on_episode=None,
 ):
     """One episode per arena from its start, as a table (one row per arena).
 
@@ -92,17 +93,23 @@ def drive_suite(
         The policy needs its arena (a map): episodes one by one; else, kinematic, one batched rollout.
     dt_s : float, s
     backend, profile, physics : as ``run_episode``'s; another backend than kinematic drives one by one.
+    on_episode : callable(row dict), optional
+        Called with each arena's row as it ends (batched: all of them at the end), for progress.
     """
+    on_episode = on_episode or (lambda row: None)
     if per_arena or backend != "kinematic":
         episode = dict(backend=backend, seed=seed, dt_s=dt_s, sensors=sensors, profile=profile, physics=physics)
-        rows = [
-            dict(arena=a.name, robot=i, **run_episode(make_policy(a), a, **episode).metrics)
-            for i, a in enumerate(arenas)
-        ]
+        rows = []
+        for i, a in enumerate(arenas):
+            rows.append(dict(arena=a.name, robot=i, **run_episode(make_policy(a), a, **episode).metrics))
+            on_episode(rows[-1])
         return pd.DataFrame(rows)
     robots = np.arange(len(arenas))
     policy = make_policy(None)
-    return rollout(policy, arenas, robots, dt_s=dt_s, sensors=sensors, seed=seed, threads=threads, profile=profile)
+    table = rollout(policy, arenas, robots, dt_s=dt_s, sensors=sensors, seed=seed, threads=threads, profile=profile)
+    for row in table.to_dict("records"):
+        on_episode(row)
+    return table
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -348,6 +349,13 @@ def test_a_joblib_multirun_on_a_new_store_gives_a_parent_with_four_finished_chil
         ("obstacles", "t1sfls"),
         ("obstacles", "fwdo"),
     }
+    # each job's lines in one block: from its "[k/4] run ID" to "run ID FINISHED", no other job's line within
+    lines = [line for line in done.stdout.splitlines() if not line.startswith("sweep ")]
+    starts = [i for i, line in enumerate(lines) if re.match(r"\[\d/4\] run ", line)]
+    assert len(starts) == 4
+    for begin, end in zip(starts, [*starts[1:], len(lines)]):
+        run_id = lines[begin].split()[2]
+        assert lines[end - 1].startswith(f"run {run_id} FINISHED"), lines[begin:end]
 
 
 @pytest.mark.slow
@@ -423,7 +431,7 @@ def test_the_console_says_run_store_how_to_open_it_and_tuned_or_reused_and_the_l
     tuned, reused = runs(uri)
     assert f"run {tuned.info.run_id} (Fuzzy-PSO · walls · kinematic · seed 0)" in first.stdout
     assert "tuning Fuzzy-PSO (key " in first.stdout and "reusing" not in first.stdout
-    assert "tuning (pso): " in first.stderr and "iterations, best cost " in first.stderr  # progress in a log
+    assert "tuning (pso)" not in first.stderr and "it/s" not in first.stderr  # no progress in a log
     assert f"reusing the tuning of run {tuned.info.run_id}" in second.stdout and "tuning Fuzzy-PSO" not in second.stdout
     for done, run in ((first, tuned), (second, reused)):
         assert done.stdout.strip().splitlines()[-1] == (

@@ -64,3 +64,35 @@ def test_a_report_with_nothing_to_report_is_one_line_exit_2_and_writes_nothing(t
         "run an experiment first, e.g. python -m pipeline experiment=paper"
     ]
     assert not out.exists()
+
+
+class OneSweep:
+    """What ``trajectory_figure`` reads of a store: a sweep that made table 6 alone (``RUNS`` and one more)."""
+
+    uri = "sqlite:///unused.db"
+
+    def __init__(self):
+        arena = job("obstacles", "fwdo_arena", "kinematic", "ideal", 170.0, 7, "g")
+        self.jobs = pd.concat([RUNS, pd.DataFrame([arena | {"controller_label": "Fuzzy-WDO (in-arena)"}])])
+
+    def of(self, table):
+        return self.jobs if table == "table6" else pd.DataFrame(columns=report.COLUMNS)
+
+
+def test_the_trajectory_figure_has_a_panel_per_arena_driven_each_with_every_controller_driven_in_it(
+    tmp_path, monkeypatch
+):
+    def download(uri, run_id, path, folder):
+        folder.mkdir(parents=True, exist_ok=True)
+        pd.DataFrame({"x": [50.0, 60.0], "y": [50.0, 55.0]}).to_csv(folder / "t.csv", index=False)
+        return folder / "t.csv"
+
+    monkeypatch.setattr(report.tracking, "download", download)
+    fig = report.trajectory_figure(OneSweep(), tmp_path)
+    assert [ax.get_title() for ax in fig.axes] == ["obstacles (kinematic, ideal)", "walls (kinematic, ideal)"]
+    drawn = [set(ax.get_legend_handles_labels()[1]) for ax in fig.axes]
+    assert {"t1sfls", "fwdo", "Fuzzy-WDO (in-arena)"} <= drawn[0] and "t1sfls" in drawn[1]
+    assert drawn[1] & {"fwdo", "Fuzzy-WDO (in-arena)"} == set()  # walls: only T1-SFLS was driven there
+    assert (
+        report.trajectory_figure(type("Empty", (OneSweep,), {"of": lambda self, t: self.jobs[:0]})(), tmp_path) is None
+    )
