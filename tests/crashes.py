@@ -11,25 +11,17 @@ no run left RUNNING and no artifact in the store that differs from the file its 
 from __future__ import annotations
 
 import os
-import runpy
 import signal
-import sys
 import time
-import traceback
-import warnings
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlparse
 
 import numpy as np
-from hydra.core.global_hydra import GlobalHydra
+from forked import forked
 from mlflow.tracking import MlflowClient
-from test_pipeline import ROOT, runs
-
-import pipeline.__main__  # noqa: F401 - imported here once, not by each attempt
-import pipeline.jobs  # noqa: F401
-import pipeline.report  # noqa: F401
+from test_pipeline import runs
 
 PHASE_FILE = "phases.txt"
 
@@ -68,36 +60,6 @@ def durations(trace: list[tuple[float, str]], end_s: float) -> dict[str, float]:
     for (t, name), (t_next, _) in zip(trace, trace[1:] + [(end_s, "")]):
         took[name] = took.get(name, 0.0) + (t_next - t)
     return took
-
-
-def forked(args, env: dict, out: Path, err: Path) -> int:
-    """``python -m pipeline ARGS`` from its entry point in a child of this process, its session's leader; its
-    pid.  The child starts with this process's imports done (seconds a new interpreter spends on MLflow, Hydra
-    and numba's kernels), and is a process of its own: killed, it dies whole."""
-    pid = os.fork()
-    if pid:
-        return pid
-    code = 1
-    try:
-        os.setsid()
-        os.chdir(ROOT)
-        for fd, path in ((1, out), (2, err)):
-            os.dup2(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644), fd)
-        sys.stdout, sys.stderr = open(1, "w", closefd=False), open(2, "w", closefd=False)
-        os.environ.update(env)
-        sys.argv = ["pipeline", *args]
-        warnings.filterwarnings("ignore", category=RuntimeWarning, module="runpy")  # pipeline.__main__ imported
-        GlobalHydra.instance().clear()  # a test of this process may have composed a config
-        runpy.run_module("pipeline", run_name="__main__", alter_sys=True)  # what python -m pipeline runs
-        code = 0
-    except SystemExit as stop:
-        code = stop.code if isinstance(stop.code, int) else int(stop.code is not None)
-    except BaseException:  # noqa: BLE001 - the child reports what ended it and exits, whatever it was
-        traceback.print_exc()
-    finally:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(code)
 
 
 def attempt(folder: Path, overrides, number: int, kill: tuple[str, float] | None = None, timeout_s=600) -> Attempt:

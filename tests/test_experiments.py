@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 import pytest
+import quickstart
 import yaml
 from servers import empty_store
 from test_pipeline import pipeline, runs
@@ -51,6 +52,14 @@ EXPERIMENTS = [
 ]
 
 
+# docs/quickstart.md's sweeps: the paper and the benchmark, as the page writes them (TINY after them wins)
+PAPER_PART, BENCHMARK_PART = quickstart.part("The paper"), quickstart.part("A benchmark")
+ARGS = {
+    "paper": quickstart.pipeline_args(PAPER_PART[0].script)[0],
+    "benchmark": quickstart.pipeline_args(BENCHMARK_PART[0].script)[0],
+}
+
+
 def sweep_size(name: str) -> int:
     params = yaml.safe_load((CONF / f"{name}.yaml").read_text())["hydra"]["sweeper"]["params"]
     return math.prod(len(str(v).split(",")) for v in params.values())
@@ -70,7 +79,10 @@ def store(tmp_path_factory):
     uri = empty_store(f"sqlite:///{store / 'mlflow.db'}")
 
     def sweep(names):
-        return [pipeline(store, f"experiment={n}", *TINY, f"hydra.sweep.dir={store / n}", uri=uri) for n in names]
+        return [
+            pipeline(store, *ARGS.get(n, [f"experiment={n}"]), *TINY, f"hydra.sweep.dir={store / n}", uri=uri)
+            for n in names
+        ]
 
     others = [n for n in EXPERIMENTS if n not in ("benchmark", "paper")]
     with ThreadPoolExecutor(2) as pool:
@@ -176,3 +188,13 @@ def test_report_sweep_builds_every_table_from_that_sweep_only(store):
     assert pipeline(store, "task=report", "report.sweep=table6", f"report.out_dir={out}", uri=uri).returncode == 0
     assert sorted(p.name for p in out.glob("*.csv")) == ["table6.csv"]
     assert "Sweep `table6` (experiment=table6)" in (out / "report.md").read_text()
+
+
+def test_the_quickstarts_sweeps_and_report_print_what_the_page_shows(store, report):
+    """docs/quickstart.md's first and last parts: their commands are this file's, and print its lines (any
+    numbers: the budget here is tiny)."""
+    for part, name in ((PAPER_PART, "paper"), (BENCHMARK_PART, "benchmark")):
+        (step,) = part
+        assert quickstart.pipeline_args(step.script) == [ARGS[name], ["task=report"]]
+        printed = store[1][name][0].stdout + report[1].stdout
+        assert quickstart.missing(step.shown, printed, numbers=False) == [], printed[-3000:]

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import forked
 import pytest
 from servers import MlflowServer, empty_store
 
@@ -22,13 +23,11 @@ TINY = [
 
 
 def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None, store=True):
-    """``python -m pipeline`` in a subprocess, into ``uri`` (default: a store in ``tmp_path``, made empty first
-    unless ``store`` is false: for a test that checks the job made none)."""
+    """``python -m pipeline`` to its end, forked from this process (``tests/forked.py``), into ``uri`` (default: a
+    store in ``tmp_path``, made empty first unless ``store`` is false: for a test that checks the job made
+    none)."""
     uri = uri or f"sqlite:///{tmp_path / 'mlflow.db'}"
     uri = empty_store(uri) if store else uri
-    env = {**os.environ, "MLFLOW_TRACKING_URI": uri}
-    if pythonpath:
-        env["PYTHONPATH"] = os.pathsep.join([str(pythonpath), env.get("PYTHONPATH", "")])
     dirs = [
         f"hydra.run.dir={tmp_path / 'run'}",
         f"hydra.sweep.dir={tmp_path / 'sweep'}",
@@ -37,15 +36,9 @@ def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None, st
     given = {o.split("=")[0] for o in overrides}
     if "animation" not in given and not multirun:
         overrides = (*overrides, "animation=false")  # a GIF costs a single job 4 s: only the tests of it make one
-    cmd = [
-        sys.executable,
-        "-m",
-        "pipeline",
-        *(["-m"] if multirun else []),
-        *overrides,
-        *(d for d in dirs if d.split("=")[0] not in given),
-    ]
-    return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    args = [*(["-m"] if multirun else []), *overrides, *(d for d in dirs if d.split("=")[0] not in given)]
+    env = {"MLFLOW_TRACKING_URI": uri}
+    return forked.run(args, env, tmp_path / "streams", pythonpath=str(pythonpath) if pythonpath else None)
 
 
 def launch(*args, uri: str, env=None, stdout=subprocess.PIPE, stderr=subprocess.PIPE) -> subprocess.Popen:
@@ -349,13 +342,17 @@ def test_a_joblib_multirun_on_a_new_store_gives_a_parent_with_four_finished_chil
         ("obstacles", "t1sfls"),
         ("obstacles", "fwdo"),
     }
-    # each job's lines in one block: from its "[k/4] run ID" to "run ID FINISHED", no other job's line within
-    lines = [line for line in done.stdout.splitlines() if not line.startswith("sweep ")]
-    starts = [i for i, line in enumerate(lines) if re.match(r"\[\d/4\] run ", line)]
-    assert len(starts) == 4
-    for begin, end in zip(starts, [*starts[1:], len(lines)]):
-        run_id = lines[begin].split()[2]
-        assert lines[end - 1].startswith(f"run {run_id} FINISHED"), lines[begin:end]
+    # each job's lines in one block, up to its "run ID FINISHED": its "[k/4] run ID" header within, no other's
+    blocks, block = [], []
+    for line in done.stdout.splitlines():
+        block.append(line)
+        if re.match(r"run [0-9a-f]{32} FINISHED", line):
+            blocks.append(block)
+            block = []
+    assert len(blocks) == 4
+    for block in blocks:
+        (header,) = [line for line in block if re.match(r"\[\d/4\] run ", line)]
+        assert header.split()[2] == block[-1].split()[1], block
 
 
 @pytest.mark.slow
