@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
 import time
 
 import pytest
@@ -75,10 +74,10 @@ def test_sync_without_a_job_folder_is_one_line(tmp_path):
     ]
 
 
-def start(tmp_path, *overrides, stderr=subprocess.DEVNULL):
+def start(tmp_path, *overrides):
     uri = empty_store(f"sqlite:///{tmp_path / 'mlflow.db'}")
     dirs = [f"hydra.run.dir={tmp_path / 'run'}", f"checkpoints={tmp_path / 'checkpoints'}"]
-    return launch(*overrides, *dirs, uri=uri, stdout=subprocess.DEVNULL, stderr=stderr)
+    return launch(*overrides, *dirs, uri=uri, folder=tmp_path / "streams")
 
 
 def tuned_theta(uri, run_id, dst):
@@ -96,7 +95,7 @@ def wait_for_checkpoint(job, folder, name, seconds=300):
 
 @pytest.mark.slow
 def test_a_job_sent_sigterm_ends_its_run_killed_at_once_in_one_line(tmp_path):
-    job = start(tmp_path, *LONG_TUNING, stderr=subprocess.PIPE)
+    job = start(tmp_path, *LONG_TUNING)
     wait_for_checkpoint(job, tmp_path / "checkpoints", "seed0_round0.npz")
     job.send_signal(signal.SIGTERM)
     _, stderr = job.communicate(timeout=120)

@@ -1,11 +1,9 @@
-"""The pipeline end to end: `python -m pipeline ...` in subprocesses, each into its own temporary MLflow store."""
+"""The pipeline end to end: `python -m pipeline ...` in child processes (tests/forked.py), each into its own store."""
 
 from __future__ import annotations
 
-import os
 import re
-import subprocess
-import sys
+import tempfile
 from pathlib import Path
 
 import forked
@@ -41,17 +39,12 @@ def pipeline(tmp_path, *overrides, uri=None, multirun=False, pythonpath=None, st
     return forked.run(args, env, tmp_path / "streams", pythonpath=str(pythonpath) if pythonpath else None)
 
 
-def launch(*args, uri: str, env=None, stdout=subprocess.PIPE, stderr=subprocess.PIPE) -> subprocess.Popen:
-    """``python -m pipeline ARGS`` started into the store ``uri`` (``env``: more variables), for a test that
-    waits on it, stops it or starts others beside it."""
-    return subprocess.Popen(
-        [sys.executable, "-m", "pipeline", *args],
-        cwd=ROOT,
-        env={**os.environ, "MLFLOW_TRACKING_URI": uri, **(env or {})},
-        stdout=stdout,
-        stderr=stderr,
-        text=True,
-    )
+def launch(*args, uri: str, env=None, folder: Path | None = None) -> forked.Child:
+    """``python -m pipeline ARGS`` started (forked) into the store ``uri`` (``env``: more variables), for a test
+    that waits on it, signals it or starts others beside it; its streams kept in ``folder`` (default: a new
+    temporary one)."""
+    folder = folder or Path(tempfile.mkdtemp(prefix="pipeline-streams-"))
+    return forked.launch(args, {"MLFLOW_TRACKING_URI": uri, **(env or {})}, folder)
 
 
 def runs(uri, experiment="fuzzy-wdo"):

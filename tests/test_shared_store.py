@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import signal
-import subprocess
 import time
 from pathlib import Path
 
@@ -63,9 +62,10 @@ def test_the_cluster_launchers_run_locally_a_4_job_sweep_into_one_server(tmp_pat
         assert_whole(server.uri, 4)
 
 
-def start_job(tmp_path, uri: str, name: str, *overrides, phases: Path | None = None) -> subprocess.Popen:
+def start_job(tmp_path, uri: str, name: str, *overrides, phases: Path | None = None):
     dirs = [f"hydra.run.dir={tmp_path / name}", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
-    return launch(*overrides, *dirs, uri=uri, env={"PIPELINE_PHASES": str(phases)} if phases else None)
+    env = {"PIPELINE_PHASES": str(phases)} if phases else None
+    return launch(*overrides, *dirs, uri=uri, env=env, folder=tmp_path / "streams")
 
 
 @pytest.mark.slow

@@ -6,28 +6,31 @@ import os
 import shutil
 import signal
 import sqlite3
-import subprocess
-import sys
 import time
 from pathlib import Path
 
+import forked
 import numpy as np
 import pytest
 from mlflow.tracking import MlflowClient
 from servers import empty_store
-from test_pipeline import ROOT, launch, pipeline, runs
+from test_pipeline import launch, pipeline, runs
 
 from pipeline import store
 
-OPEN_STORE = "import sys; from pipeline import tracking; tracking.client(sys.argv[1]).search_experiments()"
 RUN_JOB = ("env=walls", "controller=t1sfls", "sim=kinematic", "animation=false")
 
 
-def opener(uri: str) -> subprocess.Popen:
-    """A process that opens the store as every job does, and reads it."""
-    return subprocess.Popen(
-        [sys.executable, "-c", OPEN_STORE, uri], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
+def open_store(uri: str) -> None:
+    """What every job does first: open the store, and read it."""
+    from pipeline import tracking
+
+    tracking.client(uri).search_experiments()
+
+
+def opener(uri: str, folder: Path) -> forked.Child:
+    """A process (forked) that opens the store as every job does, and reads it."""
+    return forked.call(open_store, uri, folder=folder)
 
 
 def assert_whole(db: Path) -> None:
@@ -38,7 +41,7 @@ def assert_whole(db: Path) -> None:
 
 def test_six_processes_opening_a_fresh_store_at_once_all_work(tmp_path):
     db = tmp_path / "mlflow.db"
-    started = [opener(f"sqlite:///{db}") for _ in range(6)]
+    started = [opener(f"sqlite:///{db}", tmp_path / "streams") for _ in range(6)]
     done = [(p.wait(timeout=180), p.stderr.read()) for p in started]
     assert [code for code, _ in done] == [0] * 6, [err.strip().splitlines()[-1:] for _, err in done]
     outs = [p.stdout.read() for p in started]
@@ -52,7 +55,7 @@ def test_a_process_killed_while_it_makes_the_store_leaves_nothing_the_next_one_t
     for k, after_s in enumerate(rng.uniform(0.0, 0.5, size=3)):  # making it takes about 0.55 s here
         db = tmp_path / f"kill{k}" / "mlflow.db"
         db.parent.mkdir()
-        maker = opener(f"sqlite:///{db}")
+        maker = opener(f"sqlite:///{db}", tmp_path / "streams")
         deadline = time.time() + 60
         while not (db.exists() or db.with_name(".mlflow.db.part").exists()):  # it has begun making the store
             assert maker.poll() is None and time.time() < deadline, "the store was made before it could be killed"
@@ -62,7 +65,7 @@ def test_a_process_killed_while_it_makes_the_store_leaves_nothing_the_next_one_t
         maker.wait()
         # killed while making it, or just after: no store in place, or a whole one
         assert not db.exists() or store.inspect(db).whole(store.head_revision()), f"killed {after_s:.2f} s in"
-        again = opener(f"sqlite:///{db}")
+        again = opener(f"sqlite:///{db}", tmp_path / "streams")
         assert again.wait(timeout=120) == 0, again.stderr.read()
         assert_whole(db)
 
