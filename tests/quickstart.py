@@ -37,10 +37,10 @@ def pipeline_args(script: str) -> list[list[str]]:
     return [shlex.split(line)[3:] for line in script.splitlines() if line.startswith("python -m pipeline")]
 
 
-SHOWN = re.compile(  # what differs between machines and runs in a shown line (numbers too, at a tiny budget)
+SHOWN = re.compile(  # what differs between machines and runs (a sweep folder, its name; numbers at a tiny budget)
     r"(?P<id>[0-9a-f]{32})|(?P<stamp>\d{4}-\d\d-\d\d_\d\d-\d\d-\d\d)|(?P<path>/home/me/lab[^\s;,]*)|(?P<number>-?\d+(\.\d+)?)"
 )
-ANY = {"id": "[0-9a-f]{32}", "stamp": r"[\d_-]+", "path": r"[^\s;,]+", "number": r"-?[\d.]+"}
+ANY = {"id": "[0-9a-f]{32}", "stamp": r"[\w.-]+", "path": r"[^\s;,]+", "number": r"-?[\d.]+"}
 
 
 def pattern(line: str, numbers: bool) -> re.Pattern:

@@ -78,15 +78,16 @@ def store(tmp_path_factory):
     store = tmp_path_factory.mktemp("experiments")
     uri = empty_store(f"sqlite:///{store / 'mlflow.db'}")
 
-    def sweep(names):
+    def sweep(names, more=()):
         return [
-            pipeline(store, *ARGS.get(n, [f"experiment={n}"]), *TINY, f"hydra.sweep.dir={store / n}", uri=uri)
+            pipeline(store, *ARGS.get(n, [f"experiment={n}"]), *TINY, *more, f"hydra.sweep.dir={store / n}", uri=uri)
             for n in names
         ]
 
     others = [n for n in EXPERIMENTS if n not in ("benchmark", "paper")]
+    # the small sweeps' jobs one by one in their sweep's process (no new interpreters), beside the benchmark's
     with ThreadPoolExecutor(2) as pool:
-        streams = list(pool.map(sweep, [others, ["benchmark"]]))
+        streams = list(pool.map(sweep, [others, ["benchmark"]], [["hydra/launcher=basic"], []]))
     done = dict(zip([*others, "benchmark", "paper"], [*streams[0], *streams[1], *sweep(["paper"])]))
     every = runs(uri)
     made = {n: (done[n], [r for r in every if r.data.tags.get("experiment") == n]) for n in EXPERIMENTS}
