@@ -18,5 +18,5 @@ hydra:
   mode: MULTIRUN
   sweeper:
     params:
-      controller: t1sfls,fwdo,fwdo_paper,faisal2013,cherroun2013,dwa,apf,bug2,tangentbug,straight,expert,fusion,fusion_wdo,fusion_wdo_no_goal,fusion_wdo_no_following,fusion_wdo_no_memory,fusion_wdo_no_map,mlp_wdo
+      controller: t1sfls,fwdo,fwdo_paper,faisal2013,cherroun2013,dwa,apf,bug2,tangentbug,straight,expert,oracle,fusion,fusion_wdo,fusion_wdo_no_goal,fusion_wdo_no_following,fusion_wdo_no_memory,fusion_wdo_no_map,mlp_wdo
       suite.level: sparse,dense,cluttered,trap,moving,narrow,office,crowd
