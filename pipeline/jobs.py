@@ -131,10 +131,11 @@ def _plan(conf: Config, arena, ctx: JobContext) -> Plan:
             suite = arena_pool.folder_suite(s.dir)
         elif s.scen:
             suite = arena_pool.scenario_suite(s.scen, s.cell_cm, s.count)
-        elif s.benchmark:
-            suite = benchmark_arenas(s.level, s.count)
         else:
-            suite = suite_arenas(s.level, s.count)
+            held_out = benchmark_arenas if s.benchmark else suite_arenas
+            what = f"checking {s.level}'s held-out arenas with the oracle (once; then cached)"
+            with progress.bar(s.count, what, unit=" arenas") as checked:
+                suite = held_out(s.level, s.count, on_check=lambda i: checked.update(1))
         if s.max_time_s is not None:
             suite = [replace(a, max_time_s=min(a.max_time_s, s.max_time_s)) for a in suite]
     return Plan(tunable, tuning_conf, task, suite)

@@ -1,13 +1,13 @@
 """The held-out benchmark: its arenas per level, a policy driven over a suite, and the outcome statistics.
 
 The levels and their seeds are ``sim.levels.LEVELS``.  ``benchmark_arenas(level, n)`` is the first ``n`` of a
-level's ``BENCHMARK_SIZE`` held-out arenas; ``pool(level, n, seed)`` a tuning pool; ``drive_suite`` one
-kinematic episode per arena; ``suite_outcomes`` its rates with 95 % Wilson intervals.
+level's ``BENCHMARK_SIZE`` held-out arenas, each one the oracle solves (``sim.held_out``); ``pool(level, n,
+seed)`` a tuning pool (unchecked); ``drive_suite`` one kinematic episode per arena; ``suite_outcomes`` its
+rates with 95 % Wilson intervals.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import replace
 
@@ -17,6 +17,7 @@ import pandas as pd
 from .arena import Arena
 from .episode import run_episode
 from .generate import generate_suite
+from .held_out import solved_suite
 from .levels import BENCHMARK_SIZE, LEVELS
 from .levels import level as level_named
 from .rollout import rollout
@@ -48,26 +49,30 @@ def pools(counts: dict, base_seed: int, job_seed: int, max_time_s: float | None 
     return arenas, levels
 
 
-def benchmark_arenas(level: str, n: int = BENCHMARK_SIZE) -> list[Arena]:
-    """The first ``n`` arenas of the held-out benchmark's ``level``."""
+def benchmark_arenas(level: str, n: int = BENCHMARK_SIZE, on_check=None) -> list[Arena]:
+    """The first ``n`` arenas of the held-out benchmark's ``level``, each one the oracle solves
+    (``sim.held_out``).  ``on_check(i)``: called after each arena checked now (not found in the cache)."""
     level_named(level)
     if not 0 < n <= BENCHMARK_SIZE:
         raise ValueError(f"the benchmark has 1..{BENCHMARK_SIZE} arenas per level, got {n}")
-    return list(_held_out_arenas(str(level), n))
+    return _held_out_arenas(str(level), n, level_named(level).held_out_seed, on_check)
 
 
-@functools.cache
-def _held_out_arenas(level: str, n: int) -> tuple[Arena, ...]:
-    # Generating a level's 200 arenas takes about 25 s (the planner proves each solvable); a sweep's worker
-    # process runs many jobs on the same levels, so it keeps them (arenas are frozen: nothing can change them).
-    return tuple(generated(level, n, level_named(level).held_out_seed))
+_HELD_OUT: dict = {}  # (level, n, suite seed) -> arenas: a sweep's worker runs many jobs on the same levels
 
 
-def suite_arenas(level: str, n: int) -> list[Arena]:
+def _held_out_arenas(level: str, n: int, seed: int, on_check) -> list[Arena]:
+    if (level, n, seed) not in _HELD_OUT:  # arenas are frozen: nothing can change them
+        _HELD_OUT[level, n, seed] = tuple(c.arena for c in solved_suite(level, n, seed, on_check))
+    return list(_HELD_OUT[level, n, seed])
+
+
+def suite_arenas(level: str, n: int, on_check=None) -> list[Arena]:
     """``task=suite``'s held-out suite of ``level``: from the level's own suite seed where it has one
-    (``sparse`` and ``dense``, as the results in the docs were measured), else the benchmark's first ``n``."""
+    (``sparse`` and ``dense``, as the results in the docs were measured), else the benchmark's first ``n``;
+    each one the oracle solves."""
     seed = level_named(level).suite_seed
-    return benchmark_arenas(level, n) if seed is None else generated(level, n, seed)
+    return benchmark_arenas(level, n, on_check) if seed is None else _held_out_arenas(str(level), n, seed, on_check)
 
 
 def drive_suite(

@@ -28,7 +28,7 @@ from dataclasses import replace
 import numpy as np
 
 from .arena import Arena, ArenaError, Box, Circle, MovingCircle, arena_yaml, wall_box
-from .geometry import point_clearance
+from .geometry import point_clearance, static_clearances
 from .levels import level as level_named
 from .narrow import generate_narrow
 from .planner import solvable
@@ -120,16 +120,6 @@ def generate_env(
             boxes.extend(_cup(rng, (sx, sy), (gx, gy)))
         if spec.moving is not None:
             n_moving = max(n_moving, int(rng.integers(spec.moving[0], spec.moving[1] + 1)))
-        moving = []
-        head_on = round(spec.head_on * n_moving)
-        for k in range(n_moving):
-            if k < head_on:
-                track = _head_on_track(rng, (sx, sy), (gx, gy))
-            else:
-                along_x = rng.random() < 0.5
-                c = rng.uniform(0.3, 0.7) * (height if along_x else width)
-                track = ((20.0, c), (width - 20.0, c)) if along_x else ((c, 20.0), (c, height - 20.0))
-            moving.append(MovingCircle(rng.uniform(5, 10), track, rng.uniform(*spec.mover_speed), "pingpong"))
         arena = Arena(
             name=f"{level}_{seed}",
             width=width,
@@ -138,13 +128,50 @@ def generate_env(
             goal=(gx, gy, 5.0),
             circles=tuple(circles),
             boxes=tuple(boxes),
-            moving=tuple(moving),
             max_time_s=max_time_s,
             source=f"generate_env(seed={seed}, level={level!r})",
         )
+        moving = _movers(rng, spec, n_moving, arena)
+        if moving is None:
+            continue
+        arena = replace(arena, moving=moving)
         if solvable(arena, margin):
             return arena
     raise ArenaError(f"generate_env(seed={seed}, level={level!r}): no solvable arena in {max_tries} tries")
+
+
+def _movers(rng, spec, n_moving: int, arena: Arena, tries: int = 50):
+    """``n_moving`` movers on straight ping-pong tracks across ``arena``, the first ``spec.head_on`` share along
+    the line from the goal to the start; for a level whose movers keep to free space, each track is drawn
+    again until it clears the static obstacles (None: no such track in ``tries``)."""
+    (sx, sy, _), (gx, gy, _) = arena.start, arena.goal
+    width, height = arena.width, arena.height
+    moving = []
+    head_on = round(spec.head_on * n_moving)
+    for k in range(n_moving):
+        for _ in range(tries if spec.movers_in_free_space else 1):
+            if k < head_on:
+                track = _head_on_track(rng, (sx, sy), (gx, gy))
+            else:
+                along_x = rng.random() < 0.5
+                c = rng.uniform(0.3, 0.7) * (height if along_x else width)
+                track = ((20.0, c), (width - 20.0, c)) if along_x else ((c, 20.0), (c, height - 20.0))
+            mover = MovingCircle(rng.uniform(5, 10), track, rng.uniform(*spec.mover_speed), "pingpong")
+            if not spec.movers_in_free_space or _track_clear(arena, mover):
+                break
+        else:
+            return None
+        moving.append(mover)
+    return tuple(moving)
+
+
+def _track_clear(arena: Arena, mover: MovingCircle, step_cm: float = 1.0) -> bool:
+    """Whether a mover's whole track keeps its radius plus 1 cm from every static obstacle."""
+    (x0, y0), (x1, y1) = mover.waypoints[0], mover.waypoints[-1]
+    f = np.linspace(0.0, 1.0, max(2, int(math.hypot(x1 - x0, y1 - y0) / step_cm) + 1))
+    d = static_clearances(arena, x0 + f * (x1 - x0), y0 + f * (y1 - y0))
+    nearest = min((d[k].min() for k in ("circles", "boxes") if d[k].size), default=math.inf)
+    return nearest >= mover.r + 1.0
 
 
 def _head_on_track(rng, start, goal):

@@ -47,6 +47,8 @@ class Level:
         A mover's speed.
     head_on : float
         The share of the movers (rounded) that drive along the line from goal to start, at the robot.
+    movers_in_free_space : bool
+        Each mover's track keeps clear of the static obstacles (a track that does not is drawn again).
     generator : str
         ``scatter`` (the shapes above in a 2.5 m square, ``sim.generate.generate_env``), ``narrow``
         (``sim.narrow.generate_narrow``) or ``office`` (``sim.generate.generate_office``).
@@ -69,6 +71,7 @@ class Level:
     moving: tuple[int, int] | None = None
     mover_speed: tuple[float, float] = (3.0, 8.0)
     head_on: float = 0.0
+    movers_in_free_space: bool = False
     generator: str = "scatter"
     trained: bool = True
     held_out_seed: int | None = None
@@ -101,7 +104,15 @@ LEVELS = _levels(
     # harder levels, which the shipped tuning has not seen
     Level("narrow", (0, 0), generator="narrow", trained=False),
     Level("office", (0, 0), generator="office", trained=False),
-    Level("crowd", (8, 12), moving=(8, 16), mover_speed=(4.0, 16.7), head_on=0.25, trained=False),
+    Level(
+        "crowd",
+        (8, 12),
+        moving=(8, 16),
+        mover_speed=(4.0, 16.7),
+        head_on=0.25,
+        movers_in_free_space=True,
+        trained=False,
+    ),
 )
 
 

@@ -195,27 +195,22 @@ def search(start, lattice, heuristic, raster, q, geometry, threshold, movers, re
     """The plan from ``start`` = (x cm, y cm, heading rad, step, last step) on ``lattice`` = (ox, oy, h, nx, ny,
     speed cm per step, most states to expand).
 
-    Returns (head_before, codes, departures, steps_used, expanded): per move of the plan, the heading before it,
-    its code (p >= 0: column p of ``table`` = (kind, heading, di, dj, steps); -1 - k: the start's turn to heading
-    k), its departure step and the steps it drives (fewer than its own when it enters the goal); empty when no
-    plan reaches the goal by the last step.
+    Returns (head_before, codes, departures, steps_used, expanded): per move, the heading before it, its code
+    (p >= 0: column p of ``table`` = (kind, heading, di, dj, steps); -1 - k: the start's turn to heading k), its
+    departure and the steps it drives (fewer where it enters the goal); empty when no plan is in time.
     """
     x0, y0, _, first_step, last_step = start
     ox, oy, h, lattice_nx, lattice_ny, step_cm, max_states = lattice
     nx, ny, s0, s_end = int(lattice_nx), int(lattice_ny), int(first_step), int(last_step)
     kind, heading, table_di, table_dj, table_steps = table
-    first = np.full(nx * ny, -1, dtype=np.int64)
-    count = np.zeros(nx * ny, dtype=np.int64)
+    first, count = np.full(nx * ny, -1, dtype=np.int64), np.zeros(nx * ny, dtype=np.int64)  # per point: intervals
     starts, ends = List.empty_list(np.int64), List.empty_list(np.int64)
     # a node: parent, code, departure, arrival, cell (-1: in the goal), heading, interval, steps used
     nodes = List()
     si, sj = int(round((x0 - ox) / h)), int(round((y0 - oy) / h))
     cell0 = si * ny + sj
     f0, c0 = _intervals_of(cell0, x0, y0, first, count, starts, ends, s_end, movers, reach2)
-    iv0 = -1
-    for k in range(c0):
-        if starts[f0 + k] <= s0 <= ends[f0 + k]:
-            iv0 = k
+    iv0 = _interval_at(starts, ends, f0, c0, s0)
     empty = np.zeros(0, dtype=np.int64)
     if iv0 < 0 or not np.isfinite(heuristic[si, sj]):
         return empty, empty, empty, empty, 0
@@ -232,44 +227,36 @@ def search(start, lattice, heuristic, raster, q, geometry, threshold, movers, re
         key = (cell * 17 + k) * MAX_INTERVALS + iv
         if key in closed:
             continue
-        closed[key] = nid
-        expanded += 1
+        closed[key], expanded = nid, expanded + 1
         if expanded > max_states:
             expanded = -expanded  # the budget ran out: not a proof that no plan exists
             break
         i, j = cell // ny, cell % ny
         x, y = ox + i * h, oy + j * h
         iv_end = ends[first[cell] + iv]
-        if k == START_HEADING:
+        if k == START_HEADING:  # the start's turns to each lattice heading
             for k2 in range(16):
-                arrival = t + start_turns[k2]
-                if arrival <= iv_end:
-                    nodes.append((nid, -1 - k2, t, arrival, cell, k2, iv, start_turns[k2]))
-                    heapq.heappush(heap, (arrival + weight * heuristic[i, j] / step_cm, pushed, len(nodes) - 1))
-                    pushed += 1
+                if t + start_turns[k2] <= iv_end:
+                    node = (nid, -1 - k2, t, t + start_turns[k2], cell, k2, iv, start_turns[k2])
+                    pushed = _push(heap, nodes, node, t + start_turns[k2] + weight * heuristic[i, j] / step_cm, pushed)
             continue
         for p in range(kind.shape[1]):
             d = table_steps[k, p]
             if kind[k, p] == 1:
                 if t + d <= iv_end:
-                    nodes.append((nid, p, t, t + d, cell, heading[k, p], iv, d))
-                    heapq.heappush(heap, (t + d + weight * heuristic[i, j] / step_cm, pushed, len(nodes) - 1))
-                    pushed += 1
+                    f = t + d + weight * heuristic[i, j] / step_cm
+                    pushed = _push(heap, nodes, (nid, p, t, t + d, cell, heading[k, p], iv, d), f, pushed)
                 continue
             i2, j2 = i + table_di[k, p], j + table_dj[k, p]
             if not (0 <= i2 < nx and 0 <= j2 < ny) or not np.isfinite(heuristic[i2, j2]):
                 continue
             dx, dy = table_di[k, p] * h / d, table_dj[k, p] * h / d
             ok, inside = _static_path_ok(x, y, dx, dy, d, threshold, raster, q, geometry, goal)
-            if not ok:
-                continue
-            if inside > 0:  # the move enters the goal: it ends there
-                for td in range(t, min(iv_end, s_end - inside) + 1):
-                    if _motion_ok(x, y, dx, dy, inside, td, movers, reach2):
-                        nodes.append((nid, p, td, td + inside, -1, k, 0, inside))
-                        heapq.heappush(heap, (float(td + inside), pushed, len(nodes) - 1))
-                        pushed += 1
-                        break
+            if ok and inside > 0:  # the move enters the goal: it ends there
+                td = _departure(x, y, dx, dy, inside, t, min(iv_end, s_end - inside), movers, reach2)
+                if td >= 0:
+                    pushed = _push(heap, nodes, (nid, p, td, td + inside, -1, k, 0, inside), float(td + inside), pushed)
+            if not ok or inside > 0:
                 continue
             cell2 = i2 * ny + j2
             f2, c2 = _intervals_of(cell2, ox + i2 * h, oy + j2 * h, first, count, starts, ends, s_end, movers, reach2)
@@ -277,17 +264,44 @@ def search(start, lattice, heuristic, raster, q, geometry, threshold, movers, re
                 a2, b2 = starts[f2 + q2], ends[f2 + q2]
                 if a2 > iv_end + d:
                     break
-                if b2 < t + d:
-                    continue
-                for td in range(max(t, a2 - d), min(iv_end, b2 - d) + 1):
-                    if _motion_ok(x, y, dx, dy, d - 1, td, movers, reach2):
-                        nodes.append((nid, p, td, td + d, cell2, k, q2, d))
-                        f = td + d + weight * heuristic[i2, j2] / step_cm
-                        heapq.heappush(heap, (f, pushed, len(nodes) - 1))
-                        pushed += 1
-                        break
+                td = _departure(x, y, dx, dy, d - 1, max(t, a2 - d), min(iv_end, b2 - d), movers, reach2)
+                if td >= 0:
+                    f = td + d + weight * heuristic[i2, j2] / step_cm
+                    pushed = _push(heap, nodes, (nid, p, td, td + d, cell2, k, q2, d), f, pushed)
     if found < 0:
         return empty, empty, empty, empty, expanded
+    return (*_chain(nodes, found), expanded)
+
+
+@njit(cache=True, error_model="numpy")
+def _interval_at(starts, ends, first, count, step):
+    """The index of the safe interval (of the ``count`` from ``first``) that holds ``step``; -1: none."""
+    for k in range(count):
+        if starts[first + k] <= step <= ends[first + k]:
+            return k
+    return -1
+
+
+@njit(cache=True, error_model="numpy")
+def _push(heap, nodes, node, f, pushed):
+    """Add ``node`` to the search with priority ``f``; the count of nodes pushed so far (the heap's tie-break)."""
+    nodes.append(node)
+    heapq.heappush(heap, (f, pushed, len(nodes) - 1))
+    return pushed + 1
+
+
+@njit(cache=True, error_model="numpy")
+def _departure(x, y, dx, dy, steps, earliest, latest, movers, reach2):
+    """The first departure step in [earliest, latest] at which the move's points clear the movers; -1: none."""
+    for td in range(earliest, latest + 1):
+        if _motion_ok(x, y, dx, dy, steps, td, movers, reach2):
+            return td
+    return -1
+
+
+@njit(cache=True, error_model="numpy")
+def _chain(nodes, found):
+    """The moves from the start to node ``found``: heading before, code, departure, steps used (each (n,))."""
     chain = List.empty_list(np.int64)
     nid = found
     while nid > 0:
@@ -300,4 +314,4 @@ def search(start, lattice, heuristic, raster, q, geometry, threshold, movers, re
         node = nodes[chain[n - 1 - m]]
         head_before[m] = nodes[node[0]][5]
         codes[m], departures[m], used[m] = node[1], node[2], node[7]
-    return head_before, codes, departures, used, expanded
+    return head_before, codes, departures, used

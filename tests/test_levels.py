@@ -62,7 +62,7 @@ def test_adding_a_level_leaves_every_other_levels_arenas_unchanged(monkeypatch):
     # a new level, first in the alphabet (where enumerate(sorted(...)) would have re-seeded every other)
     new = Level("aisles", (14, 18), side=(10.0, 20.0))
     monkeypatch.setitem(LEVELS, new.name, new)
-    benchmark_module._held_out_arenas.cache_clear()
+    monkeypatch.setattr(benchmark_module, "_HELD_OUT", {})
     assert new.held_out_seed == 1000 + name_seed("aisles") % 9000
     assert new.held_out_seed not in {lv.held_out_seed for name, lv in LEVELS.items() if name != "aisles"}
     assert 2500 <= new.pool_offset <= 9500
@@ -72,7 +72,6 @@ def test_adding_a_level_leaves_every_other_levels_arenas_unchanged(monkeypatch):
     for name, arenas in before.items():
         assert benchmark_arenas(name, 2) == arenas, name
         assert pool(name, 2, TRAINING_SEED, 0) == pools[name], name
-    benchmark_module._held_out_arenas.cache_clear()
 
 
 def test_a_derived_seed_depends_on_the_name_alone():
