@@ -1,4 +1,5 @@
 import os
+import tempfile
 import warnings
 
 import numpy as np
@@ -13,6 +14,11 @@ from fuzzy import LOWER, UPPER
 settings.register_profile("repeatable", derandomize=True)
 settings.register_profile("explore", derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
+
+# The oracle's check of the held-out arenas is cached on disk (sim.held_out): the tests' cache is their own,
+# one per test session (its xdist workers share it).
+_SESSION = os.environ.get("PYTEST_XDIST_TESTRUNUID", str(os.getpid()))
+os.environ.setdefault("FWDO_CACHE_DIR", os.path.join(tempfile.gettempdir(), f"fwdo-test-cache-{_SESSION}"))
 
 
 @pytest.fixture

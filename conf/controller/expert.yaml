@@ -1,4 +1,5 @@
-# Knows the static map: steers down a cost-to-go field (sim.ExpertPolicy).  A reference row.
+# Knows the static map: steers down a cost-to-go field (sim.ExpertPolicy).  The paper's CRMSE labeller and a
+# reference row, not the ceiling (controller=oracle knows the movers too).
 defaults:
   - /schema/controller@_here_: Baseline
   - _self_
