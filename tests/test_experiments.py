@@ -138,8 +138,13 @@ def test_the_report_builds_every_table_from_the_runs(store, report):
     assert set(ablation["controller"]) == {c for c in board["controller"] if c.startswith("Fusion")}
     assert len(ablation) == 6 and {"sparse success", "moving spl"} <= set(ablation.columns)
     by = board[board["level"] != "moving"].set_index(["level", "controller"])["success"]
-    for level in ("sparse", "dense", "cluttered", "trap"):  # the map's ceiling over the blind floor
+    for level in ("sparse", "dense", "cluttered", "trap"):  # the map's expert over the blind floor
         assert by[(level, "expert (knows the map)")] >= by[(level, "Straight to the goal")]
+    oracle = board[board["controller"] == "oracle (knows the map and the movers)"].set_index("level")
+    assert len(oracle) == len(LEVELS) and (oracle["collision"] == 0).all()
+    small = [level for level in LEVELS if level not in ("narrow", "office")]  # the ceiling where 30 s will do
+    assert (oracle.loc[small, "success"] == 1).all() and (oracle.loc[small, "physics_success"] == 1).all()
+    assert (oracle.loc[["narrow", "office"], "gave_up"] == 1).all()  # no plan within TINY's 30 s: it says so
     for level in ("sparse", "trap"):
         assert f"## Leaderboard — {level}" in (out / "report.md").read_text()
         assert (out / f"leaderboard_{level}.gif").stat().st_size > 10_000
