@@ -12,9 +12,9 @@ from pathlib import Path
 
 import yaml
 
+from .arenas import CONF_DIR
 from .config import TASKS
 
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 WIDTH = 100
 EXAMPLES = (
     (
