@@ -53,7 +53,7 @@ def plan_panel(ax, arena, plan, cmap) -> None:
 
 def main() -> None:
     cmap = plt.get_cmap("viridis")
-    fig, axes = plt.subplots(4, 4, figsize=(16, 15))
+    fig, axes = plt.subplots(4, 4, figsize=(18, 15))
     for n, level in enumerate(LEVELS):
         arena = benchmark_arenas(level, 1)[0]
         plan = plan_route(arena, dt_s=DT_S)
@@ -61,14 +61,14 @@ def main() -> None:
         episode = run_episode(policy, arena, backend="pybullet", profile="khepera_real", dt_s=DT_S)
         left, right = axes.flat[2 * n], axes.flat[2 * n + 1]
         plan_panel(left, arena, plan, cmap)
-        left.set_title(f"{level}: the plan ({plan.times_s(DT_S)[-1]:.1f} s, {plan.tier.cell_cm:g} cm lattice)")
+        seconds = plan.times_s(DT_S)[-1]
+        left.set_title(f"{level}: plan, {seconds:.0f} s on the {plan.tier.cell_cm:g} cm lattice", fontsize=9)
         draw_map(right, arena)
         right.plot(plan.poses[:, 0], plan.poses[:, 1], color="0.75", lw=2)
         traj = episode.trajectory
         right.plot(traj["x"], traj["y"], color="k", lw=0.9)
         outcome = "reached" if episode.metrics["reached"] else "failed"
-        right.set_title(f"{level}: driven, PyBullet khepera_real ({outcome}, {policy.plans - 1} replans)")
-        seconds = plan.times_s(DT_S)[-1]
+        right.set_title(f"driven, PyBullet: {outcome}, {policy.plans - 1} replans", fontsize=9)
         print(f"{level}: {arena.name}, plan {seconds:.1f} s, driven {outcome}, replans {policy.plans - 1}")
     for ax in axes.flat:
         ax.set_aspect("equal")
