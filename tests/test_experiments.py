@@ -85,11 +85,9 @@ def store(tmp_path_factory):
         ]
 
     others = [n for n in EXPERIMENTS if n not in ("benchmark", "paper")]
-    # every sweep's jobs one by one in its sweep's process (no new interpreters: two processes for two cores);
-    # a joblib sweep of its own is tests/test_pipeline.py's
-    basic = ["hydra/launcher=basic"]
+    # the small sweeps' jobs one by one in their sweep's process (no new interpreters), beside the benchmark's
     with ThreadPoolExecutor(2) as pool:
-        streams = list(pool.map(sweep, [others, ["benchmark"]], [basic, basic]))
+        streams = list(pool.map(sweep, [others, ["benchmark"]], [["hydra/launcher=basic"], []]))
     done = dict(zip([*others, "benchmark", "paper"], [*streams[0], *streams[1], *sweep(["paper"])]))
     every = runs(uri)
     made = {n: (done[n], [r for r in every if r.data.tags.get("experiment") == n]) for n in EXPERIMENTS}
