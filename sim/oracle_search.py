@@ -36,6 +36,7 @@ TURN_BINS = (1, -1, 2, -2, 4, -4, 8)  # heading bins per turn in place
 RASTER_SLACK = math.sqrt(0.5)  # a point's distance to its nearest raster point, in raster cells
 MAX_INTERVALS = 256  # safe intervals per lattice point the state key holds
 GOAL_EPS_CM = 1e-6  # the goal counts as reached inside its radius less this
+OCTILE = 1.0 / math.cos(math.pi / 8)  # the most an 8-connected way is longer than the straight line
 
 
 def primitive_table(cell_cm: float, dt_s: float, speed_cm_s: float, turn_speed_cm_s: float, half_axle_cm: float):
@@ -221,31 +222,29 @@ def search(start, lattice, heuristic, raster, q, geometry, threshold, movers, re
     while heap:
         _, _, nid = heapq.heappop(heap)
         _, _, _, t, cell, k, iv, _ = nodes[nid]
-        if cell < 0:
-            found = nid
-            break
+        found = nid if cell < 0 else -1
         key = (cell * 17 + k) * MAX_INTERVALS + iv
+        if found >= 0 or expanded >= max_states:  # in the goal, or the budget ran out (no proof of no plan)
+            expanded = expanded if found >= 0 else -expanded
+            break
         if key in closed:
             continue
         closed[key], expanded = nid, expanded + 1
-        if expanded > max_states:
-            expanded = -expanded  # the budget ran out: not a proof that no plan exists
-            break
         i, j = cell // ny, cell % ny
         x, y = ox + i * h, oy + j * h
         iv_end = ends[first[cell] + iv]
+        least = _least_steps(heuristic[i, j], h, goal[2], step_cm)
+        in_time = min(iv_end, s_end - least)  # the last arrival here that keeps to the interval and the time
         if k == START_HEADING:  # the start's turns to each lattice heading
             for k2 in range(16):
-                if t + start_turns[k2] <= iv_end:
-                    node = (nid, -1 - k2, t, t + start_turns[k2], cell, k2, iv, start_turns[k2])
-                    pushed = _push(heap, nodes, node, t + start_turns[k2] + weight * heuristic[i, j] / step_cm, pushed)
+                node = (nid, -1 - k2, t, t + start_turns[k2], cell, k2, iv, start_turns[k2])
+                pushed = _push(heap, nodes, node, node[3] + weight * heuristic[i, j] / step_cm, pushed, 0.0, in_time)
             continue
         for p in range(kind.shape[1]):
             d = table_steps[k, p]
-            if kind[k, p] == 1:
-                if t + d <= iv_end:
-                    f = t + d + weight * heuristic[i, j] / step_cm
-                    pushed = _push(heap, nodes, (nid, p, t, t + d, cell, heading[k, p], iv, d), f, pushed)
+            if kind[k, p] == 1:  # a turn in place
+                f = t + d + weight * heuristic[i, j] / step_cm
+                pushed = _push(heap, nodes, (nid, p, t, t + d, cell, heading[k, p], iv, d), f, pushed, 0.0, in_time)
                 continue
             i2, j2 = i + table_di[k, p], j + table_dj[k, p]
             if not (0 <= i2 < nx and 0 <= j2 < ny) or not np.isfinite(heuristic[i2, j2]):
@@ -255,7 +254,8 @@ def search(start, lattice, heuristic, raster, q, geometry, threshold, movers, re
             if ok and inside > 0:  # the move enters the goal: it ends there
                 td = _departure(x, y, dx, dy, inside, t, min(iv_end, s_end - inside), movers, reach2)
                 if td >= 0:
-                    pushed = _push(heap, nodes, (nid, p, td, td + inside, -1, k, 0, inside), float(td + inside), pushed)
+                    node = (nid, p, td, td + inside, -1, k, 0, inside)
+                    pushed = _push(heap, nodes, node, float(td + inside), pushed, 0.0, s_end)
             if not ok or inside > 0:
                 continue
             cell2 = i2 * ny + j2
@@ -267,7 +267,8 @@ def search(start, lattice, heuristic, raster, q, geometry, threshold, movers, re
                 td = _departure(x, y, dx, dy, d - 1, max(t, a2 - d), min(iv_end, b2 - d), movers, reach2)
                 if td >= 0:
                     f = td + d + weight * heuristic[i2, j2] / step_cm
-                    pushed = _push(heap, nodes, (nid, p, td, td + d, cell2, k, q2, d), f, pushed)
+                    least2 = _least_steps(heuristic[i2, j2], h, goal[2], step_cm)
+                    pushed = _push(heap, nodes, (nid, p, td, td + d, cell2, k, q2, d), f, pushed, least2, s_end)
     if found < 0:
         return empty, empty, empty, empty, expanded
     return (*_chain(nodes, found), expanded)
@@ -283,11 +284,20 @@ def _interval_at(starts, ends, first, count, step):
 
 
 @njit(cache=True, error_model="numpy")
-def _push(heap, nodes, node, f, pushed):
-    """Add ``node`` to the search with priority ``f``; the count of nodes pushed so far (the heap's tie-break)."""
-    nodes.append(node)
-    heapq.heappush(heap, (f, pushed, len(nodes) - 1))
+def _push(heap, nodes, node, f, pushed, least_steps, last_step):
+    """Add ``node`` to the search with priority ``f``, unless the least steps it still needs take it past the
+    last step; the count of nodes offered so far (the heap's tie-break)."""
+    if node[3] + least_steps <= last_step:
+        nodes.append(node)
+        heapq.heappush(heap, (f, pushed, len(nodes) - 1))
     return pushed + 1
+
+
+@njit(cache=True, error_model="numpy")
+def _least_steps(way_cm, h, goal_r, step_cm):
+    """A lower bound on the steps from a point whose 8-connected way to the goal is ``way_cm`` long: the way
+    less two cells and the goal's radius (the lattice's slack), shortened to a straight line, at top speed."""
+    return max(0.0, way_cm - 2.0 * h - goal_r) / (OCTILE * step_cm)
 
 
 @njit(cache=True, error_model="numpy")
