@@ -29,6 +29,7 @@ from .oracle_search import (
     search,
     turn_steps,
 )
+from .policies.ranging import wrap
 from .robot import KHEPERA3, Robot
 
 RASTER_CM = 1.0  # spacing of the raster of exact static clearances
@@ -134,7 +135,7 @@ def plan_route(
     reasons = []
     for tier in tiers:
         table = primitive_table(tier.cell_cm, dt_s, speed_cm_s, turn_speed_cm_s, half_axle)
-        start_turns = np.array([turn_steps(_wrap(a - th0), dt_s, turn_speed_cm_s, half_axle) for a in HEADING_RAD])
+        start_turns = np.array([turn_steps(wrap(a - th0), dt_s, turn_speed_cm_s, half_axle) for a in HEADING_RAD])
         lattice, heuristic = _lattice(arena, x0, y0, tier, raster, robot, speed_cm_s * dt_s, max_states)
         if not np.isfinite(heuristic).any():
             reasons.append(f"{tier.cell_cm:g} cm: no way on the static map")
@@ -167,10 +168,6 @@ def plan_route(
         reasons.append(f"{tier.cell_cm:g} cm: the driven plan touches an obstacle")
     why = "; ".join(reasons)
     raise Unsolvable(f"{arena.source}: unsolvable: no plan reaches the goal by {last * dt_s:g} s ({why})")
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
 def _lattice(arena, x0, y0, tier, raster, robot, step_cm, max_states):
@@ -277,7 +274,7 @@ class OraclePolicy:
         ref = plan.poses[k]
         return (
             math.hypot(pose[0] - ref[0], pose[1] - ref[1]) > self.replan_cm
-            or abs(_wrap(pose[2] - ref[2])) > self.replan_rad
+            or abs(wrap(pose[2] - ref[2])) > self.replan_rad
         )
 
     def _command(self, pose):
@@ -291,7 +288,7 @@ class OraclePolicy:
         aside = -math.sin(ref[2]) * dx + math.cos(ref[2]) * dy
         k_along, k_heading, k_aside = self.gains
         v -= k_along * along
-        w -= k_heading * _wrap(pose[2] - ref[2]) + k_aside * v * aside
+        w -= k_heading * wrap(pose[2] - ref[2]) + k_aside * v * aside
         return v + w * half_axle, v - w * half_axle
 
     def __call__(self, obs):
