@@ -7,6 +7,7 @@ names) and Hydra's own groups.
 
 from __future__ import annotations
 
+import functools
 import textwrap
 from pathlib import Path
 
@@ -80,6 +81,7 @@ def group_rows(group: str, key: str | None, conf_dir: Path = CONF_DIR) -> list[t
     return [(p.stem, option_line(p, key)) for p in files]
 
 
+@functools.cache  # Hydra resolves the help template with every config it composes: a sweep's jobs ask again and again
 def menu() -> str:
     """The whole help text."""
     from sim.levels import LEVELS
