@@ -161,19 +161,58 @@ def _part(path: Path) -> Path:
 
 
 def create(path: Path) -> None:
-    """Make a new store of MLflow's schema at ``path``, in a temporary file moved into place when whole."""
+    """Make a new store of MLflow's schema at ``path``, in a temporary file moved into place when whole: a copy
+    of this machine's empty store of that schema (:func:`template`), else made by MLflow's migrations."""
+    part = _part(path)
+    made = template()
+    if made is None:
+        _make(part, path.parent)
+    else:
+        shutil.copyfile(made, part)
+    with closing(sqlite3.connect(part)) as db, db:  # the default experiment's artifacts beside this store
+        location = (path.parent / "mlartifacts").as_uri()
+        db.execute("UPDATE experiments SET artifact_location = ? WHERE experiment_id = 0", (location,))
+    _move_into_place(part, path)
+
+
+def template() -> Path | None:
+    """An empty store of the installed MLflow's schema, made once per machine under the lab's cache
+    (``sim.held_out.cache_root``): MLflow's migrations take seconds, a copy milliseconds.  None when the
+    cache cannot be written."""
+    from sim.held_out import cache_root
+
+    folder = cache_root() / "stores"
+    made = folder / f"empty-{head_revision()}.db"
+    try:
+        if inspect(made).whole(head_revision()):
+            return made
+    except ConfigError:  # not a database (whatever wrote it): made again below
+        pass
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        part = Path(tempfile.mkstemp(dir=folder, prefix=".empty-", suffix=".part")[1])
+    except OSError:
+        return None
+    try:
+        _make(part, folder)
+        os.replace(part, made)  # whole or absent, for every job at once
+    finally:
+        part.unlink(missing_ok=True)
+    return made
+
+
+def _make(part: Path, folder: Path) -> None:
+    """An empty store at ``part`` by MLflow's own creation: its tables, then its migrations."""
     from mlflow.store.tracking.sqlalchemy_store import SqlAlchemyStore
 
-    part = _part(path)
     mlflow_log = logging.getLogger("mlflow.store.db.utils")
     level = mlflow_log.level
     mlflow_log.setLevel(logging.WARNING)  # its "Creating initial MLflow database tables..." lines: said above
     try:
-        made = SqlAlchemyStore(f"{SQLITE}{part}", (path.parent / "mlartifacts").as_uri())  # tables, migrations
+        made = SqlAlchemyStore(f"{SQLITE}{part}", (folder / "mlartifacts").as_uri())
     finally:
         mlflow_log.setLevel(level)
     made.engine.dispose()
-    _move_into_place(part, path)
 
 
 def migrate(path: Path, state: StoreState, head: str) -> None:

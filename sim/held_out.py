@@ -63,9 +63,15 @@ def code_key() -> str:
     return digest.hexdigest()[:12]
 
 
-def cache_dir() -> Path:
+def cache_root() -> Path:
+    """Where the lab keeps what it can always make again: ``$FWDO_CACHE_DIR``, else ~/.cache/fuzzy-wdo-lab."""
     default = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "fuzzy-wdo-lab"
-    return Path(os.environ.get("FWDO_CACHE_DIR") or default) / "held-out"
+    return Path(os.environ.get("FWDO_CACHE_DIR") or default)
+
+
+def cache_dir() -> Path:
+    """The held-out check's cache, under :func:`cache_root`."""
+    return cache_root() / "held-out"
 
 
 def oracle_failure(arena: Arena) -> str:

@@ -4,7 +4,6 @@ import warnings
 
 import numpy as np
 import pytest
-import servers
 from hypothesis import settings
 
 from fuzzy import LOWER, UPPER
@@ -62,12 +61,6 @@ class Recorded(Stepped):
 
     def seen(self, obs, out):
         self.rows.append(self.policy.memory[0].copy())
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _store_template(tmp_path_factory):
-    """Where ``servers.empty_store`` makes the empty store it copies: made on first use, once per worker."""
-    servers.STORE_TEMPLATE = tmp_path_factory.getbasetemp() / "empty_mlflow.db"
 
 
 @pytest.fixture(autouse=True)

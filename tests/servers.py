@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import shutil
 import socket
@@ -12,7 +14,6 @@ import time
 import urllib.error
 import urllib.request
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-from pathlib import Path
 
 
 def free_port() -> int:
@@ -35,25 +36,15 @@ def wait_healthy(uri: str, process: subprocess.Popen | None = None, timeout_s: f
         time.sleep(0.5)
 
 
-# where the empty store that :func:`empty_store` copies is made (conftest sets it: the worker's pytest folder)
-STORE_TEMPLATE: Path | None = None
-
-
 def empty_store(uri: str) -> str:
-    """``uri``, with an empty MLflow store put at its sqlite file first when there is none.  MLflow makes a new
-    store by running its migrations (3-4 s); a copy of one made once per test worker takes milliseconds, and
-    the pipeline finds the same empty store either way."""
-    db = Path(uri[len("sqlite:///") :]) if uri.startswith("sqlite:///") else None
-    if db is None or db.exists() or STORE_TEMPLATE is None:
-        return uri
-    if not STORE_TEMPLATE.exists():
-        from mlflow.tracking import MlflowClient
+    """``uri``, with an empty MLflow store put at its sqlite file first when there is none (``pipeline.store``:
+    a copy of the test session's empty store), so that a job's output is only its own."""
+    from pipeline import store
 
-        part = STORE_TEMPLATE.with_suffix(".part")
-        MlflowClient(f"sqlite:///{part}").search_experiments()
-        part.replace(STORE_TEMPLATE)
-    db.parent.mkdir(parents=True, exist_ok=True)
-    shutil.copy(STORE_TEMPLATE, db)
+    if store.sqlite_file(uri) is not None and not store.sqlite_file(uri).exists():
+        store.sqlite_file(uri).parent.mkdir(parents=True, exist_ok=True)
+        with contextlib.redirect_stdout(io.StringIO()):  # its "making the tracking store" line
+            store.ready(uri)
     return uri
 
 
@@ -191,8 +182,6 @@ class Postgres:
         return self
 
     def stop(self) -> None:
-        import shutil
-
         try:
             self._run(f"{self.bin}/pg_ctl", "-D", self.data, "-m", "fast", "-w", "stop")
         finally:

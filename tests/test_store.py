@@ -28,9 +28,9 @@ def open_store(uri: str) -> None:
     tracking.client(uri).search_experiments()
 
 
-def opener(uri: str, folder: Path) -> forked.Child:
+def opener(uri: str, folder: Path, env: dict | None = None) -> forked.Child:
     """A process (forked) that opens the store as every job does, and reads it."""
-    return forked.call(open_store, uri, folder=folder)
+    return forked.call(open_store, uri, folder=folder, env=env)
 
 
 def assert_whole(db: Path) -> None:
@@ -55,19 +55,41 @@ def test_a_process_killed_while_it_makes_the_store_leaves_nothing_the_next_one_t
     for k, after_s in enumerate(rng.uniform(0.0, 0.5, size=3)):  # making it takes about 0.55 s here
         db = tmp_path / f"kill{k}" / "mlflow.db"
         db.parent.mkdir()
-        maker = opener(f"sqlite:///{db}", tmp_path / "streams")
+        cache = {"FWDO_CACHE_DIR": str(db.parent / "cache")}  # no empty store to copy yet: MLflow makes one
+        maker = opener(f"sqlite:///{db}", tmp_path / "streams", cache)
         deadline = time.time() + 60
-        while not (db.exists() or db.with_name(".mlflow.db.part").exists()):  # it has begun making the store
+        while not list((db.parent / "cache").glob("stores/.empty-*.part")):  # it has begun making the store
             assert maker.poll() is None and time.time() < deadline, "the store was made before it could be killed"
             time.sleep(0.005)
         time.sleep(after_s)
         os.kill(maker.pid, signal.SIGKILL)
         maker.wait()
-        # killed while making it, or just after: no store in place, or a whole one
+        # killed while making it, or just after: no store in place, or a whole one; the same for the copy's source
         assert not db.exists() or store.inspect(db).whole(store.head_revision()), f"killed {after_s:.2f} s in"
-        again = opener(f"sqlite:///{db}", tmp_path / "streams")
+        for made in (db.parent / "cache" / "stores").glob("empty-*.db"):
+            assert store.inspect(made).whole(store.head_revision()), f"killed {after_s:.2f} s in"
+        again = opener(f"sqlite:///{db}", tmp_path / "streams", cache)
         assert again.wait(timeout=120) == 0, again.stderr.read()
         assert_whole(db)
+
+
+def test_a_new_store_is_a_copy_of_the_machines_empty_one_with_its_own_artifact_folder(tmp_path, monkeypatch):
+    monkeypatch.setenv("FWDO_CACHE_DIR", str(tmp_path / "cache"))
+    first, second = tmp_path / "a" / "mlflow.db", tmp_path / "b" / "mlflow.db"
+    store.ready(f"sqlite:///{first}", make_folder=True)  # makes the empty store once, by MLflow's migrations
+    (made,) = (tmp_path / "cache" / "stores").glob("empty-*.db")
+    started = time.perf_counter()
+    store.ready(f"sqlite:///{second}", make_folder=True)
+    assert time.perf_counter() - started < 0.5  # a copy: MLflow's migrations take seconds
+    for db in (first, second):
+        assert_whole(db)
+        (default,) = [e for e in MlflowClient(f"sqlite:///{db}").search_experiments() if e.name == "Default"]
+        assert default.artifact_location == (db.parent / "mlartifacts").as_uri()
+    made.write_bytes(b"not a database")  # a broken copy's source is made again, never copied
+    third = tmp_path / "c" / "mlflow.db"
+    store.ready(f"sqlite:///{third}", make_folder=True)
+    assert_whole(third)
+    assert store.inspect(made).whole(store.head_revision())
 
 
 def half_made(db: Path, revision: str) -> None:
