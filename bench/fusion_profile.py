@@ -9,8 +9,8 @@ commands on 100 arenas of a level are recorded once (the hand-set navigator step
 - the policy alone is the compiled step replayed over the recorded observations (the same memory it had);
 - each stage alone is its own kernel replayed over them: the map's record of the readings, record and
   plan, the waypoint on top; the mover test; the guard on the recorded commands; the 36-heading scan;
-- the plans alone: how often the map plans when it keeps to its rule (a cell turned, or the robot off the
-  last search's tree), how many cells a plan settles, and what a plan costs (with its search less without).
+- how often the map plans by its rule (a cell turned, or the robot off the last search's tree), how many
+  cells a plan settles, and what a plan costs (the replay with its plans less the one that only counts them).
 
 Sensing and motion are the closed loop less the policy.  One thread; the stages do not share caches as
 they do inside the step, so their sum need not match the step.
@@ -61,32 +61,9 @@ def replay_step(step, params, rows, ends, memory_size):
 
 @njit
 def replay_map(params, rows, ends, stage):
-    """stage 0: record the readings; 1: and replan when due; 2: and the waypoint (the map's whole step)."""
-    g = params.ranging
-    for b in range(rows.shape[1]):
-        row = np.zeros(mapping.map_size(mapping.CELLS))
-        for t in range(ends[b]):
-            obs = rows[t, b]
-            x, y, heading = obs[X], obs[Y], obs[HEADING]
-            goal_x, goal_y = goal_position(obs)
-            if t == 0:
-                mapping.start_map(row, params.map_frames[0], x, y, goal_x, goal_y)
-            ranges = obs[RANGES:-2]
-            if stage == 2:
-                mapping.map_waypoint(row, g, params.map_rays, ranges, x, y, heading, goal_x, goal_y, 5.0, 100.0)
-                continue
-            mapping.record(row, g, params.map_rays, ranges, x, y, heading)
-            head = mapping.as_map(row).head
-            if stage == 1 and head.steps % mapping.REPLAN_STEPS == 0.0:
-                mapping.plan(row, x, y, goal_x, goal_y, 5.0, 100.0)
-            head.steps += 1.0
-
-
-@njit
-def replay_plans(params, rows, ends, search):
-    """The map's record and, when :func:`sim.policies.mapping.map_waypoint` would (every REPLAN_STEPS steps, a
-    cell turned or the robot off the last search's tree), its plan (``search``: else only counted).  Returns
-    (plans, cells the plans settled)."""
+    """stage 0: record the readings; 1: and count the plans the map's rule calls for (every REPLAN_STEPS steps,
+    a cell turned or the robot off the last search's tree); 2: and make them; 3: the map's whole step
+    (``map_waypoint``: the waypoint on top).  Returns (plans, cells the plans settled)."""
     g = params.ranging
     plans, settled = 0, 0
     for b in range(rows.shape[1]):
@@ -97,14 +74,18 @@ def replay_plans(params, rows, ends, search):
             goal_x, goal_y = goal_position(obs)
             if t == 0:
                 mapping.start_map(row, params.map_frames[0], x, y, goal_x, goal_y)
-            mapping.record(row, g, params.map_rays, obs[RANGES:-2], x, y, heading)
+            ranges = obs[RANGES:-2]
+            if stage == 3:
+                mapping.map_waypoint(row, g, params.map_rays, ranges, x, y, heading, goal_x, goal_y, 5.0, 100.0)
+                continue
+            mapping.record(row, g, params.map_rays, ranges, x, y, heading)
             grid = mapping.as_map(row)
             head = grid.head
-            if head.steps % mapping.REPLAN_STEPS == 0.0:
+            if stage >= 1 and head.steps % mapping.REPLAN_STEPS == 0.0:
                 here = mapping._cell(grid, x, y)
                 if head.stale > 0.0 or (here >= 0 and grid.mask[here] != mapping.SETTLED):
                     plans += 1
-                    if search:
+                    if stage == 2:
                         mapping.plan(row, x, y, goal_x, goal_y, 5.0, 100.0)
                         settled += np.sum(grid.mask == mapping.SETTLED)
                     head.stale = 0.0
@@ -172,12 +153,11 @@ def profile(level: str) -> None:
     us = 1e6 / steps
     whole = median_s(loop) * us
     policy_us = median_s(replay_step, step, params, rows, ends, memory_size) * us
-    record, planned, mapped = (median_s(replay_map, params, rows, ends, s) * us for s in (0, 1, 2))
+    record, counted, planned, mapped = (median_s(replay_map, params, rows, ends, s) * us for s in range(4))
     snaps, movers, guard = (median_s(replay_snapshots, params, rows, ends, s) * us for s in (0, 1, 2))
     scan = median_s(replay_scan, params, rows, ends) * us
-    plans, settled = replay_plans(params, rows, ends, True)
+    plans, settled = replay_map(params, rows, ends, 2)
     chances = int(np.sum((ends + mapping.REPLAN_STEPS - 1) // mapping.REPLAN_STEPS))
-    searched = median_s(replay_plans, params, rows, ends, True) - median_s(replay_plans, params, rows, ends, False)
     print(f"\n{level}: {steps:,} robot-steps on {len(arenas)} arenas, µs per robot-step (share of the loop)")
     lines = [
         ("closed loop", whole),
@@ -196,7 +176,7 @@ def profile(level: str) -> None:
     print(
         f"  the map plans at {plans / steps:.3f} of the robot-steps ({plans / chances:.0%} of its chances, every "
         f"{mapping.REPLAN_STEPS} steps), {settled / max(plans, 1):.0f} cells settled "
-        f"and {1e6 * searched / max(plans, 1):.1f} µs a plan"
+        f"and {(planned - counted) * steps / max(plans, 1):.1f} µs a plan"
     )
 
 
