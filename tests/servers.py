@@ -41,8 +41,9 @@ def empty_store(uri: str) -> str:
     a copy of the test session's empty store), so that a job's output is only its own."""
     from pipeline import store
 
-    if store.sqlite_file(uri) is not None and not store.sqlite_file(uri).exists():
-        store.sqlite_file(uri).parent.mkdir(parents=True, exist_ok=True)
+    db = store.sqlite_file(uri)
+    if db is not None and not db.exists():
+        db.parent.mkdir(parents=True, exist_ok=True)
         with contextlib.redirect_stdout(io.StringIO()):  # its "making the tracking store" line
             store.ready(uri)
     return uri
