@@ -58,7 +58,7 @@ TITLES = {
     "table8": "Table 8 — Fuzzy-WDO against reference [24] (our re-implementation)",
     "table9": "Table 9 — 'experiment' (PyBullet, khepera_real profile): T1-SFLS against Fuzzy-WDO",
 }
-COLUMNS = ["run_id", "start", "kind", "controller", "env", "sim", "profile", "tuned", "params_from"]
+COLUMNS = ["run_id", "artifact_uri", "start", "kind", "controller", "env", "sim", "profile", "tuned", "params_from"]
 
 
 class Runs:
@@ -103,9 +103,10 @@ class Runs:
                 rows.append(
                     {
                         "run_id": r.info.run_id,
+                        "artifact_uri": r.info.artifact_uri,
                         "start": r.info.start_time,
                         "seed": r.data.params.get("seed"),
-                        **dict.fromkeys(COLUMNS[2:], ""),
+                        **dict.fromkeys(COLUMNS[3:], ""),
                         **r.data.tags,
                         **r.data.metrics,
                     }
@@ -238,7 +239,9 @@ def suite_table(suite: pd.DataFrame, uri: str, tmp: Path) -> pd.DataFrame | None
         return None
     frames = {}
     for _, r in suite.iterrows():
-        frames[r["run_id"]] = pd.read_csv(tracking.download(uri, r["run_id"], "suite.csv", tmp / r["run_id"]))
+        frames[r["run_id"]] = pd.read_csv(
+            tracking.download(uri, r["run_id"], "suite.csv", tmp / r["run_id"], root=r["artifact_uri"])
+        )
     rows = []
     for (sensors, level, ctrl), group in suite.groupby(["sensors", "suite_level", "controller"]):
         group = group.sort_values("start").drop_duplicates("seed", keep="last")
@@ -292,8 +295,8 @@ def leaderboard(benchmark: pd.DataFrame, uri: str, tmp: Path) -> tuple[pd.DataFr
         return None
     rows, trajectories = [], {}
     for _, r in runs.sort_values("start").drop_duplicates(["suite_level", "controller"], keep="last").iterrows():
-        table = pd.read_csv(tracking.download(uri, r["run_id"], "suite.csv", tmp / r["run_id"]))
-        path = tracking.download(uri, r["run_id"], "trajectory_0.csv", tmp / r["run_id"])
+        table = pd.read_csv(tracking.download(uri, r["run_id"], "suite.csv", tmp / r["run_id"], root=r["artifact_uri"]))
+        path = tracking.download(uri, r["run_id"], "trajectory_0.csv", tmp / r["run_id"], root=r["artifact_uri"])
         trajectories[(r["suite_level"], r["controller_label"])] = pd.read_csv(path)
         o = suite_outcomes(table)
         physics = r.get("physics_arenas", math.nan)

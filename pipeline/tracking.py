@@ -308,7 +308,13 @@ def newest_run_with_tag(uri: str, experiment: str, tag: str, value: str) -> str 
     return runs[0].info.run_id if runs else None
 
 
-def download(uri: str, run_id: str, artifact_path: str, dst: str | Path) -> Path:
-    """Fetch one artifact of a run into ``dst``; returns the local path."""
+def download(uri: str, run_id: str, artifact_path: str, dst: str | Path, *, root: str | None = None) -> Path:
+    """Fetch one artifact of a run into ``dst``; returns the local path.  ``root``: the run's artifact URI, when
+    the caller has it (a search's runs carry it), saving the query.  Read from that root: a ``runs:/`` URI
+    costs MLflow two more queries (the run again, and its logged models), and a report makes hundreds."""
+    import mlflow.artifacts
+
     Path(dst).mkdir(parents=True, exist_ok=True)
-    return Path(client(uri).download_artifacts(run_id, artifact_path, str(dst)))
+    root = (root or client(uri).get_run(run_id).info.artifact_uri).rstrip("/")
+    found = mlflow.artifacts.download_artifacts(f"{root}/{artifact_path}", dst_path=str(dst), tracking_uri=uri)
+    return Path(found)
