@@ -20,6 +20,7 @@ import sqlite3
 import subprocess
 import sys
 import tempfile
+import time
 from contextlib import closing, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +30,7 @@ from .errors import ConfigError
 
 SQLITE = "sqlite:///"
 DATA_TABLES = ("runs", "registered_models", "logged_models", "trace_info")  # a store holding rows here holds work
+STALE_PART_S = 600.0  # a partial empty-store template this old is a killed maker's leftover
 
 
 def sqlite_file(uri: str) -> Path | None:
@@ -193,12 +195,24 @@ def template() -> Path | None:
         part = Path(tempfile.mkstemp(dir=folder, prefix=".empty-", suffix=".part")[1])
     except OSError:
         return None
+    _remove_stale_parts(folder, keep=part)
     try:
         _make(part, folder)
         os.replace(part, made)  # whole or absent, for every job at once
     finally:
         part.unlink(missing_ok=True)
     return made
+
+
+def _remove_stale_parts(folder: Path, keep: Path) -> None:
+    """Delete the partial templates that makers killed mid-way left in ``folder``: those older than
+    :data:`STALE_PART_S` (a live maker's is seconds old)."""
+    for stale in folder.glob(".empty-*.part"):
+        try:
+            if stale != keep and time.time() - stale.stat().st_mtime > STALE_PART_S:
+                stale.unlink()
+        except OSError:  # another maker removed it first
+            pass
 
 
 def _make(part: Path, folder: Path) -> None:

@@ -86,10 +86,15 @@ def test_a_new_store_is_a_copy_of_the_machines_empty_one_with_its_own_artifact_f
         (default,) = [e for e in MlflowClient(f"sqlite:///{db}").search_experiments() if e.name == "Default"]
         assert default.artifact_location == (db.parent / "mlartifacts").as_uri()
     made.write_bytes(b"not a database")  # a broken copy's source is made again, never copied
+    old, live = made.parent / ".empty-killed.part", made.parent / ".empty-live.part"
+    for part in (old, live):
+        part.write_bytes(b"half a store")
+    os.utime(old, (time.time() - 2 * store.STALE_PART_S,) * 2)
     third = tmp_path / "c" / "mlflow.db"
     store.ready(f"sqlite:///{third}", make_folder=True)
     assert_whole(third)
     assert store.inspect(made).whole(store.head_revision())
+    assert not old.exists() and live.exists()  # a killed maker's leftover goes; another maker's may be in use
 
 
 def half_made(db: Path, revision: str) -> None:
