@@ -20,29 +20,6 @@ _SESSION = os.environ.get("PYTEST_XDIST_TESTRUNUID", str(os.getpid()))
 os.environ.setdefault("FWDO_CACHE_DIR", os.path.join(tempfile.gettempdir(), f"fwdo-test-cache-{_SESSION}"))
 
 
-# The longest modules first (minutes each, measured in a clean-clone CI run), then the rest as collected.
-# xdist's loadscope hands out modules in collection order once reordering is off (pyproject), so the two
-# workers finish together instead of one starting a long module while the other has run out of work.
-LONGEST_FIRST = (
-    "test_experiments",
-    "test_shared_store",
-    "test_shipped",
-    "test_crashes",
-    "test_pipeline",
-    "test_quickstart",
-    "test_engine",
-    "test_store",
-)
-
-
-def pytest_collection_modifyitems(items):
-    def rank(item):
-        name = item.module.__name__.rpartition(".")[2]
-        return LONGEST_FIRST.index(name) if name in LONGEST_FIRST else len(LONGEST_FIRST)
-
-    items.sort(key=rank)  # stable: each module's own order kept
-
-
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)
