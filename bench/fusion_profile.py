@@ -61,8 +61,8 @@ def replay_step(step, params, rows, ends, memory_size):
 
 @njit
 def replay_map(params, rows, ends, stage):
-    """stage 0: record the readings; 1: and count the plans the map's rule calls for (every REPLAN_STEPS steps,
-    a cell turned or the robot off the last search's tree); 2: and make them; 3: the map's whole step
+    """stage 0: record the readings; 1: and count the plans the map's rule calls for
+    (``mapping.replan_due``); 2: and make them; 3: the map's whole step
     (``map_waypoint``: the waypoint on top).  Returns (plans, cells the plans settled)."""
     g = params.ranging
     plans, settled = 0, 0
@@ -81,14 +81,12 @@ def replay_map(params, rows, ends, stage):
             mapping.record(row, g, params.map_rays, ranges, x, y, heading)
             grid = mapping.as_map(row)
             head = grid.head
-            if stage >= 1 and head.steps % mapping.REPLAN_STEPS == 0.0:
-                here = mapping._cell(grid, x, y)
-                if head.stale > 0.0 or (here >= 0 and grid.mask[here] != mapping.SETTLED):
-                    plans += 1
-                    if stage == 2:
-                        mapping.plan(row, x, y, goal_x, goal_y, 5.0, 100.0)
-                        settled += np.sum(grid.mask == mapping.SETTLED)
-                    head.stale = 0.0
+            if stage >= 1 and mapping.replan_due(grid, x, y):
+                plans += 1
+                if stage == 2:
+                    mapping.plan(row, x, y, goal_x, goal_y, 5.0, 100.0)
+                    settled += np.sum(grid.mask == mapping.SETTLED)
+                head.stale = 0.0
             head.steps += 1.0
     return plans, settled
 

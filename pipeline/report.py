@@ -102,11 +102,11 @@ class Runs:
             ):
                 rows.append(
                     {
+                        **dict.fromkeys(COLUMNS, ""),
                         "run_id": r.info.run_id,
                         "artifact_uri": r.info.artifact_uri,
                         "start": r.info.start_time,
                         "seed": r.data.params.get("seed"),
-                        **dict.fromkeys(COLUMNS[3:], ""),
                         **r.data.tags,
                         **r.data.metrics,
                     }

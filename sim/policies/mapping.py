@@ -436,11 +436,21 @@ def map_waypoint(row, g, rays, ranges, x, y, heading, goal_x, goal_y, inflate_cm
     record(row, g, rays, ranges, x, y, heading)
     grid = as_map(row)
     head = grid.head
-    if head.steps % REPLAN_STEPS == 0.0:
-        here = _cell(grid, x, y)
-        stale = head.stale > 0.0 or head.steps >= head.forget_at
-        if stale or (here >= 0 and grid.mask[here] != SETTLED):
-            plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps)
-            head.stale = 0.0
+    if replan_due(grid, x, y):
+        plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps)
+        head.stale = 0.0
     head.steps += 1.0
     return waypoint(row, x, y, goal_x, goal_y)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def replan_due(grid, x, y):
+    """Whether the map (a :class:`Grid`, the robot at (x, y) cm) plans this step: every REPLAN_STEPS steps, when
+    a cell has turned occupied or free, an ultrasonic-only cell is to be forgotten, or the robot has left the
+    last search's tree."""
+    head = grid.head
+    if head.steps % REPLAN_STEPS != 0.0:
+        return False
+    here = _cell(grid, x, y)
+    stale = head.stale > 0.0 or head.steps >= head.forget_at
+    return stale or (here >= 0 and grid.mask[here] != SETTLED)
