@@ -9,6 +9,7 @@ commands on 100 arenas of a level are recorded once (the hand-set navigator step
 - the policy alone is the compiled step replayed over the recorded observations (the same memory it had);
 - each stage alone is its own kernel replayed over them: the map's record of the readings, record and
   plan, the waypoint on top; the mover test; the guard on the recorded commands; the 36-heading scan;
+- the closed loop again with the navigator deciding every 3 steps (``decide_every=3``), its own episodes;
 - how often the map plans by its rule (a cell turned, or the robot off the last search's tree), how many
   cells a plan settles, and what a plan costs (the replay with its plans less the one that only counts them).
 
@@ -145,11 +146,14 @@ def profile(level: str) -> None:
     steps = int(ends.sum())
     step, params, memory_size, _ = policy.compiled()
 
-    def loop():
+    def loop(policy=policy):
         rollout(policy, arenas, np.arange(len(arenas)), threads=1)
 
     us = 1e6 / steps
     whole = median_s(loop) * us
+    every_3 = FusionPolicy(decide_every=3)
+    steps_3 = int(np.round(rollout(every_3, arenas, np.arange(len(arenas)))["time_s"].to_numpy() / 0.1).sum())
+    whole_3 = median_s(loop, every_3) * 1e6 / steps_3
     policy_us = median_s(replay_step, step, params, rows, ends, memory_size) * us
     record, counted, planned, mapped = (median_s(replay_map, params, rows, ends, s) * us for s in range(4))
     snaps, movers, guard = (median_s(replay_snapshots, params, rows, ends, s) * us for s in (0, 1, 2))
@@ -168,6 +172,7 @@ def profile(level: str) -> None:
         ("    guard", guard - snaps),
         ("    scan: 36 headings' free corridors", scan),
         ("    the rest (fusion, mode, evasion)", policy_us - (mapped + movers + guard - 2 * snaps + scan)),
+        ("closed loop, deciding every 3 steps", whole_3),
     ]
     for label, value in lines:
         print(f"  {label:46s} {value:7.2f}  {100 * value / whole:5.1f} %")

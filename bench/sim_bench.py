@@ -152,14 +152,17 @@ def _rollout_rate(policy, arenas, arena_of, repeats: int, **kwargs) -> float:
     return float(np.median(rates))
 
 
-def fusion_steps_per_second(level: str, threads: int, mapping: bool = True, guard: bool = True) -> float:
-    """The fusion navigator (hand-set, one per robot; ``mapping``: with its map, ``guard``: with its guard) on
-    100 arenas of ``level``, compiled closed loop."""
+def fusion_steps_per_second(
+    level: str, threads: int, mapping: bool = True, guard: bool = True, decide_every: int = 1
+) -> float:
+    """The fusion navigator (hand-set, one per robot; ``mapping``: with its map, ``guard``: with its guard,
+    deciding every ``decide_every`` steps) on 100 arenas of ``level``, compiled closed loop."""
     from sim import generate_suite
     from sim.policies import FusionPolicy
 
     arenas = generate_suite(level, 100, seed=5)
-    return _rollout_rate(FusionPolicy(mapping=mapping, guard=guard), arenas, np.arange(len(arenas)), 7, threads=threads)
+    policy = FusionPolicy(mapping=mapping, guard=guard, decide_every=decide_every)
+    return _rollout_rate(policy, arenas, np.arange(len(arenas)), 7, threads=threads)
 
 
 def real_time_factor(arena, seconds: float = 20.0, repeats: int = 5) -> float:
@@ -200,12 +203,12 @@ def main():
         two = closed_loop_steps_per_second(n_robots, compiled=True, threads=2, sensing="cones")
         print(f"{n_robots:7d} {python:15,.0f} {fan:14,.0f} {one:16,.0f} {two:17,.0f}  x{one / python:3.0f}")
     print("\nthe fusion navigator (hand-set, one per robot, 100 arenas of a level), robot-steps/s")
-    print(f"{'level':>9s} {'map':>5s} {'guard':>6s} {'1 thread':>10s} {'2 threads':>10s}")
-    for level in ("dense", "moving"):
-        for mapping, guard in ((True, True), (True, False), (False, True)):
-            one, two = (fusion_steps_per_second(level, threads, mapping, guard) for threads in (1, 2))
+    print(f"{'level':>9s} {'map':>5s} {'guard':>6s} {'decides':>8s} {'1 thread':>10s} {'2 threads':>10s}")
+    for level in ("dense", "moving", "crowd"):
+        for mapping, guard, every in ((True, True, 1), (True, False, 1), (False, True, 1), (True, True, 3)):
+            one, two = (fusion_steps_per_second(level, threads, mapping, guard, every) for threads in (1, 2))
             yes_no = ("yes" if mapping else "no", "yes" if guard else "no")
-            print(f"{level:>9s} {yes_no[0]:>5s} {yes_no[1]:>6s} {one:10,.0f} {two:10,.0f}")
+            print(f"{level:>9s} {yes_no[0]:>5s} {yes_no[1]:>6s} {'every ' + str(every):>8s} {one:10,.0f} {two:10,.0f}")
     grid_arenas()
     from sim import load_env
 

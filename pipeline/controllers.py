@@ -274,6 +274,8 @@ class FusionController(Tunable):
     mapping: bool = True
     # the guard is not tuned with: the tuner scores the navigator's own commands (docs/fusion.md); it drives with it
     guard: bool = True
+    # steps of 0.1 s from one decision to the next (map, scan, mode, fusion); movers and the guard every step
+    decide_every: int = 1
     shipped: str = "fusion_wdo.yaml"  # params=shipped: which file of presets/
     step_sizes_s: ClassVar[tuple[float, ...]] = (0.1,)
     steps_why: ClassVar[str] = "its memory, map and tuned values count steps of 0.1 s"
@@ -288,6 +290,8 @@ class FusionController(Tunable):
             )
         if self.tune_on == TuneOn.job_arena:
             raise ConfigError("the fusion navigator tunes on training levels (tune_on=training)")
+        if self.decide_every < 1:
+            raise ConfigError(f"controller.decide_every={self.decide_every}: a whole number of steps, 1 or more")
 
     def preset(self) -> np.ndarray | None:
         from sim.policies.fusion import fusion_layout
@@ -310,6 +314,7 @@ class FusionController(Tunable):
             "boundary_following": self.boundary_following,
             "memory": self.memory,
             "mapping": self.mapping,
+            "decide_every": self.decide_every,
         }
 
     def tuning_for(self, tuning):

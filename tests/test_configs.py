@@ -101,6 +101,8 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["controller=t1sfls", "controller.params=shipped"], "controller.params=shipped is the fusion navigator's"),
         (["controller=fusion_wdo", "controller.shipped=nowhere.yaml"], "controller.shipped=nowhere.yaml: no such file"),
         (["controller=fusion_wdo", "controller.tune_on=job_arena"], "tunes on training levels"),
+        (["controller=fusion_wdo", "controller.decide_every=0"], "controller.decide_every=0: a whole number of steps"),
+        (["controller=fusion_wdo", "controller.decide_every=1.5"], "decide_every"),
         (["tuning.fusion.training_per_level=-1"], "tuning.fusion.training_per_level must be >= 0"),
         (["controller=mlp_wdo", "controller.hidden=0"], "controller.hidden must be >= 1"),
         (["controller=mlp_wdo", "controller.params=published"], "the MLP has initial or tuned parameters"),
@@ -201,6 +203,9 @@ def test_the_fusion_navigator_drives_with_its_guard_and_tunes_without_it():
     assert guarded.tuning_settings() == unguarded.tuning_settings()  # one tuning serves both
     no_map = load(composed("controller=fusion_wdo", "controller.mapping=false")).controller
     assert not no_map.policy(None).params.mapping and no_map.tuning_settings() != guarded.tuning_settings()
+    slower = load(composed("controller=fusion_wdo", "controller.decide_every=3")).controller
+    assert slower.policy(None).params.decide_every == 3 and slower.population(theta).params.decide_every == 3
+    assert guarded.policy(None).params.decide_every == 1 and slower.tuning_settings() != guarded.tuning_settings()
 
 
 def test_fusion_wdo_drives_the_shipped_values_and_fusion_wdo_tune_tunes_them_afresh(tmp_path, monkeypatch):

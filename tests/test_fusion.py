@@ -146,3 +146,49 @@ def test_the_memory_layout_follows_the_fuzzy_system_and_a_system_it_cannot_read_
     )
     with pytest.raises(ValueError, match=r"^the fusion navigator reads inputs near, detour, mode and outputs [^\n]*$"):
         FusionPolicy(system=(renamed, np.concatenate([[12.0, 2.0, 0.0], constants.ravel()])))
+
+
+class Commands(Recorded):
+    """Recorded, with robot 0's wheel commands (v_r, v_l) of each step."""
+
+    def __init__(self, policy):
+        super().__init__(policy)
+        self.commands = []
+
+    def seen(self, obs, out):
+        super().seen(obs, out)
+        self.commands.append((float(out[0][0]), float(out[1][0])))
+
+
+def test_deciding_every_third_step_holds_its_command_between_and_still_guards_every_step():
+    held_steps, guarded_between, changes = 0, 0, {}
+    for decide_every in (1, 3):
+        changes[decide_every] = 0
+        for arena in generate_suite("cluttered", 6, seed=3):
+            recorded = Commands(FusionPolicy(decide_every=decide_every))
+            run_episode(recorded, arena)
+            states = [state_of(row) for row in recorded.rows]
+            for before, now, command in zip(states, states[1:], recorded.commands[1:]):
+                held = (now["hold_r"], now["hold_l"])
+                changes[decide_every] += held != (before["hold_r"], before["hold_l"])
+                if now["hold_left"] < decide_every:  # a step between decisions: the held command, or the guard's spin
+                    held_steps += 1
+                    assert held == (before["hold_r"], before["hold_l"])
+                    if command != held:
+                        assert command[0] == -command[1]
+                        guarded_between += 1
+    assert held_steps > 0 and guarded_between > 0
+    assert changes[3] < 0.5 * changes[1]
+    with pytest.raises(ValueError, match="decide_every must be a whole number of steps, 1 or more, got 0"):
+        FusionPolicy(decide_every=0)
+
+
+def test_its_watches_count_seconds_whatever_it_decides_every():
+    """The local-minimum watch starts following in the cup after the same time (within a decision)."""
+    decide_every = 3
+    recorded = Recorded(FusionPolicy(mapping=False, decide_every=decide_every))
+    run_episode(recorded, open_arena(CUP, max_time_s=20.0))
+    follows = [state_of(row)["mode"] for row in recorded.rows].index(1.0)
+    recorded = Recorded(FusionPolicy(mapping=False))
+    run_episode(recorded, open_arena(CUP, max_time_s=20.0))
+    assert abs(follows - [state_of(row)["mode"] for row in recorded.rows].index(1.0)) <= 2 * decide_every

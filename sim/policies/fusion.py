@@ -1,7 +1,10 @@
 """The fusion navigator: three behaviours (goal seeking, obstacle avoidance, boundary following) fused by a
 fuzzy system's weights, with a small memory per robot.  Every number of it is one tunable vector.
 
-Each step (of ``DT_S``) the robot reads its 14 ranges and:
+Each step (of ``DT_S``) the robot reads its 14 ranges, watches for movers and guards its command; every
+``decide_every`` steps (and at once when a mover begins an evasion, and every step while one lasts) it
+decides, and holds that decision's command until the next.  The watches, the mode's clock and the map count
+decisions; their thresholds are in seconds.  A decision:
 
 - **maps** them (:mod:`sim.policies.mapping`): while the goal is out of sight on the map it builds, the
   farthest cell of its shortest known way that it can see in straight line stands in for the goal (its
@@ -155,6 +158,10 @@ STATE = np.dtype(
         ("mover_y", "f8", (MOVERS,)),
         ("mover_left", "f8", (MOVERS,)),  # the steps of evasion each has left
         ("seen_mover", "f8"),  # 1 once a moving obstacle has been seen: the map forgets from then on
+        ("hold_left", "f8"),  # steps the last decision's command is still held (decide_every)
+        ("hold_r", "f8"),  # that command (cm/s) and its fused direction (rad, robot frame then)
+        ("hold_l", "f8"),
+        ("hold_phi", "f8"),
     ]
 )
 SCRATCH = STATE.itemsize // 8  # the memory row's float64 slots before the fuzzy system's part
@@ -229,6 +236,7 @@ class FusionParams(NamedTuple):
     memory: bool
     mapping: bool
     guard: bool
+    decide_every: int
 
 
 @njit(cache=True, inline="always")
@@ -264,6 +272,13 @@ def evasion_left(s):
     for k in range(MOVERS):
         left = max(left, s.mover_left[k])
     return left
+
+
+@njit(cache=True, inline="always")
+def _count_down_evasion(s):
+    """A step of evasion gone for every mover remembered in :data:`STATE` ``s``."""
+    for k in range(MOVERS):
+        s.mover_left[k] = max(s.mover_left[k] - 1.0, 0.0)
 
 
 @njit(cache=True, inline="always")
@@ -337,17 +352,20 @@ def blocked_behind(g, ranges, phi, near_cm, m, map_at, mapping, x, y, heading):
 @njit(cache=True, inline="always")
 def _watch_movers(p, s, c, ranges, x, y, heading, snaps, goal_dist):
     """A moving obstacle (an echo inside space the last LAG steps' readings saw empty) is remembered, to be
-    evaded for evade_s after it was seen last (each of up to MOVERS on its own); then this step's snapshot."""
+    evaded for evade_s after it was seen last (each of up to MOVERS on its own); then this step's snapshot.
+    Returns whether a new evasion begins."""
     g = p.ranging
     reading, angle = mover_echo(g, p.cones, ranges, x, y, heading, snaps, int(s.ticks))
+    begins = False
     if reading < math.inf:
         if evasion_left(s) <= 0.0:
-            s.evade_to = math.nan  # a new evasion: its heading is chosen by the scan
+            s.evade_to, begins = math.nan, True  # a new evasion: its heading is chosen by the scan
         s.seen_mover = 1.0
         out_cm = g.radius + reading  # the echo from the robot's centre
         remember_mover(s, x + out_cm * math.cos(heading + angle), y + out_cm * math.sin(heading + angle), c[EVADE])
     take_snapshot(snaps[int(s.ticks) % LAG], ranges, x, y, heading, goal_dist)
     s.ticks += 1.0
+    return begins
 
 
 @njit(cache=True, inline="always")
@@ -358,7 +376,7 @@ def _map_goal(p, s, b, c, row, obs, ranges, bearing, goal_dist):
     goal_x, goal_y = goal_position(obs)
     if s.started == 0.0:
         start_map(row, p.map_frames[b if p.map_frames.shape[0] > 1 else 0], x, y, goal_x, goal_y)
-    forget_steps = c[FORGET] / DT_S if s.seen_mover > 0.0 else math.inf
+    forget_steps = c[FORGET] / decision_s(p) if s.seen_mover > 0.0 else math.inf
     way_x, way_y, rest = map_waypoint(
         row, p.ranging, p.map_rays, ranges, x, y, heading, goal_x, goal_y, c[INFLATE], forget_steps
     )
@@ -423,7 +441,14 @@ def _scan(p, s, c, ranges, x, y, heading, bearing, goal_dist, flee, evading):
 
 
 @njit(cache=True, inline="always")
-def _watch_minimum(s, c, h, goal_dist, evading):
+def decision_s(p):
+    """The time (s) between two of the navigator's decisions (``p``: :class:`FusionParams`): the mode's, the
+    watches' and the map's counters count decisions."""
+    return DT_S * p.decide_every
+
+
+@njit(cache=True, inline="always")
+def _watch_minimum(s, c, h, goal_dist, evading, dt):
     """Whether the robot is stuck in a local minimum: the heuristic distance ``h`` (cm) growing for worse_s,
     or the goal no nearer for stall_s.  Pushed back by a mover, not held by a concave obstacle: while
     evading, the watch starts afresh."""
@@ -440,7 +465,7 @@ def _watch_minimum(s, c, h, goal_dist, evading):
             s.best_dist, s.idle = goal_dist, 0.0
         else:
             s.idle += 1.0
-    return s.worse > c[WORSE_S] / DT_S or s.idle > c[STALL_S] / DT_S
+    return s.worse > c[WORSE_S] / dt or s.idle > c[STALL_S] / dt
 
 
 @njit(cache=True, inline="always")
@@ -448,7 +473,7 @@ def _switch_mode(p, s, c, ranges, x, y, heading, bearing, goal_dist, near, near_
     """Seeking turns to following a boundary when ``stuck`` with an echo within look_cm (on the side that
     turns toward the goal); following turns the other way round when back where it began, circling or long
     without getting nearer, and leaves on TangentBug's condition after min_follow_s."""
-    g, stall_steps = p.ranging, c[STALL_S] / DT_S
+    g, stall_steps = p.ranging, c[STALL_S] / decision_s(p)
     if s.mode == SEEKING and stuck and near < c[LOOK] and p.boundary_following and p.memory:
         left, right = wrap(near_angle - 0.5 * math.pi), wrap(near_angle + 0.5 * math.pi)
         s.side = 1.0 if abs(wrap(left - bearing)) <= abs(wrap(right - bearing)) else -1.0
@@ -472,7 +497,7 @@ def _switch_mode(p, s, c, ranges, x, y, heading, bearing, goal_dist, near, near_
             s.side, s.watch_turn = -s.side, 0.0
         reach = min(to_goal, seen_free(g, ranges, bearing, 0.45))
         leave = goal_dist - reach < s.d_followed - c[LEAVE] or to_goal >= goal_dist
-        if s.steps > c[MIN_FOLLOW_S] / DT_S and reach > 2.0 * c[MARGIN] and leave:
+        if s.steps > c[MIN_FOLLOW_S] / decision_s(p) and reach > 2.0 * c[MARGIN] and leave:
             s.mode, s.steps, s.idle, s.worse = SEEKING, 0.0, 0.0, 0.0
             s.best_dist = goal_dist
 
@@ -508,18 +533,27 @@ def _fuse(p, s, c, obs, m, map_at, weights, best, away, evading):
     return v_r, v_l, phi
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def fusion_step(p, b, obs, m, out):
-    """Compiled form (``sim.closed_loop``, reading the ranges); ``m`` the memory row: the robot's
-    :data:`STATE`, the fuzzy system's inputs, outputs and scratch, the guard's poses, the snapshots, the map."""
-    s = m[:SCRATCH].view(STATE)[0]
-    g, c = p.ranging, p.crisp[b if p.crisp.shape[0] > 1 else 0]
+@njit(cache=True, inline="always")
+def _guard(p, s, snaps, ahead, x, y, heading, v_r, v_l, phi):
+    """The guard: a command (v_r, v_l) cm/s that would bring the body against an infrared echo of the last LAG
+    steps (a wall's end that fell between the cones) turns the robot in place instead (toward ``phi``, rad,
+    when it would barely turn), which a round robot always can.  Returns the wheel commands to drive."""
+    g = p.ranging
+    if not runs_into_echo(g, p.cones, snaps, int(s.ticks), x, y, heading, v_r, v_l, DT_S, ahead, GUARD_CM):
+        return v_r, v_l
+    spin = 0.5 * (v_r - v_l)
+    if abs(spin) < GUARD_SPIN * g.v_max:
+        spin = math.copysign(GUARD_SPIN * g.v_max, phi)
+    return spin, -spin
+
+
+@njit(cache=True, inline="always")
+def _decide(p, s, b, c, obs, m, snapshots_at, map_at):
+    """One decision (module docstring: map, scan, mode, fusion).  Returns the wheel commands (v_r, v_l) cm/s
+    and the fused direction (rad, robot frame)."""
+    g = p.ranging
     x, y, heading, bearing, goal_dist = obs[X], obs[Y], obs[HEADING], obs[GOAL_BEARING], obs[GOAL_DISTANCE]
     ranges = obs[RANGES:]
-    snapshots_at, map_at = memory_layout(p.fuzzy, ranges.shape[0])
-    snaps = m[snapshots_at:map_at].reshape((LAG, HEAD + ranges.shape[0]))
-    if p.memory:
-        _watch_movers(p, s, c, ranges, x, y, heading, snaps, goal_dist)
     if p.mapping:
         bearing, goal_dist = _map_goal(p, s, b, c, m[map_at:], obs, ranges, bearing, goal_dist)
     if s.started == 0.0:
@@ -528,10 +562,9 @@ def fusion_step(p, b, obs, m, out):
     evading = evasion_left(s) > 0.0
     near, near_angle = nearest_echo(g, ranges)
     flee = mover_direction(s, x, y, heading) if evading else near_angle
-    for k in range(MOVERS):
-        s.mover_left[k] = max(s.mover_left[k] - 1.0, 0.0)
+    _count_down_evasion(s)
     best, h, away, to_goal = _scan(p, s, c, ranges, x, y, heading, bearing, goal_dist, flee, evading)
-    stuck = _watch_minimum(s, c, h, goal_dist, evading)
+    stuck = _watch_minimum(s, c, h, goal_dist, evading, decision_s(p))
     _switch_mode(p, s, c, ranges, x, y, heading, bearing, goal_dist, near, near_angle, to_goal, stuck)
     # the fuzzy system's inputs, outputs and scratch live in the memory row after the state (no allocation)
     at, n_in, n_out = SCRATCH, len(INPUTS), len(OUTPUTS)
@@ -540,31 +573,60 @@ def fusion_step(p, b, obs, m, out):
     q_f = b if p.fuzzy.in_params.shape[0] > 1 else 0
     infer_row(p.fuzzy, q_f, x_in, m[at + n_in + n_out : snapshots_at - 3 * GUARD_STEPS], weights)
     v_r, v_l, phi = _fuse(p, s, c, obs, m, map_at, weights, best, away, evading)
-    # the guard: a command that would bring the body against an infrared echo of the last LAG steps (a wall's
-    # end that fell between the cones) turns the robot in place instead, which a round robot always can
-    ahead = m[snapshots_at - 3 * GUARD_STEPS : snapshots_at].reshape((GUARD_STEPS, 3))
-    if (
-        p.guard
-        and not evading
-        and runs_into_echo(g, p.cones, snaps, int(s.ticks), x, y, heading, v_r, v_l, DT_S, ahead, GUARD_CM)
-    ):
-        spin = 0.5 * (v_r - v_l)
-        if abs(spin) < GUARD_SPIN * g.v_max:
-            spin = math.copysign(GUARD_SPIN * g.v_max, phi)
-        v_r, v_l = spin, -spin
     s.last_dir = heading + best
+    return v_r, v_l, phi
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def fusion_step(p, b, obs, m, out):
+    """Compiled form (``sim.closed_loop``, reading the ranges); ``m`` the memory row: the robot's
+    :data:`STATE`, the fuzzy system's inputs, outputs and scratch, the guard's poses, the snapshots, the map.
+
+    Every step it watches for movers and guards its command; it decides (:func:`_decide`) every
+    ``decide_every`` steps, and at once when a mover begins an evasion, and holds the command between."""
+    s = m[:SCRATCH].view(STATE)[0]
+    c = p.crisp[b if p.crisp.shape[0] > 1 else 0]
+    x, y, heading = obs[X], obs[Y], obs[HEADING]
+    ranges = obs[RANGES:]
+    snapshots_at, map_at = memory_layout(p.fuzzy, ranges.shape[0])
+    snaps = m[snapshots_at:map_at].reshape((LAG, HEAD + ranges.shape[0]))
+    begins = False
+    if p.memory:
+        begins = _watch_movers(p, s, c, ranges, x, y, heading, snaps, obs[GOAL_DISTANCE])
+    evading = evasion_left(s) > 0.0
+    s.hold_left -= 1.0
+    if s.started == 0.0 or s.hold_left <= 0.0 or begins or evading:
+        s.hold_r, s.hold_l, s.hold_phi = _decide(p, s, b, c, obs, m, snapshots_at, map_at)
+        s.hold_left = p.decide_every
+    else:
+        _count_down_evasion(s)
+    v_r, v_l = s.hold_r, s.hold_l
+    ahead = m[snapshots_at - 3 * GUARD_STEPS : snapshots_at].reshape((GUARD_STEPS, 3))
+    if p.guard and not evading:
+        v_r, v_l = _guard(p, s, snaps, ahead, x, y, heading, v_r, v_l, s.hold_phi)
     out[0], out[1] = v_r, v_l
 
 
 def fusion_params(
-    theta, *, system=None, goal_input=True, boundary_following=True, memory=True, mapping=True, guard=True
+    theta,
+    *,
+    system=None,
+    goal_input=True,
+    boundary_following=True,
+    memory=True,
+    mapping=True,
+    guard=True,
+    decide_every=1,
 ) -> FusionParams:
     """The compiled step's parameters for ``theta`` (D,) or (P, D) (:func:`fusion_layout` of ``system``, a
     fuzzy system and its hand-set parameters; default :func:`fusion_system`'s).  The system may have any
     terms and rules; it must read :data:`INPUTS` and give :data:`OUTPUTS` by weighted average.  The switches
     take a part away (the ablation): the fuzzy system's goal input (``detour`` held at 0), boundary
     following (never entered), the memory (no mode, no turning cost, no moving obstacles seen, no watches, no
-    map, no guard), the map alone (the goal itself stands where the waypoint would), the guard alone."""
+    map, no guard), the map alone (the goal itself stands where the waypoint would), the guard alone.
+    ``decide_every``: the steps from one decision to the next (1: every step)."""
+    if int(decide_every) != decide_every or decide_every < 1:
+        raise ValueError(f"decide_every must be a whole number of steps, 1 or more, got {decide_every}")
     fuzzy, _ = system = fusion_system() if system is None else system
     inputs, outputs = tuple(v.name for v in fuzzy.inputs), tuple(v.name for v in fuzzy.outputs)
     if (inputs, outputs) != (INPUTS, OUTPUTS) or fuzzy.defuzz != "weighted_average":
@@ -589,6 +651,7 @@ def fusion_params(
         bool(memory),
         bool(mapping and memory),
         bool(guard and memory),
+        int(decide_every),
     )
 
 
@@ -606,10 +669,16 @@ class FusionPolicy(CompiledStepPolicy):
         memory=True,
         mapping=True,
         guard=True,
+        decide_every=1,
     ):
         values = fusion_layout(system)[1] if theta is None else theta
         switches = dict(
-            goal_input=goal_input, boundary_following=boundary_following, memory=memory, mapping=mapping, guard=guard
+            goal_input=goal_input,
+            boundary_following=boundary_following,
+            memory=memory,
+            mapping=mapping,
+            guard=guard,
+            decide_every=decide_every,
         )
         params = fusion_params(values, system=system, **switches)
         super().__init__(fusion_step, params, _memory_size(params))
