@@ -659,27 +659,8 @@ class FusionPolicy(CompiledStepPolicy):
     """The fusion navigator (module docstring) with parameters ``theta`` (D,), or (B, D) one row per robot;
     default: the hand-set values of :func:`fusion_layout`.  ``system`` and the switches as :func:`fusion_params`."""
 
-    def __init__(
-        self,
-        theta=None,
-        *,
-        system=None,
-        goal_input=True,
-        boundary_following=True,
-        memory=True,
-        mapping=True,
-        guard=True,
-        decide_every=1,
-    ):
+    def __init__(self, theta=None, *, system=None, **switches):
         values = fusion_layout(system)[1] if theta is None else theta
-        switches = dict(
-            goal_input=goal_input,
-            boundary_following=boundary_following,
-            memory=memory,
-            mapping=mapping,
-            guard=guard,
-            decide_every=decide_every,
-        )
         params = fusion_params(values, system=system, **switches)
         super().__init__(fusion_step, params, _memory_size(params))
 
