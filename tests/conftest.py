@@ -20,6 +20,16 @@ _SESSION = os.environ.get("PYTEST_XDIST_TESTRUNUID", str(os.getpid()))
 os.environ.setdefault("FWDO_CACHE_DIR", os.path.join(tempfile.gettempdir(), f"fwdo-test-cache-{_SESSION}"))
 
 
+def pytest_configure(config):
+    """Once, before xdist's workers start: a working tree's stale numba caches go (numba keeps a cached
+    kernel's callees from other files as they were: ``pipeline.tuning.drop_stale_kernel_caches``)."""
+    if "PYTEST_XDIST_WORKER" not in os.environ:
+        from pipeline.tuning import drop_stale_kernel_caches
+
+        if dropped := drop_stale_kernel_caches():
+            print(f"removed {dropped} numba cache files older than the source: the kernels compile again")
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)
