@@ -18,8 +18,9 @@ Closed loop as tuning runs it: ``sim.rollout`` with a population
 stepped from Python (the old path) and compiled, fan and cones, one and two
 threads.
 
-Occupancy-grid arenas: the bench arena rasterized at 1, 0.5 and 0.25 cm (up to 1000 x 1000 cells),
-as the merged boxes of an arena file's ``map``, beside the shapes.
+Occupancy-grid arenas: the bench arena rasterized at 1, 0.5, 0.25 and 0.0625 cm (250 x 250 up to
+4000 x 4000 cells), as the merged boxes of an arena file's ``map``, beside the shapes, with the memory
+its robots share.
 
 PyBullet: one robot, the same sensing (52 rays by ``rayTestBatch``), 360 Hz
 physics under a 10 Hz control step, contacts; real-time factor = simulated
@@ -220,7 +221,8 @@ def main():
 
 def grid_arenas() -> None:
     """The bench arena as an occupancy grid (``sim.maps.rasterize``), its blocked cells the merged boxes an
-    arena file's ``map`` becomes: exact cones, 100 robots, one thread, beside the shapes."""
+    arena file's ``map`` becomes: exact cones, 100 robots, one thread, beside the shapes; and the memory
+    of the arena's packed boxes and their hierarchy (``sim.bvh``), which its robots share."""
     from dataclasses import replace
 
     from sim.maps import grid_boxes, rasterize
@@ -228,14 +230,17 @@ def grid_arenas() -> None:
     shapes = bench_arena()
     reference = compiled_steps_per_second(100, 200, "cones", 1)
     print("\noccupancy-grid arenas: the bench arena rasterized, cones, 100 robots, 1 thread, robot-steps/s")
-    print(f"{'cells':>11s} {'boxes':>6s} {'steps/s':>10s} {'of shapes':>10s}")
+    print(f"{'cells':>11s} {'boxes':>6s} {'steps/s':>10s} {'of shapes':>10s} {'memory':>8s}")
     print(f"{'(shapes)':>11s} {len(shapes.circles) + len(shapes.boxes):6d} {reference:10,.0f} {1:10.0%}")
-    for cell_cm in (1.0, 0.5, 0.25):
+    for cell_cm in (1.0, 0.5, 0.25, 0.0625):
         grid = rasterize(shapes, cell_cm)
-        boxes = tuple(grid_boxes(grid))
-        rate = compiled_steps_per_second(100, 200, "cones", 1, replace(shapes, circles=(), boxes=boxes))
+        arena = replace(shapes, circles=(), boxes=tuple(grid_boxes(grid)))
+        rate = compiled_steps_per_second(100, 200, "cones", 1, arena)
+        packed = KinematicWorld([arena]).packed
+        memory = packed.boxes.nbytes + packed.nodes.nbytes + packed.links.nbytes
         rows, columns = grid.cells.shape
-        print(f"{f'{columns} x {rows}':>11s} {len(boxes):6d} {rate:10,.0f} {rate / reference:10.1%}")
+        cells = f"{columns} x {rows}"
+        print(f"{cells:>11s} {len(arena.boxes):6d} {rate:10,.0f} {rate / reference:10.1%} {memory / 1e3:6.0f} kB")
 
 
 def drop_stale_caches() -> None:

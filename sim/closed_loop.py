@@ -36,10 +36,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, typeof, types
 
+from .bvh import clearance_in
 from .kinematic import move
 from .observation import D_F, D_L, D_R, GOAL_BEARING, GOAL_DISTANCE, HEADING, RANGES, X, Y
 from .outcomes import PROGRESS_CM
-from .raycast import clearance_in
 from .sensors import scratch_for, sense
 
 

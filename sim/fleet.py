@@ -13,9 +13,9 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from numba import config, njit
 
+from .bvh import clearance_in
 from .kinematic import KinematicWorld, move
 from .profiles import RobotProfile
-from .raycast import clearance_in
 from .robot import KHEPERA3, Robot
 from .sensors import SensorModel, observation, scratch_for, sense
 

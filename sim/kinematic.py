@@ -12,8 +12,9 @@ import math
 import numpy as np
 from numba import njit
 
+from .bvh import build_bvh, clearance_in
 from .parallel import run_parallel
-from .raycast import ArenaArrays, clearance_in, extend_boxes
+from .raycast import ArenaArrays, extend_boxes
 from .sensors import SensorModel, observation, scratch_for, sense
 
 
@@ -131,19 +132,22 @@ class KinematicWorld:
         self.arenas = list(arenas)
         n_static = [len(a.circles) for a in self.arenas]
         n_moving = [len(a.moving) for a in self.arenas]
-        n_boxes = [len(a.boxes) for a in self.arenas]
         A = len(self.arenas)
         self.circles = np.zeros((A, max(1, max(s + m for s, m in zip(n_static, n_moving))), 3))
-        self.boxes = np.zeros((A, max(1, max(n_boxes)), 8))  # extended: see sim.raycast.extend_boxes
         self.n_circles = np.array([s + m for s, m in zip(n_static, n_moving)], dtype=np.int64)
-        self.n_boxes = np.array(n_boxes, dtype=np.int64)
         self.sizes = np.array([[a.width, a.height] for a in self.arenas])
         self.goals = np.array([a.goal for a in self.arenas], dtype=np.float64)
         for i, a in enumerate(self.arenas):
             self.circles[i, : n_static[i]] = a.circle_array()
-            self.boxes[i, : n_boxes[i]] = extend_boxes(a.box_array())
         self._n_static = n_static
-        self.packed = ArenaArrays(self.circles, self.n_circles, self.boxes, self.n_boxes, self.sizes, self.goals)
+        self.packed = ArenaArrays(
+            self.circles,
+            self.n_circles,
+            self.sizes,
+            self.goals,
+            np.arange(A, dtype=np.int64),
+            *_box_hierarchies(arenas),
+        )
 
     def update_moving(self, t_s: float) -> None:
         """Place every moving obstacle at its position at time ``t_s``."""
@@ -224,14 +228,8 @@ class KinematicWorld:
         robot's moving circles can be placed independently (robots on several threads)."""
         self.update_moving(0.0)  # the radii of the moving circles
         w = self.packed
-        return ArenaArrays(
-            w.circles[arena_of].copy(),
-            w.n_circles[arena_of],
-            w.boxes[arena_of],
-            w.n_boxes[arena_of],
-            w.sizes[arena_of],
-            w.goals[arena_of],
-        )
+        rows = (w.circles[arena_of].copy(), w.n_circles[arena_of], w.sizes[arena_of], w.goals[arena_of], arena_of)
+        return ArenaArrays(*rows, w.boxes, w.n_boxes, w.nodes, w.links, w.n_nodes)
 
     def observe(self, state, arena_of, model: SensorModel, radius_cm: float, rng: np.random.Generator | None = None):
         """Observations of B robots and their clearance (B,) cm.
@@ -247,3 +245,22 @@ class KinematicWorld:
         clear = np.empty(B)
         sense_all(state, arena_of, float(radius_cm), model.arrays, self.packed, noise, ranges, d, clear, False)
         return observation(state, self.goals[arena_of], d, ranges), clear
+
+
+def _box_hierarchies(arenas):
+    """Every arena's static boxes, extended and in their hierarchy's order, and the hierarchies
+    (``sim.bvh``), padded to the largest: boxes (A, X, 8), n_boxes (A,), nodes (A, N, 5), links (A, N, 3),
+    n_nodes (A,)."""
+    built = []
+    for arena in arenas:
+        boxes = extend_boxes(arena.box_array())
+        order, nodes, links = build_bvh(boxes)
+        built.append((boxes[order], nodes, links))
+    A = len(built)
+    X = max(1, max(len(b) for b, _, _ in built))
+    N = max(1, max(len(n) for _, n, _ in built))
+    boxes, nodes, links = np.zeros((A, X, 8)), np.zeros((A, N, 5)), np.zeros((A, N, 3), dtype=np.int64)
+    for i, (b, n, k) in enumerate(built):
+        boxes[i, : len(b)], nodes[i, : len(n)], links[i, : len(k)] = b, n, k
+    counts = np.array([[len(b), len(n)] for b, n, _ in built], dtype=np.int64).reshape(-1, 2)
+    return boxes, counts[:, 0], nodes, links, counts[:, 1]

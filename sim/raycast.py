@@ -27,16 +27,23 @@ class ArenaArrays(NamedTuple):
     """A arenas' geometry packed for the kernels (cm).
 
     circles : (A, C, 3) x, y, r, static ones first, then the moving ones; n_circles : (A,) used rows.
-    boxes : (A, X, 8) extended boxes (:func:`extend_boxes`); n_boxes : (A,) used rows.
     sizes : (A, 2) width, height.  goals : (A, 3) x, y, radius.
+    box_row : (A,) int64, the row of the static boxes below that row ``a`` uses, so robots driving one
+    arena share its boxes (:meth:`sim.kinematic.KinematicWorld.per_robot` copies only the circles).
+    boxes : (G, X, 8) extended boxes (:func:`extend_boxes`) in their hierarchy's order (``sim.bvh``);
+    n_boxes : (G,) used rows.  nodes : (G, N, 5), links : (G, N, 3) int64 and n_nodes : (G,): the hierarchy.
     """
 
     circles: np.ndarray
     n_circles: np.ndarray
-    boxes: np.ndarray
-    n_boxes: np.ndarray
     sizes: np.ndarray
     goals: np.ndarray
+    box_row: np.ndarray
+    boxes: np.ndarray
+    n_boxes: np.ndarray
+    nodes: np.ndarray
+    links: np.ndarray
+    n_nodes: np.ndarray
 
 
 @njit(cache=True, error_model="numpy")
@@ -213,13 +220,6 @@ def clearance(px, py, circles, n_circles, boxes, n_boxes, width, height):
             box_signed_distance(px, py, boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3], boxes[i, 5], boxes[i, 6]),
         )
     return d
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def clearance_in(world, a, px, py):
-    """:func:`clearance` of a point in row ``a`` of an :class:`ArenaArrays`."""
-    w = world
-    return clearance(px, py, w.circles[a], w.n_circles[a], w.boxes[a], w.n_boxes[a], w.sizes[a, 0], w.sizes[a, 1])
 
 
 def cast_rays_numpy(origins, angles, circles, boxes, width, height) -> np.ndarray:

@@ -155,3 +155,60 @@ def test_the_sensing_kernel_compiles_without_reference_counting():
     start = ir.index("define ")
     body = ir[start : ir.index("\n}\n", start)]  # the kernel's own function, before its wrappers
     assert "NRT_incref" not in body and "NRT_decref" not in body
+
+
+def random_map_arena(seed: int, cells: int = 120, cell_cm: float = 2.0):
+    """A random occupancy grid (blobs of blocked cells) as the merged boxes an arena file's ``map`` becomes,
+    plus a few turned boxes: hundreds of boxes."""
+    from scipy.ndimage import binary_opening
+
+    from sim import parse_arena
+    from sim.maps import FREE, OCCUPIED, OccupancyGrid, grid_boxes
+
+    rng = np.random.default_rng(seed)
+    blocked = binary_opening(rng.random((cells, cells)) < 0.45, iterations=1)
+    grid = OccupancyGrid(np.where(blocked, OCCUPIED, FREE).astype(np.int8), cell_cm / 100.0)
+    turned = [
+        {"type": "box", "x": float(x), "y": float(y), "w": 12.0, "h": 3.0, "angle_deg": float(a)}
+        for x, y, a in zip(*rng.uniform([20, 20, 0], [220, 220, 180], (3, 3)).T)
+    ]
+    obstacles = [{"type": "box", "x": b.x, "y": b.y, "w": b.w, "h": b.h} for b in grid_boxes(grid)] + turned
+    size = cells * cell_cm
+    return parse_arena(
+        {
+            "name": f"map{seed}",
+            "arena": {"width": size, "height": size},
+            "start": {"x": 1, "y": 1},
+            "goal": {"x": size - 1, "y": size - 1},
+            "obstacles": obstacles,
+        }
+    )
+
+
+def test_on_random_maps_the_box_hierarchy_reads_and_clears_what_every_box_does():
+    from sim.raycast import clearance
+
+    arenas = [random_map_arena(seed) for seed in range(3)]
+    assert min(len(a.boxes) for a in arenas) > 300
+    world = KinematicWorld(arenas)
+    rng = np.random.default_rng(5)
+    B = 300
+    arena_of = rng.integers(0, len(arenas), B)
+    state = np.column_stack([rng.uniform(0, 240, B), rng.uniform(0, 240, B), rng.uniform(-np.pi, np.pi, B)])
+    model = sensor_model("paper_literal", sensing="cones")  # every sensor, no goal awareness
+    fast, clear = world.observe(state, arena_of, model, R)
+    np.testing.assert_allclose(fast["ranges"], reference_ranges(world, state, arena_of, model), atol=1e-9)
+    w = world.packed
+    every_box = [
+        clearance(x, y, w.circles[a], 0, w.boxes[a], w.n_boxes[a], w.sizes[a, 0], w.sizes[a, 1]) - R
+        for (x, y, _), a in zip(state, arena_of)
+    ]
+    np.testing.assert_array_equal(clear, every_box)
+    assert (clear < 0).any() and (clear > 0).any()
+
+
+def test_robots_that_drive_one_map_share_its_boxes():
+    world = KinematicWorld([random_map_arena(0)])
+    rows = world.per_robot(np.zeros(400, dtype=np.int64))
+    assert rows.boxes is world.packed.boxes and rows.nodes is world.packed.nodes
+    assert rows.circles.shape[0] == 400  # each robot's own movers
