@@ -166,19 +166,19 @@ def fusion_steps_per_second(
     return _rollout_rate(policy, arenas, np.arange(len(arenas)), 7, threads=threads)
 
 
-def real_time_factor(arena, seconds: float = 20.0, repeats: int = 5) -> float:
+def real_time_factor(arena, seconds: float = 20.0, repeats: int = 5, start=(125.0, 20.0, 1.2)) -> float:
     from sim.physics import PhysicsWorld
 
     model = sensor_model("groups")
     rates = []
     for _ in range(repeats):
-        with PhysicsWorld(arena, start=(125.0, 20.0, 1.2)) as world:
+        with PhysicsWorld(arena, start=start) as world:
             world.observe(model)
-            start = time.perf_counter()
+            began = time.perf_counter()
             for _ in range(int(round(seconds / 0.1))):
                 world.observe(model)
                 world.drive(12.5, 11.5, 0.1)  # the trivial policy; it drives on through contacts
-            rates.append(seconds / (time.perf_counter() - start))
+            rates.append(seconds / (time.perf_counter() - began))
     return float(np.median(rates))
 
 

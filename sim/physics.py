@@ -41,6 +41,10 @@ CHASSIS_HEIGHT_M = 0.05
 CASTER_RADIUS_M = 0.005
 CIRCLE_SIDES = 256  # a circle's prism: within 0.01 mm of the circle for r = 15 cm
 CALL_HZ = 60.0  # physics calls per second, at least: moving obstacles placed and contacts read at this rate
+#: above this many boxes (an occupancy-grid map's), the boxes become merged bodies: a mesh of MERGED_BOXES
+#: that the rays see, compounds of SOLID_BOXES that the chassis touches.  Two bodies per box made Bullet
+#: update thousands of bodies every physics step: a 1901-box floor ran at 0.4x real time.
+MERGE_ABOVE, MERGED_BOXES, SOLID_BOXES = 64, 4096, 16
 
 # Collision groups (bit) and masks.  A pair collides when each one's group is in the other's mask.
 # Every obstacle is two bodies in one place: a mesh that only the rays see (exact ray-triangle tests;
@@ -110,6 +114,21 @@ def _c_output_silenced():
         for fd, kept in zip((1, 2), saved):
             os.dup2(kept, fd)
             os.close(kept)
+
+
+def _prism_sides(outlines_m: np.ndarray) -> tuple[list, list]:
+    """Vertices and triangle indices of the vertical sides of prisms OBSTACLE_HEIGHT_M tall over outlines
+    (P, N, 2) m: two triangles a side."""
+    P, n = outlines_m.shape[:2]
+    flat = outlines_m.reshape(-1, 2)
+    vertices = np.vstack(
+        [np.column_stack([flat, np.zeros(P * n)]), np.column_stack([flat, np.full(P * n, OBSTACLE_HEIGHT_M)])]
+    )
+    i = (np.arange(P)[:, None] * n + np.arange(n)[None, :]).ravel()
+    after = (np.arange(P)[:, None] * n + (np.arange(n)[None, :] + 1) % n).ravel()
+    top = P * n
+    triangles = np.column_stack([i, after, top + after, i, top + after, top + i])
+    return vertices.tolist(), triangles.ravel().astype(int).tolist()
 
 
 def _inertia_cylinder(mass, radius, height):
@@ -214,6 +233,7 @@ class PhysicsWorld:
         self._per_call = 1
         self._build_floor_and_walls()
         self._obstacles = [self._static_body(shape) for shape in self._static_shapes()]
+        self._obstacles += self._merged_boxes()
         self._movers = [self._moving_body(m) for m in arena.moving]
         self._build_robot(arena.start if start is None else start)
         self._contact_ids = {solid for _, solid in self._obstacles + self._movers + self._walls}
@@ -245,20 +265,43 @@ class PhysicsWorld:
     def _static_shapes(self):
         for x, y, r in self.arena.circle_array():
             yield ("circle", x, y, r)
-        for x, y, hw, hh, angle in self.arena.box_array():
-            yield ("box", x, y, hw, hh, angle)
+        boxes = self.arena.box_array()
+        if len(boxes) <= MERGE_ABOVE:
+            for x, y, hw, hh, angle in boxes:
+                yield ("box", x, y, hw, hh, angle)
+
+    def _merged_boxes(self) -> list:
+        """(seen, solid) bodies of the arena's boxes when it has more than MERGE_ABOVE: a mesh of MERGED_BOXES
+        boxes' sides for the rays, a compound of SOLID_BOXES boxes for the chassis (pybullet's shape arrays
+        keep 16 shapes and drop the rest without a word)."""
+        boxes = self.arena.box_array()
+        if len(boxes) <= MERGE_ABOVE:
+            return []
+        c, pb, bodies = self.client, self._pb, []
+        centres, halves, angles = boxes[:, :2] * M_PER_CM, boxes[:, 2:4] * M_PER_CM, boxes[:, 4]
+        turn = np.stack([[np.cos(angles), -np.sin(angles)], [np.sin(angles), np.cos(angles)]]).transpose(2, 0, 1)
+        unit = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])
+        outlines = centres[:, None, :] + np.einsum("nij,nkj->nki", turn, unit[None] * halves[:, None, :])
+        for first in range(0, len(boxes), MERGED_BOXES):
+            vertices, indices = _prism_sides(outlines[first : first + MERGED_BOXES])
+            mesh = c.createCollisionShape(pb.GEOM_MESH, vertices=vertices, indices=indices)
+            seen = c.createMultiBody(0, mesh, useMaximalCoordinates=True)
+            self._filter(seen, -1, _SEEN)
+            for k in range(first, min(first + MERGED_BOXES, len(boxes)), SOLID_BOXES):
+                part = slice(k, min(k + SOLID_BOXES, len(boxes)))
+                solid = c.createCollisionShapeArray(
+                    [pb.GEOM_BOX] * len(boxes[part]),
+                    halfExtents=[[hw, hh, OBSTACLE_HEIGHT_M / 2] for hw, hh in halves[part].tolist()],
+                    collisionFramePositions=[[x, y, 0.0] for x, y in centres[part].tolist()],
+                    collisionFrameOrientations=[c.getQuaternionFromEuler([0, 0, a]) for a in angles[part].tolist()],
+                )
+                bodies.append((seen, self._solid(solid, (0.0, 0.0), 0.0, static=True)))
+        return bodies
 
     def _seen_prism(self, outline_m: np.ndarray, centre_m, angle_rad: float, colour):
         """The rays' body: a vertical prism's sides over an outline (N, 2) m around the centre."""
-        c, n = self.client, outline_m.shape[0]
-        vertices = np.vstack(
-            [np.column_stack([outline_m, np.zeros(n)]), np.column_stack([outline_m, np.full(n, OBSTACLE_HEIGHT_M)])]
-        ).tolist()
-        indices = (
-            np.concatenate([[i, (i + 1) % n, n + (i + 1) % n, i, n + (i + 1) % n, n + i] for i in range(n)])
-            .astype(int)
-            .tolist()
-        )
+        c = self.client
+        vertices, indices = _prism_sides(outline_m[None])
         shape = c.createCollisionShape(self._pb.GEOM_MESH, vertices=vertices, indices=indices)
         visual = (
             c.createVisualShape(self._pb.GEOM_MESH, vertices=vertices, indices=indices, rgbaColor=list(colour))
@@ -275,8 +318,9 @@ class PhysicsWorld:
         self._filter(body, -1, _SEEN)
         return body
 
-    def _solid(self, shape, centre_m, angle_rad: float):
-        """The chassis' body: an implicit shape, with contact at its true surface (no margin)."""
+    def _solid(self, shape, centre_m, angle_rad: float, static: bool = False):
+        """The chassis' body: an implicit shape, with contact at its true surface (no margin).  ``static``: a
+        plain collision object, which Bullet does not update every step (not a fixed multibody)."""
         c = self.client
         body = c.createMultiBody(
             0,
@@ -284,6 +328,7 @@ class PhysicsWorld:
             -1,
             basePosition=[*centre_m, OBSTACLE_HEIGHT_M / 2],
             baseOrientation=c.getQuaternionFromEuler([0, 0, angle_rad]),
+            useMaximalCoordinates=static,
         )
         c.changeDynamics(body, -1, collisionMargin=0.0)
         self._filter(body, -1, _SOLID)

@@ -26,11 +26,15 @@ from shapely.ops import nearest_points, unary_union
 
 from .arena import Arena, ArenaError, box_polygon
 from .geometry import point_clearance
+from .grid_planner import free_cells, grid_cell_cm, lazy_theta_star
 from .robot import KHEPERA3
 
 QUAD_SEGS = 8  # segments per quarter circle in the inflated shapes
 _EPS = 1e-7  # cm: free space grown by this much for the visibility tests (floating-point slack)
 _SIDE_TOLERANCE = 1e-9  # sine of the angle under which a neighbour counts as on the line
+#: above this many static obstacles, or free-space vertices, the path comes from ``sim.grid_planner``:
+#: the visibility graph's pairs of vertices would take gigabytes.
+VISIBILITY_MAX = 2000
 
 
 @dataclass(frozen=True)
@@ -90,7 +94,9 @@ def optimal_path(arena: Arena, *, robot_radius_cm: float | None = None) -> Path:
 
     The target is the goal's centre, or, where that is closer to an obstacle
     than the radius (a goal on the platform's edge), the nearest free point
-    within the goal's radius.
+    within the goal's radius.  On arenas with more than VISIBILITY_MAX static
+    obstacles or free-space vertices (large occupancy-grid maps), the
+    any-angle grid path of :func:`grid_path` instead.
 
     Raises
     ------
@@ -105,7 +111,11 @@ def optimal_path(arena: Arena, *, robot_radius_cm: float | None = None) -> Path:
 # validation pools): with 256, every validation of a 500-arena pool planned all its paths again.
 @lru_cache(maxsize=8192)
 def _optimal_path_cached(arena: Arena, radius: float) -> Path:
+    if len(arena.boxes) + len(arena.circles) > VISIBILITY_MAX:
+        return grid_path(arena, radius)
     free = free_space(arena, radius)
+    if len(_vertices(free)[0]) > VISIBILITY_MAX:
+        return grid_path(arena, radius)
     start = Point(arena.start[:2])
     goal = Point(arena.goal[:2])
     slack = free.buffer(_EPS)
@@ -153,3 +163,58 @@ def solvable(arena: Arena, margin_cm: float) -> bool:
     except ArenaError:
         return False
     return True
+
+
+def grid_path(arena: Arena, radius_cm: float) -> Path:
+    """A short collision-free path by Lazy Theta* on the robot's free cells (``sim.grid_planner``); at most a
+    few per cent longer than the shortest.  The start's and the goal's own cells count as free when the points
+    themselves keep the radius clear; a goal nearer an obstacle is moved to the nearest free cell centre
+    within its radius.  ArenaError when the start is blocked or no path reaches the goal."""
+    cell = grid_cell_cm(arena.width, arena.height)
+    free = _free_cells(arena.width, arena.height, arena.circles, arena.boxes, radius_cm).copy()
+    rows, columns = free.shape
+
+    def cell_of(x, y):
+        return min(int(y / cell), rows - 1), min(int(x / cell), columns - 1)
+
+    start, goal = np.array(arena.start[:2]), np.array(arena.goal[:2])
+    if point_clearance(arena, *start)[0] < radius_cm:
+        raise ArenaError(f"{arena.source}: start is not in free space for a robot of radius {radius_cm:g} cm")
+    free[cell_of(*start)] = True
+    if point_clearance(arena, *goal)[0] >= radius_cm:
+        free[cell_of(*goal)] = True
+    else:
+        goal = _nearest_free_centre(free, cell, goal, arena.goal[2])
+        if goal is None:
+            raise ArenaError(f"{arena.source}: goal not reachable by a robot of radius {radius_cm:g} cm")
+    (si, sj), (gi, gj) = cell_of(*start), cell_of(*goal)
+    cells = lazy_theta_star(free, si * columns + sj, gi * columns + gj)
+    if len(cells) == 0:
+        raise ArenaError(
+            f"{arena.source}: goal not reachable by a robot of radius {radius_cm:g} cm (no collision-free path)"
+        )
+    centres = np.column_stack([(cells % columns + 0.5) * cell, (cells // columns + 0.5) * cell])
+    points = np.vstack([start, centres[1:-1], goal]) if len(cells) > 1 else np.vstack([start, goal])
+    return Path(float(np.hypot(*np.diff(points, axis=0).T).sum()), points)
+
+
+@lru_cache(maxsize=4)  # the start / goal pairs of one map share it
+def _free_cells(width: float, height: float, circles: tuple, boxes: tuple, radius_cm: float) -> np.ndarray:
+    from .kinematic import KinematicWorld
+
+    arena = Arena("free", width, height, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), circles, boxes)
+    cell = grid_cell_cm(width, height)
+    columns, rows = math.ceil(width / cell), math.ceil(height / cell)
+    return free_cells(KinematicWorld([arena]).packed, radius_cm, cell, rows, columns)
+
+
+def _nearest_free_centre(free: np.ndarray, cell: float, goal: np.ndarray, within_cm: float):
+    """The free cell centre nearest ``goal`` and within ``within_cm`` of it (cm), or None."""
+    rows, columns = free.shape
+    reach = int(math.ceil(within_cm / cell)) + 1
+    gi, gj = int(goal[1] / cell), int(goal[0] / cell)
+    i, j = np.mgrid[max(gi - reach, 0) : min(gi + reach + 1, rows), max(gj - reach, 0) : min(gj + reach + 1, columns)]
+    centres = np.stack([(j + 0.5) * cell, (i + 0.5) * cell], axis=-1)
+    distance = np.where(free[i, j], np.hypot(*(centres - goal).transpose(2, 0, 1)), np.inf)
+    k = np.unravel_index(np.argmin(distance), distance.shape)
+    return centres[k] if distance[k] <= within_cm else None

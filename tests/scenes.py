@@ -1,6 +1,8 @@
 """The small arenas the policy tests drive: an open 3 m x 2 m room from (60, 100) to (240, 100), and what
 they put across the way."""
 
+import numpy as np
+
 from sim import parse_arena
 
 
@@ -31,3 +33,30 @@ PEN = [  # a closed square around the goal
     wall((265, 125), (215, 125)),
     wall((215, 125), (215, 75)),
 ]
+
+
+def random_map_arena(seed: int, cells: int = 120, cell_cm: float = 2.0):
+    """A random occupancy grid (blobs of blocked cells) as the merged boxes an arena file's ``map`` becomes,
+    plus a few turned boxes: hundreds of boxes."""
+    from scipy.ndimage import binary_opening
+
+    from sim.maps import FREE, OCCUPIED, OccupancyGrid, grid_boxes
+
+    rng = np.random.default_rng(seed)
+    blocked = binary_opening(rng.random((cells, cells)) < 0.45, iterations=1)
+    grid = OccupancyGrid(np.where(blocked, OCCUPIED, FREE).astype(np.int8), cell_cm / 100.0)
+    turned = [
+        {"type": "box", "x": float(x), "y": float(y), "w": 12.0, "h": 3.0, "angle_deg": float(a)}
+        for x, y, a in zip(*rng.uniform([20, 20, 0], [220, 220, 180], (3, 3)).T)
+    ]
+    obstacles = [{"type": "box", "x": b.x, "y": b.y, "w": b.w, "h": b.h} for b in grid_boxes(grid)] + turned
+    size = cells * cell_cm
+    return parse_arena(
+        {
+            "name": f"map{seed}",
+            "arena": {"width": size, "height": size},
+            "start": {"x": 1, "y": 1},
+            "goal": {"x": size - 1, "y": size - 1},
+            "obstacles": obstacles,
+        }
+    )

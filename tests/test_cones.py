@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from scenes import random_map_arena
 
 from sim import KHEPERA3, generate_suite, sensor_model
 from sim.cones import disc_in_sector, sector_nearest, segment_in_sector
@@ -155,34 +156,6 @@ def test_the_sensing_kernel_compiles_without_reference_counting():
     start = ir.index("define ")
     body = ir[start : ir.index("\n}\n", start)]  # the kernel's own function, before its wrappers
     assert "NRT_incref" not in body and "NRT_decref" not in body
-
-
-def random_map_arena(seed: int, cells: int = 120, cell_cm: float = 2.0):
-    """A random occupancy grid (blobs of blocked cells) as the merged boxes an arena file's ``map`` becomes,
-    plus a few turned boxes: hundreds of boxes."""
-    from scipy.ndimage import binary_opening
-
-    from sim import parse_arena
-    from sim.maps import FREE, OCCUPIED, OccupancyGrid, grid_boxes
-
-    rng = np.random.default_rng(seed)
-    blocked = binary_opening(rng.random((cells, cells)) < 0.45, iterations=1)
-    grid = OccupancyGrid(np.where(blocked, OCCUPIED, FREE).astype(np.int8), cell_cm / 100.0)
-    turned = [
-        {"type": "box", "x": float(x), "y": float(y), "w": 12.0, "h": 3.0, "angle_deg": float(a)}
-        for x, y, a in zip(*rng.uniform([20, 20, 0], [220, 220, 180], (3, 3)).T)
-    ]
-    obstacles = [{"type": "box", "x": b.x, "y": b.y, "w": b.w, "h": b.h} for b in grid_boxes(grid)] + turned
-    size = cells * cell_cm
-    return parse_arena(
-        {
-            "name": f"map{seed}",
-            "arena": {"width": size, "height": size},
-            "start": {"x": 1, "y": 1},
-            "goal": {"x": size - 1, "y": size - 1},
-            "obstacles": obstacles,
-        }
-    )
 
 
 def test_on_random_maps_the_box_hierarchy_reads_and_clears_what_every_box_does():

@@ -3,6 +3,7 @@ the boxes of an arena; bad map files fail in one line naming the file, the key a
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,7 @@ import yaml
 from PIL import Image
 from test_pipeline import pipeline, runs
 
+from pipeline.arenas import CONF_DIR
 from pipeline.errors import ConfigError
 from sim import ArenaError, generate_suite, load_env, run_episode
 from sim.maps import (
@@ -278,3 +280,30 @@ def test_the_shipped_map_arena_is_what_its_export_command_writes_and_drives_as_e
     assert abs(optimal_path(arena).length_cm - optimal_path(office).length_cm) <= 2 * 2.0
     with pytest.raises(ConfigError, match=r"nowhere.yaml: cannot read the map file"):
         job_arena(load(composed("env=office_1_map", "env.map=nowhere.yaml")).env)
+
+
+@pytest.mark.slow
+def test_the_shipped_floor_is_what_its_generator_writes(tmp_path):
+    from sim.floor import write_floor
+
+    written = write_floor(tmp_path)
+    assert len(written) == 2 + 20 + 1  # the map's YAML and PGM, its pairs, the env
+    for path in written:
+        shipped = CONF_DIR / path.relative_to(tmp_path)
+        assert path.read_bytes() == shipped.read_bytes(), shipped
+
+
+def test_the_shipped_floor_is_a_slam_like_building_of_pairs_8_m_apart():
+    from sim.maps import FREE, OCCUPIED, UNKNOWN, read_ros_map
+
+    grid = read_ros_map(CONF_DIR / "maps" / "floor_1.yaml")
+    width_m, height_m = (size / 100 for size in grid.size_cm)
+    assert width_m >= 20 and height_m >= 15 and grid.cell_cm == 5.0
+    shares = {kind: float(np.mean(grid.cells == kind)) for kind in (FREE, OCCUPIED, UNKNOWN)}
+    assert shares[FREE] > 0.5 and shares[OCCUPIED] > 0.05 and shares[UNKNOWN] > 0.1
+    pairs = sorted((CONF_DIR / "maps" / "floor_1").glob("pair_*.yaml"))
+    assert len(pairs) == 20
+    for path in pairs:
+        pair = yaml.safe_load(path.read_text())
+        start, goal = pair["start"], pair["goal"]
+        assert math.dist((start["x_m"], start["y_m"]), (goal["x_m"], goal["y_m"])) >= 8.0

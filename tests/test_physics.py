@@ -83,6 +83,29 @@ def test_pybullet_sensing_reads_as_the_kinematic_fan_and_never_nearer_than_the_c
         compared += 1
 
 
+def test_a_map_of_hundreds_of_boxes_becomes_a_few_bodies_that_read_and_touch_as_its_boxes():
+    from scenes import random_map_arena
+
+    arena = random_map_arena(1)
+    world = KinematicWorld([arena])
+    fan = sensor_model("groups", sensing="rays")
+    rng = np.random.default_rng(2)
+    compared = 0
+    while compared < 6:
+        start = (rng.uniform(15, 225), rng.uniform(15, 225), rng.uniform(-math.pi, math.pi))
+        if world.observe(np.array([start]), np.zeros(1, np.int64), fan, KHEPERA3.radius_cm)[1][0] < 3.0:
+            continue
+        with PhysicsWorld(arena, start=start) as body:
+            assert body.client.getNumBodies() < len(arena.boxes) / 8  # two bodies per box before
+            bullet, _ = body.observe(fan)
+            pose = body.pose()[None, :]
+            touched = next((k for k in range(300) if body.drive(15.0, 15.0, 0.1)), None)
+            assert touched is not None and -0.1 < body.clearance(body.pose()) < 0.05  # at the surface, within 1 mm
+        kinematic_fan, _ = world.observe(pose, np.zeros(1, np.int64), fan, KHEPERA3.radius_cm)
+        np.testing.assert_allclose(bullet["ranges"], kinematic_fan["ranges"], atol=0.2)
+        compared += 1
+
+
 @pytest.mark.slow
 def test_rays_agree_within_2_mm_on_1000_random_rays():
     arena = cluttered_arena()

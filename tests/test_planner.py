@@ -1,6 +1,7 @@
 """optimal_path on known answers, and its path never touches an obstacle."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -116,3 +117,36 @@ def test_pruning_to_tangent_pairs_keeps_the_shortest_path(level):
 
     for arena in generate_suite(level, 4, seed=7):  # goals in free space: the reference plans to the centre
         assert optimal_path(arena).length_cm == _full_visibility_length(arena, KHEPERA3.radius_cm)
+
+
+def _least_clearance(arena, points):
+    """The least clearance (cm) of points every 0.25 cm along a path."""
+    pts = sample(points)
+    d = static_clearances(arena, pts[:, 0], pts[:, 1])
+    return min(d["walls"].min(), d["circles"].min(initial=np.inf), d["boxes"].min(initial=np.inf))
+
+
+@pytest.mark.parametrize("level", ["dense", "trap", "office"])
+def test_the_grid_path_is_clear_and_within_a_few_per_cent_of_the_visibility_graph(level):
+    from sim.generate import generate_suite
+    from sim.planner import grid_path
+
+    ratios = []
+    for a in generate_suite(level, 6, seed=11):
+        exact, grid = optimal_path(a), grid_path(a, R)
+        ratios.append(grid.length_cm / exact.length_cm)
+        assert _least_clearance(a, grid.points) >= R - 1e-6
+        np.testing.assert_array_equal(grid.points[0], a.start[:2])
+    assert 0.995 < min(ratios) and max(ratios) < 1.08 and np.median(ratios) < 1.015
+
+
+def test_a_floor_of_thousands_of_boxes_is_planned_on_the_grid():
+    from sim import load_env
+    from sim.planner import grid_path
+
+    floor = load_env(Path(__file__).parents[1] / "conf" / "env" / "floor_1.yaml", check_reachable=False)
+    path = optimal_path(floor)  # its free space has too many vertices for the visibility graph
+    assert path.length_cm == grid_path(floor, R).length_cm
+    straight = math.dist(floor.start[:2], floor.goal[:2])
+    assert straight <= path.length_cm < 1.5 * straight
+    assert _least_clearance(floor, path.points) >= R - 1e-6

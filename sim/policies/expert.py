@@ -15,12 +15,20 @@ reference row in reports.  It does not know where moving obstacles are.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
 from ..arena import Arena, ArenaError
 from ..geometry import static_clearances
+from ..grid_planner import clearance_grid
+from ..kinematic import KinematicWorld
 from ..robot import KHEPERA3, Robot
+
+#: grid points x obstacles up to which the clearances are one NumPy array; a map's thousands of boxes would
+#: make it gigabytes (a 1901-box floor at 2 cm: 15 GB)
+DENSE_CLEARANCES = 20_000_000
+MAX_POINTS = 1_500_000  # points of the grid at most: a larger arena gets larger cells
 
 
 class ExpertPolicy:
@@ -54,7 +62,8 @@ class ExpertPolicy:
         self.env, self.robot = env, robot
         self.horizon_s = float(horizon_s)
         self.lookahead, self.gain = float(lookahead_cm), float(gain_per_rad)
-        for cell in (float(cell_cm), cell_cm / 2.0, cell_cm / 4.0):  # a coarse grid can miss a narrow passage
+        cell_cm = max(float(cell_cm), math.sqrt(env.width * env.height / MAX_POINTS))
+        for cell in (cell_cm, cell_cm / 2.0, cell_cm / 4.0):  # a coarse grid can miss a narrow passage
             self._plan(cell, margin_cm)
             if np.isfinite(self.cost[tuple(self._cell(*env.start[:2]))]):
                 break
@@ -68,11 +77,14 @@ class ExpertPolicy:
         nx_, ny_ = int(math.ceil(env.width / cell_cm)) + 1, int(math.ceil(env.height / cell_cm)) + 1
         xs, ys = np.arange(nx_) * cell_cm, np.arange(ny_) * cell_cm
         gx, gy = np.meshgrid(xs, ys, indexing="ij")
-        d = static_clearances(env, gx, gy)
-        clear = d["walls"]
-        for key in ("circles", "boxes"):
-            if d[key].size:
-                clear = np.minimum(clear, d[key].min(-1))
+        if gx.size * (len(env.circles) + len(env.boxes)) <= DENSE_CLEARANCES:
+            d = static_clearances(env, gx, gy)
+            clear = d["walls"]
+            for key in ("circles", "boxes"):
+                if d[key].size:
+                    clear = np.minimum(clear, d[key].min(-1))
+        else:  # a map's thousands of boxes: no array per box, the box hierarchy instead
+            clear = clearance_grid(KinematicWorld([replace(env, moving=())]).packed, xs * 1.0, ys * 1.0)
         free = clear >= robot.radius_cm + 0.5
         # the rollouts' test, stricter by half a cell diagonal (points are read at the nearest cell)
         self.safe = clear >= robot.radius_cm + 0.5 + cell_cm * math.sqrt(0.5)

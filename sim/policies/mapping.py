@@ -38,6 +38,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..heap import pop_first, sift_up
+
 CELL_CM = 5.0  # the cell of arenas up to MAX_CELLS * CELL_CM on a side
 CELLS = 64  # cells a side on arenas up to 320 cm, where the grid is centred between the start and the goal
 MAX_CELLS = 120  # cells a side at most: 6 m at CELL_CM; larger arenas get larger cells
@@ -270,53 +272,6 @@ def _close(grid, inflate_cm, forget_steps):
     head.forget_at = first_forgotten
 
 
-@njit(cache=True, inline="always")
-def _before(f, distance, a, b):
-    """Whether cell ``a`` comes off the search's queue before cell ``b``: by (estimate, distance, index)."""
-    if f[a] != f[b]:
-        return f[a] < f[b]
-    if distance[a] != distance[b]:
-        return distance[a] < distance[b]
-    return a < b
-
-
-@njit(cache=True, inline="always")
-def _sift_up(heap, slot, f, distance, k):
-    """Move the queue entry at ``k`` up to its place (its key has become smaller or it is new)."""
-    c = heap[k]
-    while k > 0:
-        up = (k - 1) >> 1
-        if not _before(f, distance, c, heap[up]):
-            break
-        heap[k] = heap[up]
-        slot[heap[k]] = k
-        k = up
-    heap[k], slot[c] = c, k
-
-
-@njit(cache=True, inline="always")
-def _pop(heap, slot, f, distance, n):
-    """Take the first cell off the queue of ``n`` cells; returns it (the queue then holds n - 1)."""
-    first, last = heap[0], heap[n - 1]
-    slot[first] = -1
-    n -= 1
-    k = 0
-    while True:
-        child = 2 * k + 1
-        if child >= n:
-            break
-        if child + 1 < n and _before(f, distance, heap[child + 1], heap[child]):
-            child += 1
-        if not _before(f, distance, heap[child], last):
-            break
-        heap[k] = heap[child]
-        slot[heap[k]] = k
-        k = child
-    if n > 0:
-        heap[k], slot[last] = last, k
-    return first
-
-
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
     """The shortest way (8-connected, in cells) over the open cells from the goal's cell to the robot's at (x, y),
@@ -347,7 +302,7 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
     distance[goal], estimate[goal] = 0.0, 0.0
     heap[0], slot[goal], queued = goal, 0, 1
     while queued > 0:
-        c = _pop(heap, slot, estimate, distance, queued)
+        c = pop_first(heap, slot, estimate, distance, queued)
         queued -= 1
         closed[c] = SETTLED
         ci, cj = c // n, c % n
@@ -371,7 +326,7 @@ def plan(row, x, y, goal_x, goal_y, inflate_cm, forget_steps):
                     if slot[nc] < 0:
                         heap[queued], slot[nc] = nc, queued
                         queued += 1
-                    _sift_up(heap, slot, estimate, distance, slot[nc])
+                    sift_up(heap, slot, estimate, distance, slot[nc])
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})

@@ -1,0 +1,15 @@
+# A start / goal pair on floor_1 (sim.floor), written by
+#   python -m sim.floor conf
+name: floor_1_pair_01
+map: ../floor_1.yaml
+start:
+  frame: map
+  x_m: 21.575
+  y_m: 13.175
+  heading_deg: -72.5
+goal:
+  frame: map
+  x_m: 14.225
+  y_m: 5.425
+  radius_m: 0.05
+max_time_s: 600.0
