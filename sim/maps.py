@@ -15,6 +15,7 @@ itself as the occupancy in percent, 101 and above unknown, classed by the same t
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -296,10 +297,21 @@ def rasterize(arena, cell_cm: float) -> OccupancyGrid:
     if not (np.isfinite(cell_cm) and 0 < cell_cm < thinnest):
         raise ValueError(f"cell_cm must be > 0 and below the thinnest obstacle ({thinnest:g} cm), got {cell_cm!r}")
     columns, rows = int(np.ceil(arena.width / cell_cm - 1e-9)), int(np.ceil(arena.height / cell_cm - 1e-9))
-    x, y = np.meshgrid((np.arange(columns) + 0.5) * cell_cm, (np.arange(rows) + 0.5) * cell_cm)
+    centres_x, centres_y = (np.arange(columns) + 0.5) * cell_cm, (np.arange(rows) + 0.5) * cell_cm
+    occupied = np.zeros((rows, columns), dtype=bool)
+    turned = []
+    for b in arena.boxes:  # an axis-aligned box fills the cells whose centres lie strictly inside it
+        quarter = b.angle / (math.pi / 2)
+        if quarter != round(quarter):
+            turned.append(b)
+            continue
+        w, h = (b.w, b.h) if round(quarter) % 2 == 0 else (b.h, b.w)
+        i0, i1 = np.searchsorted(centres_y, b.y - h / 2, side="right"), np.searchsorted(centres_y, b.y + h / 2)
+        j0, j1 = np.searchsorted(centres_x, b.x - w / 2, side="right"), np.searchsorted(centres_x, b.x + w / 2)
+        occupied[i0:i1, j0:j1] = True
+    x, y = np.meshgrid(centres_x, centres_y)
     shapes = [shapely.Point(c.x, c.y).buffer(c.r, quad_segs=64) for c in arena.circles]
-    shapes += [box_polygon(b) for b in arena.boxes]
-    occupied = np.zeros(x.shape, dtype=bool)
+    shapes += [box_polygon(b) for b in turned]
     for shape in shapes:
         occupied |= shapely.contains_xy(shape, x, y)
     grid = np.where(occupied, OCCUPIED, FREE).astype(np.int8)

@@ -19,13 +19,13 @@ import numpy as np
 from numba import njit
 
 from .arena import Arena, ArenaError
+from .grid_planner import clearance_grid
 from .kinematic import KinematicWorld, move
 from .oracle_search import (
     HEADING_RAD,
     RASTER_SLACK,
     distance_to_goal,
     primitive_table,
-    raster_clearances,
     search,
     turn_steps,
 )
@@ -83,7 +83,7 @@ def _static_geometry(arena: Arena):
         float(arena.height),
     )
     nx, ny = int(arena.width / RASTER_CM) + 1, int(arena.height / RASTER_CM) + 1
-    return geometry, raster_clearances(RASTER_CM, nx, ny, *geometry)
+    return geometry, clearance_grid(packed, RASTER_CM * np.arange(nx), RASTER_CM * np.arange(ny))
 
 
 def mover_track(arena: Arena, last_step: int, dt_s: float) -> np.ndarray:

@@ -102,16 +102,6 @@ def movers_ok(x, y, step, movers, reach2):
 
 
 @njit(cache=True, error_model="numpy")
-def raster_clearances(q, nx, ny, circles, n_circles, boxes, n_boxes, width, height):
-    """Exact static clearance (nx, ny) cm at the points (q i, q j)."""
-    out = np.empty((nx, ny))
-    for i in range(nx):
-        for j in range(ny):
-            out[i, j] = clearance(q * i, q * j, circles, n_circles, boxes, n_boxes, width, height)
-    return out
-
-
-@njit(cache=True, error_model="numpy")
 def distance_to_goal(free, h, goal_cells):
     """Dijkstra over the 8-connected lattice (``free`` (nx, ny) bool) from ``goal_cells`` (G, 2): cm (inf where
     no way leads)."""

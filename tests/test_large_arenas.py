@@ -1,8 +1,9 @@
-"""Arenas larger than the default map: the map covers the arena (up to 10 m at 120 cells a side), the office
+"""Arenas larger than the default map: the map covers the arena (MAX_CELLS cells a side at most), the office
 arenas in conf/env are their generator's draws, and the shipped navigator crosses them."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -39,8 +40,8 @@ def shipped_theta():
     return np.array([values[name] for name in fusion_layout()[0]])
 
 
-@pytest.mark.parametrize("size", [(250, 250), (600, 600), (1000, 1000), (800, 300), (330, 200)])
-def test_the_map_covers_the_arena_with_cells_of_5_cm_up_to_6_m(size):
+@pytest.mark.parametrize("size", [(250, 250), (600, 600), (1000, 1000), (800, 300), (330, 200), (5000, 5000)])
+def test_the_map_covers_the_arena_with_cells_of_5_cm_up_to_8_5_m(size):
     width, height = size
     x0, y0, cell_cm, cells = map_frame(width, height)
     if max(size) <= 320:
@@ -52,10 +53,12 @@ def test_the_map_covers_the_arena_with_cells_of_5_cm_up_to_6_m(size):
     assert x0 + cells * cell_cm >= width - 1e-9 and y0 + cells * cell_cm >= height - 1e-9
 
 
-def test_400_robots_on_a_10_m_arena_need_at_most_128_mb():
-    bound = FusionPolicy().for_arenas([HALL], np.zeros(400, dtype=np.int64))
+@pytest.mark.parametrize("side_cm", [1000, 2000, 60000])
+def test_400_robots_on_a_floor_need_at_most_256_mb_however_large_it_is(side_cm):
+    floor = replace(HALL, width=float(side_cm), height=float(side_cm))
+    bound = FusionPolicy().for_arenas([floor], np.zeros(400, dtype=np.int64))
     assert bound.params.map_frames.shape == (400, 4)
-    assert 400 * bound.memory_size * 8 <= 128e6
+    assert 400 * bound.memory_size * 8 <= 256e6
     assert FusionPolicy().memory_size < bound.memory_size  # a small arena's rows stay small
 
 

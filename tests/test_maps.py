@@ -307,3 +307,33 @@ def test_the_shipped_floor_is_a_slam_like_building_of_pairs_8_m_apart():
         pair = yaml.safe_load(path.read_text())
         start, goal = pair["start"], pair["goal"]
         assert math.dist((start["x_m"], start["y_m"]), (goal["x_m"], goal["y_m"])) >= 8.0
+
+
+@pytest.mark.slow
+def test_a_1000_by_1000_map_round_trips_through_task_export_map(tmp_path):
+    from sim.floor import floor_scenarios, generate_floor
+
+    grid = generate_floor(np.random.default_rng(3), 25.0, 25.0)  # 500 x 500 cells of 5 cm
+    envs = tmp_path / "extra" / "env"
+    envs.mkdir(parents=True)
+    write_ros_map(grid, envs / "big_map.yaml")
+    ((sx, sy, heading, gx, gy),) = floor_scenarios(grid, np.random.default_rng(4), 1, min_apart_m=8.0, clear_m=0.3)
+    env = {
+        "name": "big",
+        "map": str(envs / "big_map.yaml"),
+        "start": {"frame": "map", "x_m": sx, "y_m": sy, "heading_deg": heading},
+        "goal": {"frame": "map", "x_m": gx, "y_m": gy},
+    }
+    (envs / "big.yaml").write_text(yaml.safe_dump(env))
+    out = tmp_path / "exported"
+    searchpath = f"hydra.searchpath=[file://{tmp_path / 'extra'}]"
+    export = ["task=export_map", "env=big", searchpath, f"export.out={out}", "export.cell_cm=2.5"]
+    done = pipeline(tmp_path, *export, store=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    back = read_ros_map(out / "big.yaml")
+    assert back.cells.shape == (1000, 1000)
+    blocked = grid.cells != FREE  # unknown cells are obstacles, so they come back occupied
+    np.testing.assert_array_equal(back.cells == OCCUPIED, np.kron(blocked, np.ones((2, 2), dtype=bool)))
+    arena = load_env(out / "big_arena.yaml")  # reachable, start and goal where they were
+    assert arena.start[:2] == pytest.approx((sx * 100, sy * 100))
+    assert arena.goal[:2] == pytest.approx((gx * 100, gy * 100))

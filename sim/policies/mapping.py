@@ -42,7 +42,7 @@ from ..heap import pop_first, sift_up
 
 CELL_CM = 5.0  # the cell of arenas up to MAX_CELLS * CELL_CM on a side
 CELLS = 64  # cells a side on arenas up to 320 cm, where the grid is centred between the start and the goal
-MAX_CELLS = 120  # cells a side at most: 6 m at CELL_CM; larger arenas get larger cells
+MAX_CELLS = 170  # cells a side at most: 8.5 m at CELL_CM; larger arenas get larger cells (24 m: 14 cm)
 RANGE_CM = 100.0  # readings mapped up to this far
 HIT_ULTRASONIC, HIT_INFRARED, PASS = 1.0, 3.0, 1.0
 ULTRASONIC_ACROSS = (0.25, 0.5, 1.0, 0.5, 0.25)  # each ultrasonic ray's share of the hit, edge to axis to edge
