@@ -28,50 +28,19 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from sim_bench import bench_arena, drop_stale_caches, real_time_factor  # noqa: E402
+from sim_bench import bench_arena, compiled_steps_per_second, drop_stale_caches, real_time_factor  # noqa: E402
 
 from sim import KHEPERA3  # noqa: E402
 from sim.floor import floor_scenarios, generate_floor  # noqa: E402
 from sim.kinematic import KinematicWorld  # noqa: E402
 from sim.loading import load_env  # noqa: E402
 from sim.maps import FREE, write_ros_map  # noqa: E402
-from sim.sensors import sensor_model  # noqa: E402
 
 
 def timed(work):
     start = time.perf_counter()
     result = work()
     return result, time.perf_counter() - start
-
-
-def open_loop_rate(arena, free_xy: np.ndarray, n_robots: int = 100, n_steps: int = 200) -> float:
-    """Robot-steps/s of ``KinematicWorld.drive`` (exact cones, one thread) with robots at free points."""
-    world = KinematicWorld([arena])
-    model = sensor_model("groups", sensing="cones")
-    rng = np.random.default_rng(1)
-    wheel = np.broadcast_to(np.array([12.5, 11.5]), (n_steps, n_robots, 2))
-    arena_of = np.zeros(n_robots, dtype=np.int64)
-
-    def run():
-        picked = free_xy[rng.integers(0, len(free_xy), n_robots)]
-        state = np.column_stack([picked, rng.uniform(-np.pi, np.pi, n_robots)])
-        world.drive(
-            state,
-            arena_of,
-            wheel,
-            model,
-            dt_s=0.1,
-            radius_cm=KHEPERA3.radius_cm,
-            axle_cm=KHEPERA3.axle_length_cm,
-            threads=1,
-        )
-
-    run()
-    rates = []
-    for _ in range(7):
-        _, seconds = timed(run)
-        rates.append(n_robots * n_steps / seconds)
-    return float(np.median(rates))
 
 
 def floor_arena(folder: Path, name: str, width_m: float, height_m: float, pair_seed: int):
@@ -106,7 +75,7 @@ def measure(folder: Path, name: str, width_m: float, height_m: float, shapes_rat
     _, expert_s = timed(lambda: ExpertPolicy(second_arena))
     rows, columns = np.nonzero(grid.cells == FREE)
     free_xy = np.column_stack([columns + 0.5, rows + 0.5]) * grid.cell_cm
-    rate = open_loop_rate(arena, free_xy)
+    rate = compiled_steps_per_second(100, 200, "cones", 1, arena, free_xy)
     rtf = real_time_factor(arena, start=arena.start, repeats=3)
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(
@@ -129,7 +98,7 @@ def warm_up(shapes) -> None:
 def main():
     shapes = bench_arena()
     warm_up(shapes)
-    shapes_rate = open_loop_rate(shapes, np.random.default_rng(0).uniform(20, 230, (1000, 2)))
+    shapes_rate = compiled_steps_per_second(100, 200, "cones", 1)
     shapes_rtf = real_time_factor(shapes, repeats=3)
     print(f"bench arena: open loop {shapes_rate:,.0f} robot-steps/s, PyBullet real-time factor {shapes_rtf:.1f}")
     print(

@@ -92,9 +92,12 @@ def steps_per_second(n_robots: int, n_steps: int) -> float:
     return float(np.median(rates))
 
 
-def compiled_steps_per_second(n_robots: int, n_steps: int, sensing: str, threads: int, arena=None) -> float:
+def compiled_steps_per_second(
+    n_robots: int, n_steps: int, sensing: str, threads: int, arena=None, free_xy=None
+) -> float:
     """The same work with the step loop compiled too (``KinematicWorld.drive``: constant wheel speeds), in
-    ``arena`` (default the bench arena)."""
+    ``arena`` (default the bench arena), the robots starting at points drawn from ``free_xy`` (P, 2) cm
+    (default: anywhere 20 cm inside the bench arena)."""
     world = KinematicWorld([bench_arena() if arena is None else arena])
     model = sensor_model("groups", sensing=sensing)
     rng = np.random.default_rng(1)
@@ -102,9 +105,11 @@ def compiled_steps_per_second(n_robots: int, n_steps: int, sensing: str, threads
     arena_of = np.zeros(n_robots, dtype=np.int64)
 
     def run():
-        state = np.column_stack(
-            [rng.uniform(20, 230, n_robots), rng.uniform(20, 230, n_robots), rng.uniform(-np.pi, np.pi, n_robots)]
-        )
+        if free_xy is None:
+            xy = np.column_stack([rng.uniform(20, 230, n_robots), rng.uniform(20, 230, n_robots)])
+        else:
+            xy = free_xy[rng.integers(0, len(free_xy), n_robots)]
+        state = np.column_stack([xy, rng.uniform(-np.pi, np.pi, n_robots)])
         world.drive(
             state,
             arena_of,
@@ -237,7 +242,7 @@ def grid_arenas() -> None:
         arena = replace(shapes, circles=(), boxes=tuple(grid_boxes(grid)))
         rate = compiled_steps_per_second(100, 200, "cones", 1, arena)
         packed = KinematicWorld([arena]).packed
-        memory = packed.boxes.nbytes + packed.nodes.nbytes + packed.links.nbytes
+        memory = packed.boxes.nbytes + sum(part.nbytes for part in packed.tree)
         rows, columns = grid.cells.shape
         cells = f"{columns} x {rows}"
         print(f"{cells:>11s} {len(arena.boxes):6d} {rate:10,.0f} {rate / reference:10.1%} {memory / 1e3:6.0f} kB")

@@ -16,16 +16,31 @@ node).  A walk needs no stack: enter a node, or jump to its ``skip``.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from .cones import box_row_in_sector
 from .raycast import box_signed_distance, clearance
 
 LEAF_BOXES = 4  # boxes a leaf holds at most
+#: arenas of at most this many boxes get no hierarchy: their boxes join the circles' nearest-first list
+#: (``sim.cones.nearest_first``), which costs less for a handful (the T1-SFLS loop on dense arenas ran 25 %
+#: slower through a hierarchy of their few boxes)
+LISTED_BOXES = 32
 NODE_FIELDS = 5  # cx, cy, ex, ey, rho
 LINK_FIELDS = 3  # skip, first, count
+
+
+class Hierarchies(NamedTuple):
+    """The hierarchies of G arenas' boxes, padded: ``nodes`` (G, N, 5), ``links`` (G, N, 3) int64, ``n_nodes``
+    (G,) (0: that arena's boxes are listed instead)."""
+
+    nodes: np.ndarray
+    links: np.ndarray
+    n_nodes: np.ndarray
 
 
 def box_extents(boxes: np.ndarray) -> np.ndarray:
@@ -40,11 +55,12 @@ def build_bvh(boxes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     Returns
     -------
     order : (Nb,) int64, the boxes' new order (leaves hold runs of ``boxes[order]``);
-    nodes : (N, 5) float64 and links : (N, 3) int64, as the module describes; N = 0 for no boxes.
+    nodes : (N, 5) float64 and links : (N, 3) int64, as the module describes; N = 0 (no hierarchy) for
+    LISTED_BOXES boxes or fewer.
     """
     n = boxes.shape[0]
-    if n == 0:
-        return np.zeros(0, dtype=np.int64), np.zeros((0, NODE_FIELDS)), np.zeros((0, LINK_FIELDS), dtype=np.int64)
+    if n <= LISTED_BOXES:
+        return np.arange(n), np.zeros((0, NODE_FIELDS)), np.zeros((0, LINK_FIELDS), dtype=np.int64)
     extents = box_extents(boxes)
     low, high = boxes[:, :2] - extents, boxes[:, :2] + extents
     order = np.arange(n)
@@ -127,11 +143,74 @@ def bvh_clearance(px, py, limit, boxes, nodes, links, n_nodes):
     return best
 
 
+def arena_tree(tree, g):
+    """Row g of ``tree`` (None or :class:`Hierarchies`): None, or its (nodes, links, n_nodes)."""
+
+
+def listed_boxes(tree, n_boxes):
+    """How many of an arena's ``n_boxes`` boxes a search lists one by one: all of them, unless they have a
+    hierarchy (``tree``: :func:`arena_tree`)."""
+
+
+def boxes_in_sector(tree, ox, oy, u1x, u1y, u2x, u2y, nearest, bound, boxes):
+    """``nearest`` (a cone's reading from everything else), or the nearest of the arena's boxes inside the
+    sector when their hierarchy (:func:`arena_tree`) finds one nearer than it and than ``bound``."""
+
+
+def boxes_clearance(tree, px, py, d, boxes):
+    """``d`` (a point's clearance from everything else), or its clearance from the arena's boxes when nearer."""
+
+
+# Overloads, so that a world without hierarchies (tree None) compiles to the plain list search, with no
+# code of the hierarchy in its loops: a branch on n_nodes left in them made the T1-SFLS loop 15 % slower.
+@overload(arena_tree, inline="always")
+def _arena_tree(tree, g):
+    if isinstance(tree, types.NoneType):
+        return lambda tree, g: None
+    return lambda tree, g: (tree.nodes[g], tree.links[g], tree.n_nodes[g])
+
+
+@overload(listed_boxes, inline="always")
+def _listed_boxes(tree, n_boxes):
+    if isinstance(tree, types.NoneType):
+        return lambda tree, n_boxes: n_boxes
+    return lambda tree, n_boxes: n_boxes if tree[2] == 0 else 0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _search_sector(tree, ox, oy, u1x, u1y, u2x, u2y, nearest, bound, boxes):
+    nodes, links, n_nodes = tree
+    limit = min(nearest, bound)
+    found = bvh_sector_nearest(ox, oy, u1x, u1y, u2x, u2y, limit, boxes, nodes, links, n_nodes)
+    return found if found < limit else nearest
+
+
+@overload(boxes_in_sector, inline="always")
+def _boxes_in_sector(tree, ox, oy, u1x, u1y, u2x, u2y, nearest, bound, boxes):
+    if isinstance(tree, types.NoneType):
+        return lambda tree, ox, oy, u1x, u1y, u2x, u2y, nearest, bound, boxes: nearest
+    return _search_sector.py_func
+
+
+@overload(boxes_clearance, inline="always")
+def _boxes_clearance(tree, px, py, d, boxes):
+    if isinstance(tree, types.NoneType):
+        return lambda tree, px, py, d, boxes: d
+
+    def search(tree, px, py, d, boxes):
+        nodes, links, n_nodes = tree
+        return d if n_nodes == 0 else bvh_clearance(px, py, d, boxes, nodes, links, n_nodes)
+
+    return search
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def clearance_in(world, a, px, py):
     """``sim.raycast.clearance`` of a point in row ``a`` of a ``sim.raycast.ArenaArrays``, its boxes searched
-    through their hierarchy."""
+    through their hierarchy when they have one."""
     w = world
     g = w.box_row[a]
-    d = clearance(px, py, w.circles[a], w.n_circles[a], w.boxes[g], 0, w.sizes[a, 0], w.sizes[a, 1])
-    return bvh_clearance(px, py, d, w.boxes[g], w.nodes[g], w.links[g], w.n_nodes[g])
+    tree = arena_tree(w.tree, g)
+    listed = listed_boxes(tree, w.n_boxes[g])
+    d = clearance(px, py, w.circles[a], w.n_circles[a], w.boxes[g], listed, w.sizes[a, 0], w.sizes[a, 1])
+    return boxes_clearance(tree, px, py, d, w.boxes[g])

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .bvh import build_bvh, clearance_in
+from .bvh import Hierarchies, build_bvh, clearance_in
 from .parallel import run_parallel
 from .raycast import ArenaArrays, extend_boxes
 from .sensors import SensorModel, observation, scratch_for, sense
@@ -229,7 +229,7 @@ class KinematicWorld:
         self.update_moving(0.0)  # the radii of the moving circles
         w = self.packed
         rows = (w.circles[arena_of].copy(), w.n_circles[arena_of], w.sizes[arena_of], w.goals[arena_of], arena_of)
-        return ArenaArrays(*rows, w.boxes, w.n_boxes, w.nodes, w.links, w.n_nodes)
+        return ArenaArrays(*rows, w.boxes, w.n_boxes, w.tree)
 
     def observe(self, state, arena_of, model: SensorModel, radius_cm: float, rng: np.random.Generator | None = None):
         """Observations of B robots and their clearance (B,) cm.
@@ -248,9 +248,8 @@ class KinematicWorld:
 
 
 def _box_hierarchies(arenas):
-    """Every arena's static boxes, extended and in their hierarchy's order, and the hierarchies
-    (``sim.bvh``), padded to the largest: boxes (A, X, 8), n_boxes (A,), nodes (A, N, 5), links (A, N, 3),
-    n_nodes (A,)."""
+    """Every arena's static boxes, extended and in their hierarchy's order, padded: boxes (A, X, 8), n_boxes
+    (A,); and their hierarchies (``sim.bvh.Hierarchies``), or None when no arena has one."""
     built = []
     for arena in arenas:
         boxes = extend_boxes(arena.box_array())
@@ -263,4 +262,5 @@ def _box_hierarchies(arenas):
     for i, (b, n, k) in enumerate(built):
         boxes[i, : len(b)], nodes[i, : len(n)], links[i, : len(k)] = b, n, k
     counts = np.array([[len(b), len(n)] for b, n, _ in built], dtype=np.int64).reshape(-1, 2)
-    return boxes, counts[:, 0], nodes, links, counts[:, 1]
+    tree = Hierarchies(nodes, links, counts[:, 1]) if counts[:, 1].any() else None
+    return boxes, counts[:, 0], tree

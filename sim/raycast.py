@@ -31,7 +31,8 @@ class ArenaArrays(NamedTuple):
     box_row : (A,) int64, the row of the static boxes below that row ``a`` uses, so robots driving one
     arena share its boxes (:meth:`sim.kinematic.KinematicWorld.per_robot` copies only the circles).
     boxes : (G, X, 8) extended boxes (:func:`extend_boxes`) in their hierarchy's order (``sim.bvh``);
-    n_boxes : (G,) used rows.  nodes : (G, N, 5), links : (G, N, 3) int64 and n_nodes : (G,): the hierarchy.
+    n_boxes : (G,) used rows.  tree : None when no arena has a hierarchy, else ``sim.bvh.Hierarchies``; the
+    kernels are compiled for each (``sim.bvh`` dispatches on its type), so arenas of a few boxes pay nothing.
     """
 
     circles: np.ndarray
@@ -41,9 +42,7 @@ class ArenaArrays(NamedTuple):
     box_row: np.ndarray
     boxes: np.ndarray
     n_boxes: np.ndarray
-    nodes: np.ndarray
-    links: np.ndarray
-    n_nodes: np.ndarray
+    tree: object
 
 
 @njit(cache=True, error_model="numpy")

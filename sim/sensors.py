@@ -34,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .bvh import bvh_sector_nearest
+from .bvh import arena_tree, boxes_in_sector, listed_boxes
 from .cones import cone_nearest, nearest_first
 from .raycast import cast_subset, in_cone
 from .robot import KHEPERA3, Robot
@@ -292,8 +292,8 @@ def _bound(s, max_range, noise, inputs_only):
 
 class Scratch(NamedTuple):
     """Working space of :func:`sense` for arenas of up to C circles and X boxes: ``circle_idx`` (C,) and
-    ``box_idx`` (X,) int64, the obstacles in a ray fan's cone; ``order`` (C,) int64 and ``keys`` (C,), the
-    exact cones' nearest-first list of circles (their boxes are searched through their hierarchy)."""
+    ``box_idx`` (X,) int64, the obstacles in a ray fan's cone; ``order`` (C + X,) int64 and ``keys`` (C + X,),
+    the exact cones' nearest-first list (circles, and the boxes of an arena without a hierarchy)."""
 
     circle_idx: np.ndarray
     box_idx: np.ndarray
@@ -305,11 +305,13 @@ class Scratch(NamedTuple):
 def scratch_for(world):
     """:class:`Scratch` for the arenas of ``world`` (``sim.raycast.ArenaArrays``)."""
     C, X = world.circles.shape[1], world.boxes.shape[1]
-    return Scratch(np.empty(C, dtype=np.int64), np.empty(X, dtype=np.int64), np.empty(C, dtype=np.int64), np.empty(C))
+    return Scratch(
+        np.empty(C, dtype=np.int64), np.empty(X, dtype=np.int64), np.empty(C + X, dtype=np.int64), np.empty(C + X)
+    )
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _cone_reading(ox, oy, e1x, e1y, e2x, e2y, toward_goal, goal, bound, slack, circles, n_circles, tree, near, w, h):
+def _cone_reading(ox, oy, e1x, e1y, e2x, e2y, toward_goal, goal, bound, slack, circles, n_circles, boxes, near, w, h):
     """Nearest reflector in the cone between the unit edge directions e1 (clockwise) and e2; any value above
     ``bound`` when none is within it.
 
@@ -318,11 +320,12 @@ def _cone_reading(ox, oy, e1x, e1y, e2x, e2y, toward_goal, goal, bound, slack, c
     and counter-clockwise by the goal angle), a reflector at or beyond ``threshold`` is no echo;
     ``toward_goal``: whether that part meets the cone.  So the whole cone's nearest reflector is the reading
     when it is nearer than the threshold; otherwise the reading is the nearest on the cone's sides outside
-    the goal's part.  ``near`` = (order, keys, n): the circles by ``sim.cones.nearest_first`` from a point
-    ``slack`` from the apex; ``tree`` = (boxes, nodes, links, n_nodes): the boxes and their hierarchy (``sim.bvh``).
+    the goal's part.  ``near`` = (order, keys, n): the obstacles by ``sim.cones.nearest_first`` from a point
+    ``slack`` from the apex; ``boxes`` = (boxes, tree): the arena's boxes and their hierarchy
+    (``sim.bvh.arena_tree``), searched through it when they have one (else they are listed).
     """
     order, keys, n = near
-    boxes, nodes, links, n_nodes = tree
+    boxes, tree = boxes
     threshold, gmx, gmy, gpx, gpy = goal
     reading = math.inf
     for part in range(3):  # the whole cone, then its clockwise and counter-clockwise sides outside the goal's part
@@ -338,9 +341,7 @@ def _cone_reading(ox, oy, e1x, e1y, e2x, e2y, toward_goal, goal, bound, slack, c
         nearest = cone_nearest(
             ox, oy, u1x, u1y, u2x, u2y, bound, slack, circles, n_circles, boxes, order, keys, n, w, h
         )
-        limit = min(nearest, bound)
-        in_boxes = bvh_sector_nearest(ox, oy, u1x, u1y, u2x, u2y, limit, boxes, nodes, links, n_nodes)
-        nearest = in_boxes if in_boxes < limit else nearest
+        nearest = boxes_in_sector(tree, ox, oy, u1x, u1y, u2x, u2y, nearest, bound, boxes)
         if part > 0:
             reading = min(reading, nearest)
         elif nearest < threshold or nearest > bound or not toward_goal:
@@ -376,7 +377,8 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
     """
     g = world.box_row[a]
     circles, n_circles, boxes, n_boxes = world.circles[a], world.n_circles[a], world.boxes[g], world.n_boxes[g]
-    tree = (boxes, world.nodes[g], world.links[g], world.n_nodes[g])
+    tree = arena_tree(world.tree, g)
+    searched = (boxes, tree)
     w, h = world.sizes[a, 0], world.sizes[a, 1]
     goal_x, goal_y, goal_r = world.goals[a, 0], world.goals[a, 1], world.goals[a, 2]
     origin_dir, ray_dir, cone, max_range = sensors.origin_dir, sensors.ray_dir, sensors.cone, sensors.max_range
@@ -395,7 +397,8 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
         for s in range(origin_dir.shape[0]):
             if not (inputs_only and sensors.group[s] < 0) and not math.isnan(noise[s]):
                 reach = max(reach, _bound(s, max_range, noise, inputs_only))
-        n_near = nearest_first(x, y, reach + radius, circles, n_circles, boxes, 0, order, keys)
+        listed = listed_boxes(tree, n_boxes)  # a few boxes join the circles' list; more, their hierarchy
+        n_near = nearest_first(x, y, reach + radius, circles, n_circles, boxes, listed, order, keys)
     for s in range(origin_dir.shape[0]):
         if sensors.exact and inputs_only and sensors.group[s] < 0:
             ranges[s] = math.nan
@@ -414,7 +417,7 @@ def sense(x, y, heading, a, radius, sensors, world, noise, ranges, d, scratch, i
                 toward = ax * gux + ay * guy > sensors.cos_goal_meet[s]
                 near = (order, keys, n_near)
                 nearest = _cone_reading(
-                    ox, oy, e1x, e1y, e2x, e2y, toward, goal, bound, radius, circles, n_circles, tree, near, w, h
+                    ox, oy, e1x, e1y, e2x, e2y, toward, goal, bound, radius, circles, n_circles, searched, near, w, h
                 )
             _record(s, nearest, noise, sensors.min_range, max_range, sensors.group, ranges, d)
             continue

@@ -164,6 +164,7 @@ def test_on_random_maps_the_box_hierarchy_reads_and_clears_what_every_box_does()
     arenas = [random_map_arena(seed) for seed in range(3)]
     assert min(len(a.boxes) for a in arenas) > 300
     world = KinematicWorld(arenas)
+    assert (world.packed.tree.n_nodes > 0).all()  # searched through their hierarchies
     rng = np.random.default_rng(5)
     B = 300
     arena_of = rng.integers(0, len(arenas), B)
@@ -183,5 +184,5 @@ def test_on_random_maps_the_box_hierarchy_reads_and_clears_what_every_box_does()
 def test_robots_that_drive_one_map_share_its_boxes():
     world = KinematicWorld([random_map_arena(0)])
     rows = world.per_robot(np.zeros(400, dtype=np.int64))
-    assert rows.boxes is world.packed.boxes and rows.nodes is world.packed.nodes
+    assert rows.boxes is world.packed.boxes and rows.tree is world.packed.tree
     assert rows.circles.shape[0] == 400  # each robot's own movers
