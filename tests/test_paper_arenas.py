@@ -16,7 +16,8 @@ PAPER_ARENAS = ["obstacles", "walls", "dynamic", "ref23_empty", "ref23_four", "r
 def test_every_paper_arena_has_a_file():
     arenas = {p.stem: load_env(p) for p in ENV_DIR.glob("*.yaml")}
     assert sorted(PAPER_ARENAS) == sorted(name for name, arena in arenas.items() if arena.figure)
-    assert all(name.startswith("office_") for name, arena in arenas.items() if not arena.figure)  # the offices
+    others = [name for name, arena in arenas.items() if not arena.figure]
+    assert all(name.startswith(("office_", "floor_")) for name in others)  # the offices and the building floor
 
 
 @pytest.mark.slow
