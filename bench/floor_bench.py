@@ -8,7 +8,8 @@ Two SLAM-like floors from ``sim.floor.generate_floor`` at 5 cm: the shipped ``fl
 - preparing: the ROS map read into an arena (boxes), packed for the kernels with its box hierarchy, and
   built in PyBullet;
 - planning: ``sim.planner.optimal_path`` for a first start / goal pair (the free-cell grid computed) and
-  a second (the grid reused), and the expert's plan, their kernels compiled before;
+  a second (the grid reused), and the expert's plan, their kernels compiled before; the oracle's plan
+  for the second pair (``sim.oracle.plan_route``, the map static);
 - sensing: the compiled open loop (exact cones, 100 robots in free space, 1 thread) beside the bench
   arena of ``bench/sim_bench.py``, same run;
 - physics: PyBullet's real-time factor beside the bench arena's;
@@ -60,6 +61,7 @@ def floor_arena(folder: Path, name: str, width_m: float, height_m: float, pair_s
 
 
 def measure(folder: Path, name: str, width_m: float, height_m: float, shapes_rate: float, shapes_rtf: float):
+    from sim.oracle import plan_route
     from sim.physics import PhysicsWorld
     from sim.planner import optimal_path
     from sim.policies.expert import ExpertPolicy
@@ -73,6 +75,7 @@ def measure(folder: Path, name: str, width_m: float, height_m: float, shapes_rat
     second_arena = load_env(files[1], check_reachable=False)
     _, second_s = timed(lambda: optimal_path(second_arena))
     _, expert_s = timed(lambda: ExpertPolicy(second_arena))
+    _, oracle_s = timed(lambda: plan_route(second_arena))
     rows, columns = np.nonzero(grid.cells == FREE)
     free_xy = np.column_stack([columns + 0.5, rows + 0.5]) * grid.cell_cm
     rate = compiled_steps_per_second(100, 200, "cones", 1, arena, free_xy)
@@ -80,19 +83,23 @@ def measure(folder: Path, name: str, width_m: float, height_m: float, shapes_rat
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(
         f"{name:>9s} {grid.cells.shape[1]:5d} x {grid.cells.shape[0]:<5d} {len(arena.boxes):6d} "
-        f"{load_s:6.2f} {pack_s:6.2f} {physics_s:7.2f} {first_s:7.2f} {second_s:7.2f} {expert_s:7.2f} "
+        f"{load_s:6.2f} {pack_s:6.2f} {physics_s:7.2f} {first_s:7.2f} {second_s:7.2f} {expert_s:7.2f} {oracle_s:7.1f} "
         f"{rate:10,.0f} {rate / shapes_rate:6.1%} {rtf:6.1f} {rtf / shapes_rtf:6.2f} {peak_mb:7.0f}"
     )
     print(f"{'':>9s} first plan {first.length_cm:.0f} cm over {len(first.points)} points")
 
 
 def warm_up(shapes) -> None:
-    """Compile the grid planner's and the expert's kernels, so the figures are of planning, not compiling."""
+    """Compile the grid planner's, the expert's and the oracle's kernels, so the figures are of planning."""
+    from dataclasses import replace
+
     from sim.grid_planner import clearance_grid
+    from sim.oracle import plan_route
     from sim.planner import grid_path
 
     grid_path(shapes, KHEPERA3.radius_cm)
     clearance_grid(KinematicWorld([shapes]).packed, np.arange(3.0), np.arange(3.0))
+    plan_route(replace(shapes, moving=()))
 
 
 def main():
@@ -103,8 +110,8 @@ def main():
     print(f"bench arena: open loop {shapes_rate:,.0f} robot-steps/s, PyBullet real-time factor {shapes_rtf:.1f}")
     print(
         f"{'floor':>9s} {'cells':>13s} {'boxes':>6s} {'load s':>6s} {'pack s':>6s} {'pybullet':>7s} "
-        f"{'plan s':>7s} {'again':>7s} {'expert':>7s} {'steps/s':>10s} {'shapes':>6s} {'RTF':>6s} {'shapes':>6s} "
-        f"{'peak MB':>7s}"
+        f"{'plan s':>7s} {'again':>7s} {'expert':>7s} {'oracle':>7s} {'steps/s':>10s} {'shapes':>6s} "
+        f"{'RTF':>6s} {'shapes':>6s} {'peak MB':>7s}"
     )
     with tempfile.TemporaryDirectory() as folder:
         measure(Path(folder), "floor_1", 24.0, 16.0, shapes_rate, shapes_rtf)
