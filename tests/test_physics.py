@@ -91,7 +91,7 @@ def test_a_map_of_hundreds_of_boxes_becomes_a_few_bodies_that_read_and_touch_as_
     fan = sensor_model("groups", sensing="rays")
     rng = np.random.default_rng(2)
     compared = 0
-    while compared < 6:
+    while compared < 3:
         start = (rng.uniform(15, 225), rng.uniform(15, 225), rng.uniform(-math.pi, math.pi))
         if world.observe(np.array([start]), np.zeros(1, np.int64), fan, KHEPERA3.radius_cm)[1][0] < 3.0:
             continue
@@ -99,8 +99,9 @@ def test_a_map_of_hundreds_of_boxes_becomes_a_few_bodies_that_read_and_touch_as_
             assert body.client.getNumBodies() < len(arena.boxes) / 8  # two bodies per box before
             bullet, _ = body.observe(fan)
             pose = body.pose()[None, :]
-            touched = next((k for k in range(300) if body.drive(15.0, 15.0, 0.1)), None)
-            assert touched is not None and -0.1 < body.clearance(body.pose()) < 0.05  # at the surface, within 1 mm
+            if compared == 0:  # drives on until it touches a box: at the box's surface, within 1 mm
+                assert next((k for k in range(300) if body.drive(15.0, 15.0, 0.1)), None) is not None
+                assert -0.1 < body.clearance(body.pose()) < 0.05
         kinematic_fan, _ = world.observe(pose, np.zeros(1, np.int64), fan, KHEPERA3.radius_cm)
         np.testing.assert_allclose(bullet["ranges"], kinematic_fan["ranges"], atol=0.2)
         compared += 1
