@@ -177,19 +177,18 @@ def _listed_boxes(tree, n_boxes):
     return lambda tree, n_boxes: n_boxes if tree[2] == 0 else 0
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _search_sector(tree, ox, oy, u1x, u1y, u2x, u2y, nearest, bound, boxes):
-    nodes, links, n_nodes = tree
-    limit = min(nearest, bound)
-    found = bvh_sector_nearest(ox, oy, u1x, u1y, u2x, u2y, limit, boxes, nodes, links, n_nodes)
-    return found if found < limit else nearest
-
-
 @overload(boxes_in_sector, inline="always")
 def _boxes_in_sector(tree, ox, oy, u1x, u1y, u2x, u2y, nearest, bound, boxes):
     if isinstance(tree, types.NoneType):
         return lambda tree, ox, oy, u1x, u1y, u2x, u2y, nearest, bound, boxes: nearest
-    return _search_sector.py_func
+
+    def search(tree, ox, oy, u1x, u1y, u2x, u2y, nearest, bound, boxes):
+        nodes, links, n_nodes = tree
+        limit = min(nearest, bound)
+        found = bvh_sector_nearest(ox, oy, u1x, u1y, u2x, u2y, limit, boxes, nodes, links, n_nodes)
+        return found if found < limit else nearest
+
+    return search
 
 
 @overload(boxes_clearance, inline="always")
