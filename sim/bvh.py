@@ -207,9 +207,16 @@ def _boxes_clearance(tree, px, py, d, boxes):
 def clearance_in(world, a, px, py):
     """``sim.raycast.clearance`` of a point in row ``a`` of a ``sim.raycast.ArenaArrays``, its boxes searched
     through their hierarchy when they have one."""
+    return clearance_within(world, a, px, py, math.inf)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def clearance_within(world, a, px, py, bound):
+    """:func:`clearance_in`, when it is at most ``bound`` (cm).  A known bound prunes the hierarchy's search:
+    a point h from one of clearance c has clearance at most c + h."""
     w = world
     g = w.box_row[a]
     tree = arena_tree(w.tree, g)
     listed = listed_boxes(tree, w.n_boxes[g])
     d = clearance(px, py, w.circles[a], w.n_circles[a], w.boxes[g], listed, w.sizes[a, 0], w.sizes[a, 1])
-    return boxes_clearance(tree, px, py, d, w.boxes[g])
+    return min(d, boxes_clearance(tree, px, py, min(d, bound), w.boxes[g]))

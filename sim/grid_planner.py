@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .bvh import clearance_in
+from .bvh import clearance_within
 from .heap import pop_first, sift_up
 
 MAX_CELLS = 2_000_000  # cells of the grid at most; a larger arena gets larger cells
@@ -40,8 +40,20 @@ def clearance_grid(world, xs, ys):
     ``sim.geometry.static_clearances`` gives, without an array per obstacle."""
     clear = np.empty((xs.shape[0], ys.shape[0]))
     for i in range(xs.shape[0]):
+        bound = math.inf
         for j in range(ys.shape[0]):
-            clear[i, j] = clearance_in(world, 0, xs[i], ys[j])
+            clear[i, j] = clearance_within(world, 0, xs[i], ys[j], bound)
+            if j + 1 < ys.shape[0]:  # clearance is 1-Lipschitz; the last term covers rounding
+                bound = clear[i, j] + abs(ys[j + 1] - ys[j]) + 1e-9 * (1.0 + abs(clear[i, j]))
+    return clear
+
+
+@njit(cache=True, error_model="numpy")
+def clearance_at(world, xs, ys):
+    """(n,): the clearance (cm, negative inside) of each point (xs[k], ys[k]) from row 0 of ``world``."""
+    clear = np.empty(xs.shape[0])
+    for k in range(xs.shape[0]):
+        clear[k] = clearance_within(world, 0, xs[k], ys[k], math.inf)
     return clear
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from .arena import Arena, ArenaError
-from .grid_planner import clearance_grid
+from .grid_planner import clearance_at, clearance_grid
 from .kinematic import KinematicWorld, move
 from .oracle_search import (
     HEADING_RAD,
@@ -72,7 +72,8 @@ class Plan:
 
 @functools.lru_cache(maxsize=64)
 def _static_geometry(arena: Arena):
-    """The arena's static obstacles packed for the kernels, and the raster of their exact clearances."""
+    """The arena's static obstacles as the search takes them, the raster of their exact clearances, and the
+    packed world (``sim.raycast.ArenaArrays``) they come from."""
     packed = KinematicWorld([replace(arena, moving=())]).packed
     geometry = (
         packed.circles[0],
@@ -83,7 +84,7 @@ def _static_geometry(arena: Arena):
         float(arena.height),
     )
     nx, ny = int(arena.width / RASTER_CM) + 1, int(arena.height / RASTER_CM) + 1
-    return geometry, clearance_grid(packed, RASTER_CM * np.arange(nx), RASTER_CM * np.arange(ny))
+    return geometry, clearance_grid(packed, RASTER_CM * np.arange(nx), RASTER_CM * np.arange(ny)), packed
 
 
 def mover_track(arena: Arena, last_step: int, dt_s: float) -> np.ndarray:
@@ -129,7 +130,7 @@ def plan_route(
     last = int(round(arena.max_time_s / dt_s))
     if step >= last:
         raise Unsolvable(f"{arena.source}: unsolvable: no time left (step {step} of {last})")
-    geometry, raster = _static_geometry(arena)
+    geometry, raster, packed = _static_geometry(arena)
     track = mover_track(arena, last, dt_s)
     half_axle = robot.axle_length_cm / 2
     reasons = []
@@ -163,7 +164,7 @@ def plan_route(
             continue
         wheels = _wheels(head_before, codes, departures, used, step, table[5], start_turns[:, 1])
         poses = _poses(x0, y0, th0, wheels, dt_s, robot.axle_length_cm)
-        if _clear(arena, poses, step, track, robot):
+        if _clear(arena, packed, poses, step, track, robot):
             return Plan(step, wheels, poses, tier, int(expanded))
         reasons.append(f"{tier.cell_cm:g} cm: the driven plan touches an obstacle")
     why = "; ".join(reasons)
@@ -211,13 +212,10 @@ def _poses(x0, y0, th0, wheels, dt, axle):
     return out
 
 
-def _clear(arena: Arena, poses, step: int, track, robot: Robot) -> bool:
-    """Whether the robot at each pose keeps clear of the static map and of each mover at that step."""
-    from .geometry import static_clearances
-
-    d = static_clearances(arena, poses[:, 0], poses[:, 1])
-    static = np.minimum.reduce([d["walls"], *(d[k].min(-1) for k in ("circles", "boxes") if d[k].size)])
-    if (static[1:] < robot.radius_cm).any():
+def _clear(arena: Arena, packed, poses, step: int, track, robot: Robot) -> bool:
+    """Whether the robot at each pose keeps clear of the static map (``packed``: its arrays, from
+    :func:`_static_geometry`) and of each mover at that step."""
+    if (clearance_at(packed, poses[1:, 0].copy(), poses[1:, 1].copy()) < robot.radius_cm).any():
         return False
     if not arena.moving:
         return True

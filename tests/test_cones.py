@@ -181,6 +181,21 @@ def test_on_random_maps_the_box_hierarchy_reads_and_clears_what_every_box_does()
     assert (clear < 0).any() and (clear > 0).any()
 
 
+def test_a_raster_of_clearances_bounded_by_each_neighbour_is_what_every_box_gives():
+    from sim.grid_planner import clearance_at, clearance_grid
+    from sim.raycast import clearance
+
+    world = KinematicWorld([random_map_arena(1)]).packed
+    xs, ys = np.linspace(-3.0, 243.0, 41), np.linspace(-3.0, 243.0, 57)  # inside boxes and out, past the walls
+    raster = clearance_grid(world, xs, ys)
+    boxes, n_boxes, sizes = world.boxes[0], world.n_boxes[0], world.sizes[0]
+    every_box = np.array([[clearance(x, y, world.circles[0], 0, boxes, n_boxes, *sizes) for y in ys] for x in xs])
+    np.testing.assert_array_equal(raster, every_box)
+    assert (raster < 0).any() and (raster > 0).any()
+    px, py = np.repeat(xs, len(ys)), np.tile(ys, len(xs))
+    np.testing.assert_array_equal(clearance_at(world, px, py), every_box.reshape(-1))
+
+
 def test_robots_that_drive_one_map_share_its_boxes():
     world = KinematicWorld([random_map_arena(0)])
     rows = world.per_robot(np.zeros(400, dtype=np.int64))
