@@ -1,4 +1,4 @@
-"""Throughput of the T1-SFLS engine against scikit-fuzzy, measured in one run.
+"""Throughput of the fuzzy engines against scikit-fuzzy and PyIT2FLS, measured in one run.
 
     python bench/fuzzy_bench.py [--repeats 5]
 
@@ -7,8 +7,10 @@ with one compute() per input and with array inputs; this engine for one input
 (latency, the lean ``evaluate_one`` path); and batched at P x N = 1 x 10,000,
 50 x 200 and 50 x 2,000, in both defuzzification modes; and the general engine
 (``fuzzy.system``) on the same T1-SFLS and on the fusion navigator's 4-input
-Sugeno system.  One core: the kernels are serial.  Ratios are against skfuzzy
-one input at a time.
+Sugeno system; and the interval type-2 engine (``fuzzy.type2``) on the paper's
+rule base with a footprint, in both type reductions, beside PyIT2FLS one input
+at a time.  One core: the kernels are serial.  Ratios are against skfuzzy one
+input at a time.
 """
 
 from __future__ import annotations
@@ -110,9 +112,71 @@ def main() -> None:
             median_rate(lambda: tables(x), len(x), args.repeats),
         )
     )
+    rows += type2_rows(rng, args.repeats)
     print(f"{'what':48s} {'defuzz':17s} {'P x N':>10s} {'evals/s':>14s} {'x skfuzzy':>10s} {'us/eval':>9s}")
     for what, defuzz, shape, rate in rows:
         print(f"{what:48s} {defuzz:17s} {shape:>10s} {rate:14,.0f} {rate / sk_one:10.0f} {1e6 / rate:9.3f}")
+
+
+def type2_rows(rng, repeats: int) -> list[tuple]:
+    """The paper's rule base as an interval type-2 system (``fuzzy.it2sfls``: its bells with a footprint of
+    0.2), batched, in both type reductions; and PyIT2FLS's IT2TSK on the same system, one input at a time."""
+    from fuzzy import it2sfls, it2sfls_theta
+
+    rows = []
+    theta = it2sfls_theta(PAPER_TUNED, 0.2)
+    reference = pyit2fls_twin(theta)
+    x_ref = rng.uniform(20, 150, (50, 3))
+    rows.append(
+        (
+            "PyIT2FLS IT2TSK, KM, one input",
+            "karnik_mendel",
+            "1 x 50",
+            median_rate(lambda: reference(x_ref), 50, repeats),
+        )
+    )
+    for reduction in ("karnik_mendel", "nie_tan"):
+        system = it2sfls(type_reduction=reduction)
+        for p, n in ((1, 10_000), (50, 2_000)):
+            thetas = it2sfls_theta(LOWER + rng.random((p, 30)) * (UPPER - LOWER), rng.uniform(0.0, 0.5, (p, 6)))
+            tables = system.tables(thetas)
+            x = rng.uniform(20, 150, (p, n, 3))
+            rows.append(
+                (
+                    "type-2 engine, IT2-SFLS, batched",
+                    reduction,
+                    f"{p} x {n}",
+                    median_rate(lambda: tables(x), p * n, repeats),
+                )
+            )
+    return rows
+
+
+def pyit2fls_twin(theta):
+    """PyIT2FLS's IT2TSK of ``fuzzy.it2sfls`` with parameters ``theta`` (28,): a function of inputs (N, 3)."""
+    import pyit2fls as P
+
+    from fuzzy import it2sfls
+
+    system = it2sfls()
+    domain = np.linspace(20, 150, 101)
+    sets = [
+        P.IT2FS(domain, P.gbell_mf, [a * (1 + f), b, c, 1.0], P.gbell_mf, [a * (1 - f), b, c, 1.0])
+        for a, b, c, f in theta[:24].reshape(6, 4)
+    ]
+    centres = theta[24:].reshape(2, 2)
+    tsk = P.IT2TSK(P.min_t_norm, P.max_s_norm)
+    names = [v.name for v in system.inputs]
+    for name in names + [v.name for v in system.outputs]:
+        (tsk.add_input_variable if name in names else tsk.add_output_variable)(name)
+    zero = dict.fromkeys(names, 0.0)
+    for terms, (right, left) in zip(system.antecedents, system.consequents):
+        tsk.add_rule(
+            [(name, sets[2 * v + t]) for v, (name, t) in enumerate(zip(names, terms))],
+            [("m_r", {"const": centres[0, right], **zero}), ("m_l", {"const": centres[1, left], **zero})],
+        )
+    tsk.algorithm = P.KM_algorithm
+    return lambda x: [tsk.evaluate(dict(zip(names, row))) for row in x]
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
-"""T1-SFLS: the paper's singleton type-1 Mamdani fuzzy controller, batched; and the general fuzzy system
-(:mod:`fuzzy.system`) it is one instance of."""
+"""T1-SFLS: the paper's singleton type-1 Mamdani fuzzy controller, batched; the general fuzzy system
+(:mod:`fuzzy.system`) it is one instance of; and interval type-2 systems (:mod:`fuzzy.type2`)."""
 
 from .engine import DEFUZZ_MODES, FuzzyController, compile_controller, evaluate, output_universe
 from .fis import FisController, export_fis, import_fis
@@ -32,6 +32,7 @@ from .references import Cherroun2013, Faisal2013
 from .rules import PAPER_RULES, RuleBase, parse_rules
 from .system import FuzzySystem, Variable, from_rules, t1sfls
 from .twin import SkfuzzyTwin, skfuzzy_twin
+from .type2 import Type2System, it2sfls, it2sfls_theta
 
 __all__ = [
     "DEFUZZ_MODES",
@@ -78,4 +79,7 @@ __all__ = [
     "Variable",
     "from_rules",
     "t1sfls",
+    "Type2System",
+    "it2sfls",
+    "it2sfls_theta",
 ]
