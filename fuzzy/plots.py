@@ -155,3 +155,34 @@ def plot_system_surface(system, theta, x_input: str, y_input: str, output: str, 
     rest = ", ".join(f"{n} = {x[0, i]:.3g}" for i, n in enumerate(names) if i not in (ix, iy))
     ax.set_title(f"{output} over {x_input} x {y_input}" + (f" ({rest})" if rest else ""))
     return fig
+
+
+def plot_type2_membership(theta, *, membership: str = "bell_width", system=None, points: int = 300):
+    """The footprints of every input term of an interval type-2 system (default ``fuzzy.it2sfls`` with
+    ``membership``): the band between each term's lower and upper membership functions, filled.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.figure import Figure
+
+    from ._type2 import grade_interval
+    from .type2 import MEMBERSHIPS, it2sfls
+
+    system = it2sfls(membership=membership) if system is None else system
+    tables = system.tables(theta)
+    code = MEMBERSHIPS.index(system.membership)
+    fig = Figure(figsize=(4 * len(system.inputs), 3.2))
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.15, top=0.88, wspace=0.28)
+    for v, (ax, var) in enumerate(zip(np.atleast_1d(fig.subplots(1, len(system.inputs))), system.inputs)):
+        x = np.linspace(var.low, var.high, points)
+        for t, term in enumerate(var.terms):
+            grades = np.array([grade_interval(xi, tables.in_params[0, v, t], code) for xi in x])
+            ax.fill_between(x, grades[:, 0], grades[:, 1], color=f"C{t}", alpha=0.35, label=term)
+            ax.plot(x, grades[:, 1], color=f"C{t}", lw=1)
+            ax.plot(x, grades[:, 0], color=f"C{t}", lw=1, ls="--")
+        ax.set_title(f"{var.name} (upper solid, lower dashed)", fontsize=9)
+        ax.set_ylim(-0.02, 1.05)
+        ax.legend(fontsize=7)
+    return fig

@@ -2,8 +2,8 @@
 
 A controller has a ``name``, a ``label`` and a ``colour`` for tables and
 figures, and ``policy(arena, theta)``, a policy for ``sim`` (observations ->
-wheel speeds).  A tunable controller (:class:`Tunable`: the T1-SFLS and the fusion
-navigator) also says where its parameters come from (``params``: a preset or a
+wheel speeds).  A tunable controller (:class:`Tunable`: the T1-SFLS, the IT2-SFLS, the
+fusion navigator and the MLP) also says where its parameters come from (``params``: a preset or a
 tuning), what a tuning of it depends on (``tuning_settings``), its search space and
 budget (``search_space``, ``tuning_for``), how a population of it drives
 (``population``) and how its parameters are written and read.
@@ -169,6 +169,89 @@ class FuzzyController(Tunable):
     @staticmethod
     def theta_from_file(path) -> np.ndarray:
         return theta_from_yaml(path)
+
+
+Membership = StrEnum("Membership", ["bell_width", "bell_centre"])  # sim.policies.type2.NAVIGATOR_MEMBERSHIPS
+TypeReduction = StrEnum("TypeReduction", ["karnik_mendel", "nie_tan"])
+
+
+@dataclass
+class Type2Controller(Tunable):
+    """The IT2-SFLS navigator: the paper's rules on interval type-2 bells (``sim.policies.type2``;
+    docs/controller.md), rule 1 the goal seeker.  ``params``: ``initial`` (Tables 2-3 with every input
+    bell given the footprint ``fou``) or ``tuned`` (by the ``optimiser`` group like the T1-SFLS: its 30
+    bounds from ``tuning.bounds``, each footprint within 0..0.95)."""
+
+    gain_per_rad: float = 2.0
+    membership: Membership = Membership.bell_width
+    type_reduction: TypeReduction = TypeReduction.karnik_mendel
+    and_op: AndOp = AndOp.min
+    fou: float = 0.2  # params=initial: the footprint of every input bell (its width a * (1 -/+ fou))
+
+    def __post_init__(self):
+        positive("controller.gain_per_rad", self.gain_per_rad)
+        if not 0.0 <= self.fou < 1.0:
+            raise ConfigError(f"controller.fou={self.fou}: a footprint in [0, 1)")
+        if self.params in (Params.published, Params.shipped):
+            raise ConfigError(f"controller.params={self.params}: the IT2-SFLS has initial or tuned parameters")
+        super().__post_init__()
+
+    def preset(self) -> np.ndarray | None:
+        from fuzzy import it2sfls_theta
+
+        return it2sfls_theta(PAPER_INITIAL, self.fou) if self.params == Params.initial else None
+
+    def settings(self) -> dict:
+        """The navigator's settings besides its parameters."""
+        return {
+            "gain_per_rad": self.gain_per_rad,
+            "membership": str(self.membership),
+            "type_reduction": str(self.type_reduction),
+            "and_op": str(self.and_op),
+        }
+
+    def tuning_settings(self) -> dict:
+        return {"controller": "it2sfls", **self.settings(), "tune_on": str(self.tune_on)}
+
+    def search_space(self, tuning) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(start, lower, upper), each (28,): the initial IT2-SFLS within the T1-SFLS's bounds and footprints
+        within 0..0.95."""
+        from fuzzy import it2sfls_theta
+        from fuzzy.type2 import FOU_MAX
+
+        lower, upper = tuning.bounds.vectors()
+        lower, upper = it2sfls_theta(lower, 0.0), it2sfls_theta(upper, FOU_MAX)
+        return np.clip(it2sfls_theta(PAPER_INITIAL, self.fou), lower, upper), lower, upper
+
+    def population(self, thetas: np.ndarray):
+        from sim.policies.type2 import Type2Navigator
+
+        return Type2Navigator(thetas, **self.settings())
+
+    def policy(self, arena, theta=None, dt_s=0.1):
+        return self.population(self.preset() if theta is None else theta)
+
+    def theta_names(self) -> tuple[str, ...]:
+        from fuzzy import it2sfls
+
+        return it2sfls(membership=str(self.membership)).names()
+
+    def theta_text(self, theta) -> str:
+        from sim.policies.theta_files import named_to_yaml
+
+        return named_to_yaml(self.theta_names(), theta)
+
+    def theta_from_file(self, path) -> np.ndarray:
+        from sim.policies.theta_files import named_from_yaml
+
+        return named_from_yaml(self.theta_names(), path, "the IT2-SFLS's parameters")
+
+    def fuzzy_figures(self, theta, out: Path) -> list[Path]:
+        from fuzzy.plots import plot_type2_membership
+
+        path = out / "membership.png"
+        plot_type2_membership(theta, membership=str(self.membership)).savefig(path, dpi=100)
+        return [path]
 
 
 @dataclass

@@ -122,6 +122,17 @@ def test_fwdo_tunes_once_then_reuses_and_params_from_loads_any_run(tmp_path):
     assert runs(uri)[-1].data.tags["tuned"] == "here"
 
 
+@pytest.mark.slow
+def test_it2_fwdo_tunes_its_footprints_and_logs_them(tmp_path):
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    result = pipeline(tmp_path, "env=walls", "controller=it2_fwdo", "sim=kinematic", *TINY)
+    assert result.returncode == 0, result.stderr
+    (run,) = runs(uri)
+    assert run.data.tags["tuned"] == "here" and run.data.params["controller.type_reduction"] == "karnik_mendel"
+    footprints = [float(run.data.params[f"theta.{v}.{t}.fou"]) for v in ("d_f", "d_l", "d_r") for t in ("near", "far")]
+    assert all(0.0 <= f <= 0.95 for f in footprints) and len(set(footprints)) > 1  # tuned, not the start's 0.2
+
+
 FUSION_TINY = [
     "tuning.fusion.pop_size=3",
     "tuning.fusion.max_iter=1",

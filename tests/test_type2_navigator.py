@@ -72,3 +72,24 @@ def test_bad_settings_are_named():
     obs["d_l"][1] = np.nan
     with pytest.raises(ValueError, match="must be finite"):
         Type2Navigator(theta)(obs)
+
+
+def test_the_controller_tunes_the_t1sfls_bounds_and_every_footprint(tmp_path):
+    from pipeline.controllers import ConfigError, Type2Controller
+    from pipeline.config import TuningConf
+
+    controller = Type2Controller(name="it2", label="IT2", fou=0.3)
+    start, lower, upper = controller.search_space(TuningConf())
+    names = controller.theta_names()
+    assert len(start) == len(lower) == len(upper) == len(names) == 28
+    fou = np.array([name.endswith(".fou") for name in names])
+    assert fou.sum() == 6 and (start[fou] == 0.3).all() and (lower[fou] == 0).all() and (upper[fou] == 0.95).all()
+    assert ((lower <= start) & (start <= upper)).all() and (lower[~fou] < upper[~fou]).all()
+    path = tmp_path / "theta.yaml"
+    path.write_text(controller.theta_text(start))
+    np.testing.assert_array_equal(controller.theta_from_file(path), start)
+    assert controller.population(np.tile(start, (3, 1))).per_robot
+    with pytest.raises(ConfigError, match="controller.fou=1.0"):
+        Type2Controller(name="it2", label="IT2", fou=1.0)
+    with pytest.raises(ConfigError, match="initial or tuned"):
+        Type2Controller(name="it2", label="IT2", params="published")

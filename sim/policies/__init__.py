@@ -6,8 +6,8 @@
 classical sensor-based navigators, on the same 14 readings and odometry as the
 fuzzy controllers (``sim.policies.ranging`` holds what they share); ``FusionPolicy`` is
 the lab's navigator, their behaviours fused by a fuzzy system of :mod:`fuzzy.system`;
-``navigator`` drives ``fuzzy.Navigator`` (the T1-SFLS) in the compiled loop.  These two are where
-``sim`` builds on ``fuzzy``.
+``navigator`` drives ``fuzzy.Navigator`` (the T1-SFLS) in the compiled loop, and ``Type2Navigator`` is the
+paper's rule base on interval type-2 sets (``fuzzy.type2``).  These are where ``sim`` builds on ``fuzzy``.
 
 A policy whose wheels run over another range than the paper's 6.7-16.7 cm/s (turning
 in place, backwards) says so by a ``wheel_limits_cm_s`` attribute (low, high);
@@ -25,6 +25,7 @@ from .expert import ExpertPolicy
 from .fusion import FusionPolicy
 from .straight import StraightPolicy
 from .tangentbug import TangentBugPolicy
+from .type2 import Type2Navigator
 
 __all__ = [
     "ApfPolicy",
@@ -34,4 +35,5 @@ __all__ = [
     "FusionPolicy",
     "StraightPolicy",
     "TangentBugPolicy",
+    "Type2Navigator",
 ]
