@@ -75,8 +75,8 @@ def test_bad_settings_are_named():
 
 
 def test_the_controller_tunes_the_t1sfls_bounds_and_every_footprint(tmp_path):
-    from pipeline.controllers import ConfigError, Type2Controller
     from pipeline.config import TuningConf
+    from pipeline.controllers import ConfigError, Type2Controller
 
     controller = Type2Controller(name="it2", label="IT2", fou=0.3)
     start, lower, upper = controller.search_space(TuningConf())
