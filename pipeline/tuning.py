@@ -29,7 +29,7 @@ from sim import LEVELS
 from sim.benchmark import pools
 from sim.fitness import CrmseFitness, RolloutFitness, Task
 from sim.levels import TRAINING_SEED, VALIDATION_SEED
-from wdo.budget import EvaluationLog, run_budgeted
+from wdo.budget import EvaluationLog
 
 from . import arenas as arena_pool
 from . import phases
@@ -139,7 +139,7 @@ def tune_key(tuning: TuningConf, optimiser, navigator: dict, sensors: str, seed:
 def run_tuner(
     fun, optimiser, tuning: TuningConf, seed: int, x0, lower, upper, progress, checkpoint: Path | None = None
 ):
-    """One seed of one tuner (``wdo.budget.run_budgeted``): (x (D,), cost, history of the best cost per
+    """One seed of one tuner (``Optimiser.run``): (x (D,), cost, history of the best cost per
     iteration, evaluations), exactly ``tuning.evaluations_per_seed`` of them.  With ``checkpoint`` (a .npz
     path) its evaluations are saved there every ``tuning.checkpoint_every`` iterations and when it ends, and
     a run that finds the file resumes from it (a finished one replays without evaluating anything)."""
@@ -152,17 +152,15 @@ def run_tuner(
             progress.update(1)
         progress.set_postfix(best=f"{best:.3f}")
 
-    algorithm = optimiser.algorithm(tuning.pop_size, x0, lower, upper, np.random.default_rng(seed))
-    budget = tuning.evaluations_per_seed
-    log = EvaluationLog(checkpoint)
-    return run_budgeted(
+    return optimiser.run(
         fun,
-        algorithm,
-        budget,
+        tuning.evaluations_per_seed,
+        tuning.pop_size,
+        x0,
         lower,
         upper,
         seed,
-        log=log,
+        log=EvaluationLog(checkpoint),
         save_every=tuning.checkpoint_every,
         on_iteration=on_iteration,
     )

@@ -1,4 +1,5 @@
-"""Any pymoo algorithm (WDO's adapter, PSO, CMA-ES, ...) run to an exact budget, its evaluations logged.
+"""Any pymoo algorithm (WDO's adapter, PSO, CMA-ES, ...), or any library's loop that calls a fitness itself
+(pygmo's, NiaPy's), run to an exact budget, its evaluations logged.
 
 Tuners compared at equal budgets must spend exactly the same number of evaluations: pymoo's ``n_eval``
 termination stops after the generation that crosses it, so :func:`run_budgeted` answers the candidates asked
@@ -6,7 +7,8 @@ for past the budget with +inf, unevaluated (CMA-ES evaluates its start point fir
 overshoots).  :class:`EvaluationLog` is a checkpoint without pickling the algorithm: a run is deterministic
 given its seed, so a resumed run replays it, answering each batch already in the log from the log (after
 checking that it asks for the same candidates) and evaluating only the rest; it ends bit-identical to a run
-never stopped.
+never stopped.  :func:`run_driven` does the same for a loop that owns the iteration: its fitness calls go
+through a :class:`Ledger`, which stops the loop (:class:`BudgetSpent`) at the budget.
 """
 
 from __future__ import annotations
@@ -103,3 +105,77 @@ def run_budgeted(
     result = minimize(problem, algorithm, ("n_eval", budget), seed=seed, callback=callback, verbose=False)
     log.save()
     return np.asarray(result.X, dtype=np.float64).reshape(-1), float(np.min(result.F)), history, problem.spent
+
+
+class BudgetSpent(Exception):
+    """Raised into a library's loop by :meth:`Ledger.evaluate` once the budget is spent."""
+
+
+class Ledger:
+    """The fitness a library's loop calls: exactly ``budget`` evaluations of ``fun`` through ``log``, the best
+    candidate so far, and its cost after every ``pop_size`` evaluations (one tuner iteration's worth, so that
+    every tuner's history has a point per population it could have evaluated)."""
+
+    def __init__(self, fun, budget: int, pop_size: int, log: EvaluationLog, save_every: int, on_iteration):
+        self.fun, self.budget, self.pop_size, self.log = fun, int(budget), int(pop_size), log
+        self.save_every, self.on_iteration = save_every, on_iteration
+        self.spent, self.best_x, self.best, self.history = 0, None, np.inf, []
+        self.failure: BaseException | None = None  # what the fitness raised, which a library may wrap
+
+    @property
+    def exhausted(self) -> bool:
+        return self.spent >= self.budget
+
+    def evaluate(self, x) -> np.ndarray:
+        """Costs (N,) of candidates (N, D): those past the budget answered +inf, then :class:`BudgetSpent`."""
+        x = np.atleast_2d(np.asarray(x, dtype=np.float64))
+        if self.exhausted:
+            raise BudgetSpent
+        k = min(len(x), self.budget - self.spent)
+        costs = np.full(len(x), np.inf)
+        try:
+            costs[:k] = self.log.evaluate(self.fun, x[:k])
+        except BaseException as error:
+            self.failure = error
+            raise
+        self.spent += k
+        if np.min(costs[:k]) < self.best:
+            i = int(np.argmin(costs[:k]))
+            self.best, self.best_x = float(costs[i]), x[i].copy()
+        while self.spent >= self.pop_size * (len(self.history) + 1):
+            self.history.append(self.best)
+            if self.on_iteration is not None:
+                self.on_iteration(self.best)
+            if len(self.history) % self.save_every == 0:
+                self.log.save()
+        return costs
+
+
+def run_driven(
+    fun: Callable[[np.ndarray], np.ndarray],
+    drive: Callable,
+    budget: int,
+    pop_size: int,
+    *,
+    log: EvaluationLog | None = None,
+    save_every: int = 5,
+    on_iteration: Callable[[float], None] | None = None,
+):
+    """Minimise ``fun`` (candidates (N, D) -> costs (N,)) with a loop of its own, spending exactly ``budget``
+    evaluations: ``drive(evaluate, remaining, best_x)`` runs it with ``evaluate`` as its fitness
+    (:meth:`Ledger.evaluate`) and is called again, from the best so far, until the budget is spent.  Returns
+    what :func:`run_budgeted` does."""
+    ledger = Ledger(fun, budget, pop_size, EvaluationLog() if log is None else log, save_every, on_iteration)
+    while not ledger.exhausted:
+        before = ledger.spent
+        try:
+            drive(ledger.evaluate, ledger.budget - ledger.spent, ledger.best_x)
+        except BaseException:  # BudgetSpent, the fitness's error, or a library's own wrapping either
+            if ledger.failure is not None:
+                raise ledger.failure from None
+            if not ledger.exhausted:
+                raise
+        if ledger.spent == before:
+            raise RuntimeError("the tuner's loop ended without evaluating anything")
+    ledger.log.save()
+    return ledger.best_x, ledger.best, ledger.history, ledger.spent
