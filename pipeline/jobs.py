@@ -292,8 +292,11 @@ def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.
         checkpoints=Path(conf.checkpoints) / key,
     )
     run.log_steps([{"tune_best_cost": cost} for cost in result.history])
+    for entry, history in zip(result.per_seed, result.histories):  # the spread of every seed's convergence
+        run.log_steps([{f"tune_seed{entry['seed']}_best_cost": cost} for cost in history])
     run.log_metrics(
         {"tune_evaluations": result.evaluations, "tune_winner_seed": result.seed, "tune_training_pairs": task.size}
+        | ({} if validation is None else {"tune_validation_pairs": validation.size})
     )
     for entry in result.per_seed:
         run.log_metrics({f"tune_seed{entry['seed']}_{k}": v for k, v in entry.items() if k != "seed"})

@@ -239,8 +239,9 @@ def _niapy_algorithms() -> tuple[str, ...]:
 @dataclass
 class NiaPy(Optimiser):
     """One of NiaPy's algorithms (``name``, as NiaPy lists them), made with ``settings``; it evaluates one
-    candidate at a time.  NiaPy draws its own first population, whose first member is then replaced by the
-    untuned controller (an evaluation of the budget spent on the member it replaces)."""
+    candidate at a time.  Its first population's first member is the untuned controller (for the algorithms
+    whose members are NiaPy Individual objects, such as its bee colony, moved there after the draw: an
+    evaluation of the budget spent on the member it replaces)."""
 
     name: str = "CuckooSearch"
     settings: Dict[str, Any] = field(default_factory=dict)
@@ -286,9 +287,15 @@ class NiaPy(Optimiser):
 
 
 def _starting_from(initialise, x0):
-    """NiaPy's ``initialization_function`` with the first member of the population it draws moved to ``x0``."""
+    """NiaPy's ``initialization_function`` with the first member of the population it draws at ``x0``: drawn
+    there for arrays (NiaPy's default), moved there after the draw for its Individual objects."""
+    from niapy.algorithms.algorithm import default_numpy_init
 
     def start(task, population_size, rng, **kwargs):
+        if initialise is default_numpy_init:
+            population = rng.uniform(task.lower, task.upper, (population_size, task.dimension))
+            population[0] = x0
+            return population, np.apply_along_axis(task.eval, 1, population)
         population, costs = initialise(task=task, population_size=population_size, rng=rng, **kwargs)
         if isinstance(population, np.ndarray) and population.dtype != object:
             population[0] = x0

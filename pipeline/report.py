@@ -24,6 +24,8 @@ from sim import LEVELS, suite_outcomes
 
 from . import phases, progress, tracking
 from .errors import ConfigError
+from .report_tuners import convergence_figure, tuners_table
+from .report_type2 import type2_figure, type2_table
 
 # The paper's published numbers (docs/paper.md): (path cm, time s) per (table, arena, controller).
 PAPER = {
@@ -405,42 +407,6 @@ def _leaderboard_animations(frame: pd.DataFrame, trajectories: dict, out: Path) 
     return written
 
 
-def tuners_table(tuning: pd.DataFrame) -> pd.DataFrame | None:
-    tuning = tuning[tuning["kind"] == "tuning"]
-    if tuning.empty:
-        return None
-    rows = []
-    for tuner, group in tuning.sort_values("start").groupby("tuner"):
-        r = group.iloc[-1]
-        seeds = sorted(
-            {
-                int(k.split("_")[1][4:])
-                for k in r.index
-                if k.startswith("tune_seed") and k.endswith("_train_cost") and not pd.isna(r[k])
-            }
-        )
-
-        def per_seed(name, r=r, seeds=seeds):
-            return [r.get(f"tune_seed{s}_{name}") for s in seeds]
-
-        def mean(name):
-            values = [v for v in per_seed(name) if v is not None and not pd.isna(v)]
-            return float(np.mean(values)) if values else None
-
-        rows.append(
-            {
-                "tuner": tuner,
-                "evaluations": r.get("tune_evaluations"),
-                "train_cost_best": np.nanmin(per_seed("train_cost")),
-                "train_cost_mean": mean("train_cost"),
-                "validation_cost_mean": mean("validation_cost"),
-                "validation_success_mean": mean("validation_success"),
-                "seeds": len(seeds),
-            }
-        )
-    return pd.DataFrame(rows)
-
-
 def _markdown(title: str, table: pd.DataFrame, note: str = "") -> str:
     shown = table.drop(columns=[c for c in table.columns if c == "run_id"])
     text = shown.to_markdown(index=False, floatfmt=".3g")
@@ -624,12 +590,27 @@ def _paper_sections(report: _Sections, tmp: Path) -> None:
         )
     frame = tuners_table(runs.of("tuners"))
     if frame is not None:
-        report.add("tuners", frame, "Tuners at equal budgets")
+        note = (
+            "Per controller and tuner over its seeds: the final training cost's mean and 95 % t interval, and "
+            "the validation pool's cost and success (95 % Wilson interval over every seed's pairs). p_vs_wdo: "
+            "Mann-Whitney U of the seeds' validation costs against WDO's, Holm-corrected; significant at 0.05."
+        )
+        report.add("tuners", frame, "Tuners at equal budgets", note)
+        report.figures.append(convergence_figure(frame, runs.client, report.out))
 
 
 def _benchmark_sections(report: _Sections, uri: str, tmp: Path) -> None:
-    """The held-out suite's table, and the benchmark's leaderboard per level with its ablation and figures."""
+    """The held-out suite's table, the type-2 comparison, and the benchmark's leaderboard per level with its
+    ablation and figures."""
     runs, out = report.runs, report.out
+    type2 = type2_table(runs.of("type2"), uri, tmp)
+    if type2 is not None:
+        note = (
+            "Success on the same held-out arenas (95 % Wilson intervals); p_mcnemar: exact McNemar test of the "
+            "arenas one reaches and the other does not. Tuned pairs: both tuned by WDO at equal budget."
+        )
+        report.add("type2", type2, "Type-2 against type-1 under sensor noise", note)
+        report.figures.append(type2_figure(type2, out))
     frame = suite_table(runs.of("suite"), uri, tmp)
     if frame is not None:
         report.add("suite", frame, "Suite — generated arenas held out")

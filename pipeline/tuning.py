@@ -46,6 +46,7 @@ class TuneResult:
     seed: int
     history: list  # the winner's best training cost per iteration
     per_seed: list = field(default_factory=list)  # dicts: seed, train_cost, nfev, validation scores
+    histories: list = field(default_factory=list)  # every seed's best training cost per iteration, in per_seed's order
     evaluations: int = 0
     start: dict | None = None  # the untuned start's validation scores (RolloutFitness.validate), with a validation pool
     kept_start: bool = False  # no seed beat the start on the validation pool: theta is the start
@@ -256,6 +257,7 @@ def tune(
         seed=entry["seed"],
         history=history,
         per_seed=[r[0] for r in runs],
+        histories=[r[2] for r in runs],
         evaluations=sum(r[0]["nfev"] for r in runs),
         start=start,
         kept_start=kept_start,

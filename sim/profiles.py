@@ -1,6 +1,7 @@
 """Robot profiles: the nominal robot, and one with explicit, seeded imperfections.
 
-``ideal`` is the nominal Khepera III.  ``khepera_real`` stands in for the
+``ideal`` is the nominal Khepera III; ``noise_2cm``, ``noise_5cm`` and ``noise_10cm`` are it with that much
+Gaussian noise on its ultrasonic ranges.  ``khepera_real`` stands in for the
 paper's real robot (Tables 10-11 set simulation against experiment, 4.9-6.8 %
 apart): a robot whose wheels and motors are not quite what the controller
 assumes.  Each imperfection is a field, so its share of a gap can be shown by
@@ -80,13 +81,19 @@ class RobotProfile:
         return v_r_now, v_l_now, v_r_now * self.wheel_scale_right, v_l_now * self.wheel_scale_left
 
 
-PROFILES = ("ideal", "khepera_real")
+#: the ideal robot whose ultrasonic ranges carry Gaussian noise of this standard deviation (cm), no dropout:
+#: the sensor-noise levels of experiment=type2
+NOISE_PROFILES = {"noise_2cm": 2.0, "noise_5cm": 5.0, "noise_10cm": 10.0}
+PROFILES = ("ideal", "khepera_real", *NOISE_PROFILES)
 
 
 def robot_profile(name: str = "ideal", *, seed: int = 0, **overrides) -> RobotProfile:
-    """``ideal`` or ``khepera_real`` (its wheel mismatch drawn from ``seed``); fields overridable."""
+    """``ideal``, ``khepera_real`` (its wheel mismatch drawn from ``seed``) or a sensor-noise level of
+    :data:`NOISE_PROFILES`; fields overridable."""
     if name == "ideal":
         return replace(RobotProfile(name="ideal"), **overrides)
+    if name in NOISE_PROFILES:
+        return replace(RobotProfile(name=name, us_noise_sd_cm=NOISE_PROFILES[name]), **overrides)
     if name == "khepera_real":
         rng = np.random.default_rng(seed)
         mismatch = rng.uniform(-0.005, 0.005, 2)
@@ -100,4 +107,4 @@ def robot_profile(name: str = "ideal", *, seed: int = 0, **overrides) -> RobotPr
             us_dropout=0.02,
         )
         return replace(base, **overrides)
-    raise ValueError(f"robot profile must be 'ideal' or 'khepera_real', got {name!r}")
+    raise ValueError(f"robot profile must be one of {', '.join(PROFILES)}, got {name!r}")

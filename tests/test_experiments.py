@@ -46,6 +46,7 @@ EXPERIMENTS = [
     "table10_11",
     "tables4_5",
     "tuners",
+    "type2",
     "suite",
     "benchmark",
     "paper",
@@ -54,15 +55,22 @@ EXPERIMENTS = [
 
 # docs/quickstart.md's sweeps: the paper and the benchmark, as the page writes them (TINY after them wins)
 PAPER_PART, BENCHMARK_PART = quickstart.part("The paper"), quickstart.part("A benchmark")
+# the experiments whose whole sweep is hours even at TINY budgets: the part of it swept here (a pymoo, a pygmo
+# and a NiaPy tuner; every type-2 controller, clean and noisy)
+SUBSETS = {
+    "tuners": {"optimiser": "wdo,aco,cs", "controller": "fwdo"},
+    "type2": {"sim": "kinematic,noise_5cm", "suite.level": "sparse"},
+}
 ARGS = {
     "paper": quickstart.pipeline_args(PAPER_PART[0].script)[0],
     "benchmark": quickstart.pipeline_args(BENCHMARK_PART[0].script)[0],
-}
+} | {name: [f"experiment={name}", *(f"{k}={v}" for k, v in swept.items())] for name, swept in SUBSETS.items()}
+AFTER_TINY = {"tuners": ["tuning.seeds=[0,10]"]}  # two seeds: the rank test's spread
 
 
 def sweep_size(name: str) -> int:
     params = yaml.safe_load((CONF / f"{name}.yaml").read_text())["hydra"]["sweeper"]["params"]
-    return math.prod(len(str(v).split(",")) for v in params.values())
+    return math.prod(len(str(v).split(",")) for v in (params | SUBSETS.get(name, {})).values())
 
 
 def test_every_experiment_file_is_listed():
@@ -80,7 +88,15 @@ def store(tmp_path_factory):
 
     def sweep(names, more=()):
         return [
-            pipeline(store, *ARGS.get(n, [f"experiment={n}"]), *TINY, *more, f"hydra.sweep.dir={store / n}", uri=uri)
+            pipeline(
+                store,
+                *ARGS.get(n, [f"experiment={n}"]),
+                *TINY,
+                *AFTER_TINY.get(n, []),
+                *more,
+                f"hydra.sweep.dir={store / n}",
+                uri=uri,
+            )
             for n in names
         ]
 
@@ -123,6 +139,17 @@ def test_the_report_builds_every_table_from_the_runs(store, report):
     assert done.returncode == 0, done.stderr[-3000:]
     for table in ("tables4_5", "table6", "fig10", "table7", "table8", "table9", "tables10_11", "tuners", "suite"):
         assert (out / f"{table}.csv").exists(), table
+    tuners = pd.read_csv(out / "tuners.csv")  # each tuner against WDO, on a rank test
+    assert sorted(tuners["tuner"]) == ["ACO", "CS", "WDO"] and (tuners["evaluations_per_seed"] == 4 * 2).all()
+    assert tuners.set_index("tuner")["p_vs_wdo"].drop("WDO").between(0, 1).all()
+    type2 = pd.read_csv(out / "type2.csv")  # IT2 against T1, hand-set and tuned, clean and noisy
+    assert sorted(zip(type2["pair"], type2["condition"])) == [
+        ("hand-set", "ideal"),
+        ("hand-set", "noise_5cm"),
+        ("tuned", "ideal"),
+        ("tuned", "noise_5cm"),
+    ]
+    assert (type2["arenas"] == 3).all() and type2["p_mcnemar"].between(0, 1).all()
     board = pd.read_csv(out / "leaderboard.csv")  # every controller on every level, best first
     assert len(board) == sweep_size("benchmark") and (board["arenas"] == 3).all()
     assert set(board["level"]) == set(LEVELS)  # the harder levels too
@@ -163,6 +190,8 @@ def test_the_report_builds_every_table_from_the_runs(store, report):
         "wdo_convergence.png",
         "leaderboard_success_spl.png",
         "leaderboard_arenas.png",
+        "tuners_convergence.png",
+        "type2_success.png",
     ):
         assert (out / figure).stat().st_size > 10_000
     assert any(r.data.tags.get("kind") == "report" and r.info.status == "FINISHED" for r in runs(uri))
@@ -183,7 +212,7 @@ def test_an_ad_hoc_job_after_a_sweep_changes_no_table(store, report):
         assert done.returncode == 0, done.stderr[-3000:]
     assert pipeline(store, "task=report", f"report.out_dir={after}", uri=uri).returncode == 0
     tables = sorted(p.name for p in before.glob("*.csv"))
-    assert len(tables) == 11 and tables == sorted(p.name for p in after.glob("*.csv"))
+    assert len(tables) == 12 and tables == sorted(p.name for p in after.glob("*.csv"))
     for name in tables:
         assert (before / name).read_bytes() == (after / name).read_bytes(), name
 

@@ -38,7 +38,7 @@ def test_every_algorithm_spends_the_budget_from_the_start_and_reproduces(tuner):
     batches, ticks = [], []
     x, cost, history, n = tuner.run(sphere(batches), 160, 8, X0, LOWER, UPPER, seed=4, on_iteration=ticks.append)
     assert n == sum(len(b) for b in batches) == 160
-    first = np.concatenate(batches)[:9]  # the first population (NiaPy replaces its first member after drawing it)
+    first = np.concatenate(batches)[:9]  # the first population (NiaPy may move its first member there after the draw)
     assert (first == X0).all(axis=1).any()
     assert len(history) == len(ticks) == 20 and history[-1] == cost  # a point per population's worth
     assert all(later <= earlier for earlier, later in zip(history, history[1:]))
@@ -92,3 +92,9 @@ def test_bad_names_and_settings_fail_in_one_line(make, message):
 def test_a_population_too_small_for_the_algorithm_is_named():
     with pytest.raises(ConfigError, match="name=sade, tuning.pop_size=5: .*at least 7"):
         Pygmo(name="sade").run(sphere([]), 40, 5, X0, LOWER, UPPER, seed=0)
+
+
+def test_niapy_evaluates_the_start_first_when_its_population_is_an_array():
+    batches = []
+    NiaPy(name="CuckooSearch").run(sphere(batches), 40, 8, X0, LOWER, UPPER, seed=1)
+    assert (batches[0] == X0).all()
