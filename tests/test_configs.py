@@ -45,7 +45,9 @@ def test_every_option_of_every_group_composes_and_builds(group):
     for name in options(group):
         conf = load(composed(f"{group}={name}"))
         node = getattr(conf, group)
-        if group in ("controller", "env", "optimiser"):
+        if isinstance(node, (optimisers.Pygmo, optimisers.NiaPy)):  # a library's tuner is named by its algorithm
+            assert name in ("pygmo", "niapy") or conf.optimiser.label.lower() == name
+        elif group in ("controller", "env", "optimiser"):
             assert node.name == name
         if group in KINDS:
             assert isinstance(node, KINDS[group])
@@ -70,7 +72,7 @@ def test_every_option_of_every_group_composes_and_builds(group):
         (["tuning.seeds=[]"], "tuning.seeds must list at least one seed"),
         (["sim.dt_s=0"], "sim.dt_s must be > 0"),
         (["sim.dt_s=0.013"], "whole number of physics steps"),
-        (["sim.profile=wobbly"], "expected one of [ideal, khepera_real]"),
+        (["sim.profile=wobbly"], "expected one of [ideal, khepera_real, noise_2cm, noise_5cm, noise_10cm]"),
         (["sensors=sonar"], "expected one of [groups, narrow, paper_literal]"),
         (["sensing=sonar"], "expected one of [cones, rays]"),
         (["episodes.count=0"], "episodes.count must be >= 1"),
