@@ -115,11 +115,11 @@ def tuners_table(tuning: pd.DataFrame) -> pd.DataFrame | None:
 
 def convergence_figure(frame: pd.DataFrame, client, out: Path) -> str:
     """``tuners_convergence.png``: per controller, each tuner's best training cost over the evaluations, the
-    median over seeds drawn and the band from the least to the most; returns its name."""
+    median over seeds drawn and the band between the quartiles; returns its name."""
     from matplotlib.figure import Figure
 
     controllers = list(dict.fromkeys(frame["controller"]))
-    fig = Figure(figsize=(6.5 * len(controllers), 4.5))
+    fig = Figure(figsize=(8 * len(controllers), 5.5))
     axes = np.atleast_1d(fig.subplots(1, len(controllers)))
     for ax, controller in zip(axes, controllers):
         for k, (_, row) in enumerate(frame[frame["controller"] == controller].iterrows()):
@@ -136,9 +136,10 @@ def convergence_figure(frame: pd.DataFrame, client, out: Path) -> str:
             x = (np.arange(length) + 1) * row["evaluations_per_seed"] / length
             colour = f"C{k % 10}"
             ax.plot(x, np.median(curves, axis=0), color=colour, label=row["tuner"], ls="-" if k < 10 else "--")
-            ax.fill_between(x, curves.min(axis=0), curves.max(axis=0), color=colour, alpha=0.12)
+            low, high = np.percentile(curves, [25, 75], axis=0)
+            ax.fill_between(x, low, high, color=colour, alpha=0.12)
         ax.set_xlabel("evaluations")
-        ax.set_ylabel("best training cost (median over seeds; band: least to most)")
+        ax.set_ylabel("best training cost (median over seeds; band: quartiles)")
         ax.set_title(controller)
         ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
