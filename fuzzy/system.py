@@ -51,6 +51,31 @@ class Variable:
         object.__setattr__(self, "terms", tuple(self.terms))
 
 
+def freeze_rules(system) -> None:
+    """Check a system's rules against its variables (a clear error for a term it does not have), and store
+    them as read-only int64 arrays, its variables as tuples; a Sugeno rule r's consequent is "term" r."""
+    ante = np.ascontiguousarray(system.antecedents, dtype=np.int64)
+    cons = np.ascontiguousarray(system.consequents, dtype=np.int64)
+    n_in, n_out = len(system.inputs), len(system.outputs)
+    if ante.ndim != 2 or ante.shape[1] != n_in or ante.shape[0] == 0 or cons.shape != (ante.shape[0], n_out):
+        raise ValueError(f"rules need ({n_in} inputs) antecedents and ({n_out} outputs) consequents")
+    for v, var in enumerate(system.inputs):
+        if ((ante[:, v] < -1) | (ante[:, v] >= len(var.terms))).any():
+            raise ValueError(f"a rule names a term of {var.name!r} it does not have")
+    if system.kind == "mamdani":
+        for o, var in enumerate(system.outputs):
+            if ((cons[:, o] < 0) | (cons[:, o] >= len(var.terms))).any():
+                raise ValueError(f"a rule names a term of {var.name!r} it does not have")
+    else:
+        cons = np.repeat(np.arange(ante.shape[0], dtype=np.int64)[:, None], n_out, axis=1)
+    for arr in (ante, cons):
+        arr.setflags(write=False)
+    for name, value in (("antecedents", ante), ("consequents", cons)):
+        object.__setattr__(system, name, value)
+    object.__setattr__(system, "inputs", tuple(system.inputs))
+    object.__setattr__(system, "outputs", tuple(system.outputs))
+
+
 @dataclass(frozen=True, eq=False)
 class FuzzySystem:
     """A fuzzy system's structure; its parameters are a separate flat vector (module docstring).
@@ -84,26 +109,7 @@ class FuzzySystem:
             raise ValueError(f"and_op must be one of {list(AND_OPS)}, got {self.and_op!r}")
         if self.kind == "sugeno" and self.defuzz != "weighted_average":
             raise ValueError("a Sugeno system defuzzifies by weighted_average")
-        ante = np.ascontiguousarray(self.antecedents, dtype=np.int64)
-        cons = np.ascontiguousarray(self.consequents, dtype=np.int64)
-        n_in, n_out = len(self.inputs), len(self.outputs)
-        if ante.ndim != 2 or ante.shape[1] != n_in or ante.shape[0] == 0 or cons.shape != (ante.shape[0], n_out):
-            raise ValueError(f"rules need ({n_in} inputs) antecedents and ({n_out} outputs) consequents")
-        for v, var in enumerate(self.inputs):
-            if ((ante[:, v] < -1) | (ante[:, v] >= len(var.terms))).any():
-                raise ValueError(f"a rule names a term of {var.name!r} it does not have")
-        if self.kind == "mamdani":
-            for o, var in enumerate(self.outputs):
-                if ((cons[:, o] < 0) | (cons[:, o] >= len(var.terms))).any():
-                    raise ValueError(f"a rule names a term of {var.name!r} it does not have")
-        else:
-            cons = np.repeat(np.arange(ante.shape[0], dtype=np.int64)[:, None], n_out, axis=1)
-        for arr in (ante, cons):
-            arr.setflags(write=False)
-        object.__setattr__(self, "antecedents", ante)
-        object.__setattr__(self, "consequents", cons)
-        object.__setattr__(self, "inputs", tuple(self.inputs))
-        object.__setattr__(self, "outputs", tuple(self.outputs))
+        freeze_rules(self)
 
     # ---- the parameter layout ---------------------------------------------------------------------------
     @property

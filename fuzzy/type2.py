@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _type2
-from .system import KINDS, Variable, from_rules
+from .system import KINDS, Variable, freeze_rules, from_rules
 
 MEMBERSHIPS = ("bell_width", "bell_centre", "gauss_width", "gauss_centre")  # the order of fuzzy._type2's codes
 TYPE_REDUCTIONS = ("karnik_mendel", "nie_tan")
@@ -75,26 +75,7 @@ class Type2System:
         ):
             if value not in options:
                 raise ValueError(f"{name} must be one of {list(options)}, got {value!r}")
-        ante = np.ascontiguousarray(self.antecedents, dtype=np.int64)
-        cons = np.ascontiguousarray(self.consequents, dtype=np.int64)
-        n_in, n_out = len(self.inputs), len(self.outputs)
-        if ante.ndim != 2 or ante.shape[1] != n_in or ante.shape[0] == 0 or cons.shape != (ante.shape[0], n_out):
-            raise ValueError(f"rules need ({n_in} inputs) antecedents and ({n_out} outputs) consequents")
-        for v, var in enumerate(self.inputs):
-            if ((ante[:, v] < -1) | (ante[:, v] >= len(var.terms))).any():
-                raise ValueError(f"a rule names a term of {var.name!r} it does not have")
-        if self.kind == "mamdani":
-            for o, var in enumerate(self.outputs):
-                if ((cons[:, o] < 0) | (cons[:, o] >= len(var.terms))).any():
-                    raise ValueError(f"a rule names a term of {var.name!r} it does not have")
-        else:
-            cons = np.repeat(np.arange(ante.shape[0], dtype=np.int64)[:, None], n_out, axis=1)
-        for arr in (ante, cons):
-            arr.setflags(write=False)
-        object.__setattr__(self, "antecedents", ante)
-        object.__setattr__(self, "consequents", cons)
-        object.__setattr__(self, "inputs", tuple(self.inputs))
-        object.__setattr__(self, "outputs", tuple(self.outputs))
+        freeze_rules(self)
 
     @classmethod
     def from_rules(cls, inputs, outputs, rules, **options) -> tuple["Type2System", np.ndarray | None]:
