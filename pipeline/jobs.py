@@ -291,6 +291,9 @@ def _tune_here(conf: Config, tuning_conf, task, key: str, run, out: Path) -> np.
         threads=conf.threads,
         checkpoints=Path(conf.checkpoints) / key,
     )
+    dim = len(conf.controller.search_space(tuning_conf)[0])
+    used = conf.optimiser.run_settings(tuning_conf.evaluations_per_seed, tuning_conf.pop_size, dim)
+    run.log_params({f"optimiser.run.{k}": str(v) for k, v in used.items()})  # a library algorithm's own settings
     run.log_steps([{"tune_best_cost": cost} for cost in result.history])
     for entry, history in zip(result.per_seed, result.histories):  # the spread of every seed's convergence
         run.log_steps([{f"tune_seed{entry['seed']}_best_cost": cost} for cost in history])

@@ -50,6 +50,10 @@ class Optimiser:
         """(pop_size, D): ``x0`` and uniform draws inside the bounds."""
         return np.vstack([x0, rng.uniform(lower, upper, (pop_size - 1, lower.size))])
 
+    def run_settings(self, evaluations: int, pop_size: int, dim: int) -> dict:
+        """The settings a library's algorithm runs with beyond the config's (its run length's defaults)."""
+        return {}
+
     def run(self, fun, budget: int, pop_size: int, x0, lower, upper, seed: int, **budgeted):
         """Minimise ``fun`` (candidates (N, D) -> costs (N,)) in ``lower``..``upper`` from ``x0`` with exactly
         ``budget`` evaluations (``wdo.budget.run_budgeted``'s result; ``budgeted``: its log and callbacks)."""
@@ -148,8 +152,9 @@ def _pygmo_defaults(name: str, evaluations: int, pop_size: int, dim: int) -> dic
     schedule, such as GWO's or ACO's, runs to its end then), and gaco's kernel no larger than the population."""
     if name == "compass_search":
         return {"max_fevals": evaluations}
-    if name == "simulated_annealing":  # n_T_adj x n_range_adj (10) x bin_size (10) x dim evaluations
-        return {"n_T_adj": max(1, evaluations // (100 * dim))}
+    if name == "simulated_annealing":  # n_T_adj x n_range_adj x bin_size x dim evaluations: cool to the end
+        temperatures = max(1, min(10, evaluations // dim))
+        return {"n_T_adj": temperatures, "n_range_adj": 1, "bin_size": max(1, evaluations // (dim * temperatures))}
     per_generation = {"bee_colony": 2 * pop_size, "ihs": 1, "sea": 1}.get(name, pop_size)
     defaults = {"gen": max(1, evaluations // per_generation)}
     return defaults | ({"ker": min(63, pop_size)} if name == "gaco" else {})
@@ -188,6 +193,9 @@ class Pygmo(Optimiser):
         if self.name not in PYGMO_ALGORITHMS:
             raise _unknown("pygmo", self.name, PYGMO_ALGORITHMS)
         self._algorithm(100, 10, 2, 0)  # bad settings fail now
+
+    def run_settings(self, evaluations, pop_size, dim):
+        return _pygmo_defaults(self.name, evaluations - pop_size, pop_size, dim) | dict(self.settings)
 
     def _algorithm(self, evaluations: int, pop_size: int, dim: int, seed: int):
         import pygmo
@@ -250,6 +258,10 @@ class NiaPy(Optimiser):
         if self.name not in _niapy_algorithms():
             raise _unknown("NiaPy", self.name, _niapy_algorithms())
         self._algorithm(10, 0)  # bad settings fail now
+
+    def run_settings(self, evaluations, pop_size, dim):
+        kept = (bool, int, float, str)
+        return {k: v for k, v in self._algorithm(pop_size, 0).get_parameters().items() if isinstance(v, kept)}
 
     def _algorithm(self, pop_size: int, seed: int):
         from niapy.util.factory import get_algorithm
