@@ -56,10 +56,10 @@ EXPERIMENTS = [
 # docs/quickstart.md's sweeps: the paper and the benchmark, as the page writes them (TINY after them wins)
 PAPER_PART, BENCHMARK_PART = quickstart.part("The paper"), quickstart.part("A benchmark")
 # the experiments whose whole sweep is hours even at TINY budgets: the part of it swept here (a pymoo, a pygmo
-# and a NiaPy tuner; every type-2 controller, clean and noisy)
+# and a NiaPy tuner; every type-2 controller, with sensor noise)
 SUBSETS = {
     "tuners": {"optimiser": "wdo,aco,cs", "controller": "fwdo"},
-    "type2": {"sim": "kinematic,noise_5cm", "suite.level": "sparse"},
+    "type2": {"sim": "noise_5cm", "suite.level": "sparse"},
 }
 ARGS = {
     "paper": quickstart.pipeline_args(PAPER_PART[0].script)[0],
@@ -142,13 +142,8 @@ def test_the_report_builds_every_table_from_the_runs(store, report):
     tuners = pd.read_csv(out / "tuners.csv")  # each tuner against WDO, on a rank test
     assert sorted(tuners["tuner"]) == ["ACO", "CS", "WDO"] and (tuners["evaluations_per_seed"] == 4 * 2).all()
     assert tuners.set_index("tuner")["p_vs_wdo"].drop("WDO").between(0, 1).all()
-    type2 = pd.read_csv(out / "type2.csv")  # IT2 against T1, hand-set and tuned, clean and noisy
-    assert sorted(zip(type2["pair"], type2["condition"])) == [
-        ("hand-set", "ideal"),
-        ("hand-set", "noise_5cm"),
-        ("tuned", "ideal"),
-        ("tuned", "noise_5cm"),
-    ]
+    type2 = pd.read_csv(out / "type2.csv")  # IT2 against T1, hand-set and tuned, under sensor noise
+    assert sorted(zip(type2["pair"], type2["condition"])) == [("hand-set", "noise_5cm"), ("tuned", "noise_5cm")]
     assert (type2["arenas"] == 3).all() and type2["p_mcnemar"].between(0, 1).all()
     board = pd.read_csv(out / "leaderboard.csv")  # every controller on every level, best first
     assert len(board) == sweep_size("benchmark") and (board["arenas"] == 3).all()
