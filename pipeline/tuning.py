@@ -38,6 +38,7 @@ from .errors import ConfigError
 from .progress import bar
 
 CODE_PACKAGES = ("fuzzy", "wdo", "sim")
+CODE_FILES = ("pipeline/optimisers.py",)  # the tuners' own run settings (a library algorithm's schedule)
 
 
 @dataclass
@@ -53,13 +54,14 @@ class TuneResult:
 
 
 def code_version() -> str:
-    """A hash of the source of fuzzy, wdo and sim: tuned parameters are reused only for the same code."""
+    """A hash of the source of fuzzy, wdo, sim and the tuners: tuned parameters are reused only for the same
+    code."""
     root = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
-    for package in CODE_PACKAGES:
-        for path in sorted((root / package).rglob("*.py")):
-            digest.update(path.relative_to(root).as_posix().encode())
-            digest.update(path.read_bytes())
+    paths = [path for package in CODE_PACKAGES for path in sorted((root / package).rglob("*.py"))]
+    for path in paths + [root / name for name in CODE_FILES]:
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 
 
