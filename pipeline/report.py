@@ -607,7 +607,8 @@ def _benchmark_sections(report: _Sections, uri: str, tmp: Path) -> None:
     if type2 is not None:
         note = (
             "Success on the same held-out arenas (95 % Wilson intervals); p_mcnemar: exact McNemar test of the "
-            "arenas one reaches and the other does not. Tuned pairs: both tuned by WDO at equal budget."
+            "arenas one reaches and the other does not, p_holm that Holm-corrected over the table's comparisons "
+            "(significant at 0.05). Tuned pairs: both tuned by WDO at equal budget."
         )
         report.add("type2", type2, "Type-2 against type-1 under sensor noise", note)
         report.figures.append(type2_figure(type2, out))

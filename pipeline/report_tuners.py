@@ -52,7 +52,7 @@ def _mean_interval(values: np.ndarray) -> tuple[float, float, float]:
     return float(values.mean()), float(values.mean() - half), float(values.mean() + half)
 
 
-def _holm(p_values: dict) -> dict:
+def holm(p_values: dict) -> dict:
     """Holm's step-down correction of the p values (name -> p)."""
     ordered = sorted(p_values.items(), key=lambda item: item[1])
     adjusted, running = {}, 0.0
@@ -106,7 +106,7 @@ def tuners_table(tuning: pd.DataFrame) -> pd.DataFrame | None:
             theirs = validation[(controller, name)]
             if name != REFERENCE and theirs.size >= 2:
                 raw[name] = float(mannwhitneyu(theirs, reference, alternative="two-sided").pvalue)
-        for name, p in _holm(raw).items():
+        for name, p in holm(raw).items():
             at = (frame["controller"] == controller) & (frame["name"] == name)
             frame.loc[at, "p_vs_wdo"] = p
             frame.loc[at, "significant"] = "yes" if p < ALPHA else "no"

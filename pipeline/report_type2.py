@@ -4,7 +4,8 @@ level and sensing condition.
 Per level, backend and profile, from the newest suite run of each controller: its success on the same
 held-out arenas with the 95 % Wilson interval, and for each pair (hand-set: ``it2sfls`` against ``t1sfls``;
 tuned: ``it2_fwdo`` against ``fwdo``) the difference in success and an exact McNemar test on the arenas one
-reaches and the other does not (two-sided binomial test of the discordant pairs).
+reaches and the other does not (two-sided binomial test of the discordant pairs), its p also
+Holm-corrected over every comparison of the table.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from . import tracking
-from .report_tuners import wilson
+from .report_tuners import holm, wilson
 
 PAIRS = {"hand-set": ("t1sfls", "it2sfls"), "tuned": ("fwdo", "it2_fwdo")}
 CONDITIONS = ("ideal", "noise_2cm", "noise_5cm", "noise_10cm", "khepera_real")
@@ -51,12 +52,12 @@ def type2_table(suite: pd.DataFrame, uri: str, tmp: Path) -> pd.DataFrame | None
                 low, high = wilson(float(outcome.sum()), len(outcome))
                 row |= {f"{name}_success": outcome.mean(), f"{name}_ci95": f"{low:.2f}..{high:.2f}"}
             p = _mcnemar(first, second)
-            row |= {"arenas": len(first), "it2_minus_t1": second.mean() - first.mean(), "p_mcnemar": p}
-            row["significant"] = "yes" if p < 0.05 else "no"
-            rows.append(row)
+            rows.append(row | {"arenas": len(first), "it2_minus_t1": second.mean() - first.mean(), "p_mcnemar": p})
     if not rows:
         return None
     frame = pd.DataFrame(rows)
+    frame["p_holm"] = pd.Series(holm(dict(enumerate(frame["p_mcnemar"]))))  # over every comparison of the table
+    frame["significant"] = np.where(frame["p_holm"] < 0.05, "yes", "no")
     order = {c: i for i, c in enumerate(CONDITIONS)}
     frame["order"] = frame["condition"].map(lambda c: order.get(c.split()[-1], math.inf))
     return frame.sort_values(["pair", "level", "order"]).drop(columns="order").reset_index(drop=True)
@@ -78,7 +79,7 @@ def type2_figure(frame: pd.DataFrame, out: Path) -> str:
             ax.plot(np.array(x)[sig], rows["it2_minus_t1"][sig], "o", color=f"C{k}", ms=11, mfc="none")
         ax.axhline(0.0, color="0.5", lw=0.8)
         ax.set_xticks(range(len(conditions)), conditions, rotation=20, fontsize=8)
-        ax.set_ylabel("IT2 success - T1 success (ringed: McNemar p < 0.05)")
+        ax.set_ylabel("IT2 success - T1 success (ringed: Holm-corrected p < 0.05)")
         ax.set_title(pair)
         ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
