@@ -144,7 +144,8 @@ def test_the_report_builds_every_table_from_the_runs(store, report):
     assert tuners.set_index("tuner")["p_vs_wdo"].drop("WDO").between(0, 1).all()
     type2 = pd.read_csv(out / "type2.csv")  # IT2 against T1, hand-set and tuned, under sensor noise
     assert sorted(zip(type2["pair"], type2["condition"])) == [("hand-set", "noise_5cm"), ("tuned", "noise_5cm")]
-    assert (type2["arenas"] == 3).all() and (type2["p_mcnemar"] <= type2["p_holm"]).all() and type2["p_holm"].le(1).all()
+    assert (type2["arenas"] == 3).all() and type2["p_holm"].le(1).all()
+    assert (type2["p_mcnemar"] <= type2["p_holm"]).all()  # corrected over the table's comparisons
     board = pd.read_csv(out / "leaderboard.csv")  # every controller on every level, best first
     assert len(board) == sweep_size("benchmark") and (board["arenas"] == 3).all()
     assert set(board["level"]) == set(LEVELS)  # the harder levels too
