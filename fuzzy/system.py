@@ -176,6 +176,25 @@ class FuzzySystem:
         return self.tables(theta)(x, single=np.ndim(theta) == 1)
 
 
+def batched_inputs(x, inputs, n_candidates: int) -> tuple[np.ndarray, bool]:
+    """Inputs ``x`` (N, I) or (P, N, I) as a contiguous (Q, N, I) float64 array, and whether they were (N, I);
+    a clear error for a wrong shape, a non-finite input (named by its variable of ``inputs``) or a number of
+    candidate rows that is neither 1 nor ``n_candidates``."""
+    arr = np.asarray(x, dtype=np.float64)
+    n_in = len(inputs)
+    if arr.ndim not in (2, 3) or arr.shape[-1] != n_in:
+        raise ValueError(f"x must have shape (N, {n_in}) or (P, N, {n_in}); got {arr.shape}")
+    if not np.isfinite(arr).all():
+        idx = np.unravel_index(int(np.flatnonzero(~np.isfinite(arr))[0]), arr.shape)
+        name = inputs[idx[-1]].name
+        raise ValueError(f"x has a non-finite {name} at index {tuple(int(i) for i in idx)}: {arr[idx]}")
+    one = arr.ndim == 2
+    arr = np.ascontiguousarray(arr[None] if one else arr)
+    if arr.shape[0] not in (1, n_candidates) and n_candidates != 1:
+        raise ValueError(f"x has {arr.shape[0]} candidate rows but theta has {n_candidates}")
+    return arr, one
+
+
 @dataclass(frozen=True, eq=False)
 class SystemTables:
     """The arrays of P compiled candidates of one :class:`FuzzySystem` (see :mod:`fuzzy._system`)."""
@@ -253,20 +272,8 @@ class SystemTables:
         )  # fmt: skip
 
     def __call__(self, x, single: bool = False) -> np.ndarray:
-        arr = np.asarray(x, dtype=np.float64)
-        n_in = len(self.system.inputs)
-        if arr.ndim not in (2, 3) or arr.shape[-1] != n_in:
-            raise ValueError(f"x must have shape (N, {n_in}) or (P, N, {n_in}); got {arr.shape}")
-        if not np.isfinite(arr).all():
-            idx = np.unravel_index(int(np.flatnonzero(~np.isfinite(arr))[0]), arr.shape)
-            name = self.system.inputs[idx[-1]].name
-            raise ValueError(f"x has a non-finite {name} at index {tuple(int(i) for i in idx)}: {arr[idx]}")
-        one = arr.ndim == 2
-        arr = np.ascontiguousarray(arr[None] if one else arr)
-        P = self.n_candidates
-        if arr.shape[0] not in (1, P) and P != 1:
-            raise ValueError(f"x has {arr.shape[0]} candidate rows but theta has {P}")
-        out = np.empty((max(arr.shape[0], P), arr.shape[1], len(self.system.outputs)))
+        arr, one = batched_inputs(x, self.system.inputs, self.n_candidates)
+        out = np.empty((max(arr.shape[0], self.n_candidates), arr.shape[1], len(self.system.outputs)))
         s = self.system
         product = s.and_op == "product"
         head = (arr, self.lo, self.hi, self.in_params, self.n_terms, self.fast_pow, s.antecedents, product)

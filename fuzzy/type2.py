@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _type2
-from .system import KINDS, Variable, freeze_rules, from_rules
+from .system import KINDS, Variable, batched_inputs, freeze_rules, from_rules
 
 MEMBERSHIPS = ("bell_width", "bell_centre", "gauss_width", "gauss_centre")  # the order of fuzzy._type2's codes
 TYPE_REDUCTIONS = ("karnik_mendel", "nie_tan")
@@ -210,19 +210,8 @@ class Type2Tables:
 
     def __call__(self, x, single: bool = False) -> np.ndarray:
         s = self.system
-        arr = np.asarray(x, dtype=np.float64)
-        n_in = len(s.inputs)
-        if arr.ndim not in (2, 3) or arr.shape[-1] != n_in:
-            raise ValueError(f"x must have shape (N, {n_in}) or (P, N, {n_in}); got {arr.shape}")
-        if not np.isfinite(arr).all():
-            idx = np.unravel_index(int(np.flatnonzero(~np.isfinite(arr))[0]), arr.shape)
-            raise ValueError(f"x has a non-finite {s.inputs[idx[-1]].name} at index {tuple(int(i) for i in idx)}")
-        one = arr.ndim == 2
-        arr = np.ascontiguousarray(arr[None] if one else arr)
-        P = self.n_candidates
-        if arr.shape[0] not in (1, P) and P != 1:
-            raise ValueError(f"x has {arr.shape[0]} candidate rows but theta has {P}")
-        out = np.empty((max(arr.shape[0], P), arr.shape[1], len(s.outputs)))
+        arr, one = batched_inputs(x, s.inputs, self.n_candidates)
+        out = np.empty((max(arr.shape[0], self.n_candidates), arr.shape[1], len(s.outputs)))
         _type2.infer_batch(
             arr, self.lo, self.hi, self.in_params, self.n_terms, MEMBERSHIPS.index(s.membership), s.antecedents,
             s.and_op == "product", s.consequents, self.centres, self.mid, TYPE_REDUCTIONS.index(s.type_reduction),

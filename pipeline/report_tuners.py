@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sim import wilson
+
 REFERENCE = "wdo"  # the tuner the others are tested against
 ALPHA = 0.05
 
@@ -31,15 +33,6 @@ def _seeds(row: pd.Series) -> list[int]:
 
 def _values(row: pd.Series, seeds, name: str) -> np.ndarray:
     return np.array([row.get(f"tune_seed{s}_{name}", np.nan) for s in seeds], dtype=float)
-
-
-def wilson(successes: float, n: float, z: float = 1.96) -> tuple[float, float]:
-    """The 95 % Wilson interval of a success rate of ``successes`` in ``n`` trials."""
-    if n <= 0:
-        return math.nan, math.nan
-    p = successes / n
-    centre, half = p + z * z / (2 * n), z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return (centre - half) / (1 + z * z / n), (centre + half) / (1 + z * z / n)
 
 
 def _mean_interval(values: np.ndarray) -> tuple[float, float, float]:
@@ -78,7 +71,9 @@ def tuners_table(tuning: pd.DataFrame) -> pd.DataFrame | None:
         pairs = float(r.get("tune_validation_pairs", np.nan))
         mean, low, high = _mean_interval(train)
         ok = np.isfinite(success)
-        s_low, s_high = wilson(float((success[ok] * pairs).sum()), pairs * ok.sum()) if pairs > 0 else (np.nan,) * 2
+        s_low, s_high = (
+            wilson(round(float((success[ok] * pairs).sum())), int(pairs * ok.sum())) if pairs > 0 else (np.nan,) * 2
+        )
         validation[(controller, tuner)] = cost[np.isfinite(cost)]
         rows.append(
             {

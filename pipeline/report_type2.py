@@ -16,8 +16,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sim import wilson
+
 from . import tracking
-from .report_tuners import holm, wilson
+from .report_tuners import holm
 
 PAIRS = {"hand-set": ("t1sfls", "it2sfls"), "tuned": ("fwdo", "it2_fwdo")}
 CONDITIONS = ("ideal", "noise_2cm", "noise_5cm", "noise_10cm", "khepera_real")
@@ -49,7 +51,7 @@ def type2_table(suite: pd.DataFrame, uri: str, tmp: Path) -> pd.DataFrame | None
                 continue
             row = {"level": level, "condition": profile if sim == "kinematic" else f"{sim} {profile}", "pair": pair}
             for name, outcome in (("t1", first), ("it2", second)):
-                low, high = wilson(float(outcome.sum()), len(outcome))
+                low, high = wilson(int(outcome.sum()), len(outcome))
                 row |= {f"{name}_success": outcome.mean(), f"{name}_ci95": f"{low:.2f}..{high:.2f}"}
             p = _mcnemar(first, second)
             rows.append(row | {"arenas": len(first), "it2_minus_t1": second.mean() - first.mean(), "p_mcnemar": p})

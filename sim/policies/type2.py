@@ -122,6 +122,7 @@ class Type2Navigator:
             and_op == "product", base.index_of(goal_rule), float(gain_per_rad), v_min, v_max,
         )  # fmt: skip
         self.memory_size = memory_size(self.system.n_rules)
+        self._stepper = None
 
     def compiled(self):
         """(step, params, memory size): the compiled closed loop's form (``sim.closed_loop``)."""
@@ -137,5 +138,7 @@ class Type2Navigator:
             raise ValueError(f"{n} observations for {self.params.in_params.shape[0]} per-robot navigators")
         out = np.zeros((n, 3))
         args = (type2_step, self.params, packed, np.zeros((n, self.memory_size)), out)
-        by_signature(_step_all, args)(*args)
+        if self._stepper is None:  # typing the arguments costs 0.2-0.6 ms: once, not every step
+            self._stepper = by_signature(_step_all, args)
+        self._stepper(*args)
         return out[:, 0], out[:, 1]
